@@ -1,0 +1,26 @@
+#pragma once
+// Each `granmix <sub>` lives in its own cmd_<sub>.cpp and registers itself here. Exit codes, shared by
+// every subcommand: 0 success, 2 bad input (one line naming parameter, value, valid range; nothing
+// written), 3 physical breakdown of a simulation, 1 anything else.
+#include <functional>
+
+namespace CLI {
+class App;
+}
+
+namespace granmix::apps {
+
+inline constexpr int exit_success = 0;
+inline constexpr int exit_failure = 1;
+inline constexpr int exit_bad_input = 2;
+inline constexpr int exit_breakdown = 3;
+
+// A registered subcommand: its CLI11 node and the action that runs it after parsing.
+struct Subcommand {
+  CLI::App* app = nullptr;
+  std::function<int()> run;
+};
+
+Subcommand add_shear_command(CLI::App& parent);
+
+}  // namespace granmix::apps

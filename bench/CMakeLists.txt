@@ -1,0 +1,10 @@
+# Google Benchmark programs. Speed targets are checked here, never in unit tests.
+find_package(benchmark REQUIRED)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_dem.cpp)
+  add_executable(bench_dem bench_dem.cpp)
+  target_include_directories(bench_dem PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(bench_dem PRIVATE granmix::dem benchmark::benchmark)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/continuum/CMakeLists.txt)
+  add_subdirectory(continuum)
+endif()

@@ -1,0 +1,192 @@
+#include "common/hdf5_file.hpp"
+
+#include <hdf5.h>
+
+#include <stdexcept>
+
+namespace granmix::common {
+
+namespace {
+
+// Owns one HDF5 identifier and closes it with the matching function.
+class Handle {
+ public:
+  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  ~Handle() {
+    if (id_ >= 0) close_(id_);
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  hid_t get() const { return id_; }
+  bool valid() const { return id_ >= 0; }
+
+ private:
+  hid_t id_;
+  herr_t (*close_)(hid_t);
+};
+
+[[noreturn]] void fail(const std::filesystem::path& path, const std::string& what) {
+  throw std::runtime_error("HDF5 file " + path.string() + ": " + what);
+}
+
+hid_t check(hid_t id, const std::filesystem::path& path, const std::string& what) {
+  if (id < 0) fail(path, what);
+  return id;
+}
+
+void write_dataset(hid_t file, const std::filesystem::path& path, const std::string& name, hid_t type,
+                   const void* data, std::span<const hsize_t> dims) {
+  Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
+  H5Pset_create_intermediate_group(lcpl.get(), 1);
+  Handle space(check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), path,
+                     "dataspace for " + name),
+               H5Sclose);
+  if (H5Lexists(file, name.c_str(), H5P_DEFAULT) > 0) H5Ldelete(file, name.c_str(), H5P_DEFAULT);
+  Handle set(check(H5Dcreate2(file, name.c_str(), type, space.get(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT),
+                   path, "cannot create dataset " + name),
+             H5Dclose);
+  bool empty = false;
+  for (hsize_t d : dims) empty = empty || d == 0;
+  if (!empty && H5Dwrite(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
+    fail(path, "cannot write dataset " + name);
+}
+
+template <typename T>
+std::vector<T> read_dataset(hid_t file, const std::filesystem::path& path, const std::string& name,
+                            hid_t type) {
+  if (H5Lexists(file, name.c_str(), H5P_DEFAULT) <= 0) fail(path, "no dataset " + name);
+  Handle set(check(H5Dopen2(file, name.c_str(), H5P_DEFAULT), path, "cannot open dataset " + name), H5Dclose);
+  Handle space(H5Dget_space(set.get()), H5Sclose);
+  const hssize_t count = H5Sget_simple_extent_npoints(space.get());
+  if (count < 0) fail(path, "bad dataspace for " + name);
+  std::vector<T> values(static_cast<std::size_t>(count));
+  if (count > 0 && H5Dread(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0)
+    fail(path, "cannot read dataset " + name);
+  return values;
+}
+
+Handle open_object(hid_t file, const std::filesystem::path& path, const std::string& object) {
+  return Handle(check(H5Oopen(file, object.c_str(), H5P_DEFAULT), path, "no object " + object), H5Oclose);
+}
+
+void write_attribute(hid_t file, const std::filesystem::path& path, const std::string& object,
+                     const std::string& key, hid_t type, const void* data) {
+  Handle target = open_object(file, path, object);
+  if (H5Aexists(target.get(), key.c_str()) > 0) H5Adelete(target.get(), key.c_str());
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle attribute(check(H5Acreate2(target.get(), key.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                         path, "cannot create attribute " + key),
+                   H5Aclose);
+  if (H5Awrite(attribute.get(), type, data) < 0) fail(path, "cannot write attribute " + key);
+}
+
+template <typename T>
+T read_attribute(hid_t file, const std::filesystem::path& path, const std::string& object,
+                 const std::string& key, hid_t type) {
+  Handle target = open_object(file, path, object);
+  if (H5Aexists(target.get(), key.c_str()) <= 0) fail(path, "no attribute " + key + " on " + object);
+  Handle attribute(check(H5Aopen(target.get(), key.c_str(), H5P_DEFAULT), path, "cannot open attribute " + key),
+                   H5Aclose);
+  T value{};
+  if (H5Aread(attribute.get(), type, &value) < 0) fail(path, "cannot read attribute " + key);
+  return value;
+}
+
+}  // namespace
+
+Hdf5File::Hdf5File(const std::filesystem::path& path, Mode mode) : path_(path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // we report errors ourselves, in one line
+  if (mode == Mode::create_truncate) {
+    file_id_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    if (file_id_ < 0) fail(path, "cannot create");
+  } else {
+    if (!std::filesystem::is_regular_file(path)) fail(path, "does not exist or is not a file");
+    file_id_ = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (file_id_ < 0) fail(path, "cannot open (not an HDF5 file, or damaged)");
+  }
+}
+
+Hdf5File::~Hdf5File() {
+  if (file_id_ >= 0) H5Fclose(file_id_);
+}
+
+void Hdf5File::write(const std::string& name, std::span<const double> values) {
+  const hsize_t dims[1] = {values.size()};
+  write_dataset(file_id_, path_, name, H5T_NATIVE_DOUBLE, values.data(), dims);
+}
+
+void Hdf5File::write(const std::string& name, std::span<const std::int64_t> values) {
+  const hsize_t dims[1] = {values.size()};
+  write_dataset(file_id_, path_, name, H5T_NATIVE_INT64, values.data(), dims);
+}
+
+void Hdf5File::write_2d(const std::string& name, std::span<const double> row_major, std::size_t rows,
+                        std::size_t cols) {
+  if (row_major.size() != rows * cols) throw std::invalid_argument("write_2d: size mismatch for " + name);
+  const hsize_t dims[2] = {rows, cols};
+  write_dataset(file_id_, path_, name, H5T_NATIVE_DOUBLE, row_major.data(), dims);
+}
+
+std::vector<double> Hdf5File::read_doubles(const std::string& name) const {
+  return read_dataset<double>(file_id_, path_, name, H5T_NATIVE_DOUBLE);
+}
+
+std::vector<std::int64_t> Hdf5File::read_int64(const std::string& name) const {
+  return read_dataset<std::int64_t>(file_id_, path_, name, H5T_NATIVE_INT64);
+}
+
+bool Hdf5File::exists(const std::string& name) const {
+  // H5Lexists needs every intermediate link to exist; walk the path.
+  std::size_t pos = 0;
+  while ((pos = name.find('/', pos + 1)) != std::string::npos) {
+    if (H5Lexists(file_id_, name.substr(0, pos).c_str(), H5P_DEFAULT) <= 0) return false;
+  }
+  return H5Lexists(file_id_, name.c_str(), H5P_DEFAULT) > 0;
+}
+
+std::vector<std::size_t> Hdf5File::shape(const std::string& name) const {
+  if (!exists(name)) return {};
+  Handle set(check(H5Dopen2(file_id_, name.c_str(), H5P_DEFAULT), path_, "cannot open " + name), H5Dclose);
+  Handle space(H5Dget_space(set.get()), H5Sclose);
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank > 0 ? rank : 0));
+  H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  return {dims.begin(), dims.end()};
+}
+
+void Hdf5File::set_attribute(const std::string& object, const std::string& key, double value) {
+  write_attribute(file_id_, path_, object, key, H5T_NATIVE_DOUBLE, &value);
+}
+
+void Hdf5File::set_attribute(const std::string& object, const std::string& key, std::int64_t value) {
+  write_attribute(file_id_, path_, object, key, H5T_NATIVE_INT64, &value);
+}
+
+void Hdf5File::set_attribute(const std::string& object, const std::string& key, const std::string& value) {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), value.size() + 1);
+  H5Tset_strpad(type.get(), H5T_STR_NULLTERM);
+  write_attribute(file_id_, path_, object, key, type.get(), value.c_str());
+}
+
+double Hdf5File::read_double_attribute(const std::string& object, const std::string& key) const {
+  return read_attribute<double>(file_id_, path_, object, key, H5T_NATIVE_DOUBLE);
+}
+
+std::int64_t Hdf5File::read_int64_attribute(const std::string& object, const std::string& key) const {
+  return read_attribute<std::int64_t>(file_id_, path_, object, key, H5T_NATIVE_INT64);
+}
+
+std::string Hdf5File::read_string_attribute(const std::string& object, const std::string& key) const {
+  Handle target = open_object(file_id_, path_, object);
+  if (H5Aexists(target.get(), key.c_str()) <= 0) fail(path_, "no attribute " + key + " on " + object);
+  Handle attribute(H5Aopen(target.get(), key.c_str(), H5P_DEFAULT), H5Aclose);
+  Handle type(H5Aget_type(attribute.get()), H5Tclose);
+  const std::size_t size = H5Tget_size(type.get());
+  std::string value(size, '\0');
+  if (H5Aread(attribute.get(), type.get(), value.data()) < 0) fail(path_, "cannot read attribute " + key);
+  value.resize(value.find('\0') == std::string::npos ? size : value.find('\0'));
+  return value;
+}
+
+}  // namespace granmix::common

@@ -1,0 +1,1 @@
+granmix_add_test(test_common LIBS granmix::common GTest::gtest_main SOURCES test_statistics.cpp test_hdf5_file.cpp)
