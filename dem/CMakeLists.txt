@@ -1,3 +1,8 @@
 # granmix::dem — the 2D Lees–Edwards shear-cell DEM (DESIGN.md §1). Never links PETSc or SUNDIALS.
-granmix_add_library(dem INTERFACE)
-target_link_libraries(granmix_dem INTERFACE granmix::common)
+granmix_add_library(dem
+  parameters.cpp
+  packing.cpp
+  neighbor_list.cpp
+  shear_cell.cpp
+  shear_run.cpp)
+target_link_libraries(granmix_dem PUBLIC granmix::common OpenMP::OpenMP_CXX PRIVATE fmt::fmt)

@@ -1,0 +1,63 @@
+#pragma once
+// Parameters of a shear-cell run, as a validated value struct (DESIGN.md §4). Defaults are the
+// paper's values (§2). Units: d = ρ = P = 1, so t_i = d√(ρ/P) = 1 and γ̇ = I.
+#include <cstdint>
+#include <string>
+
+#include "dem/contact_law.hpp"
+
+namespace granmix::dem {
+
+struct ShearCellParameters {
+  // Cell and grains.
+  int grains_x = 40;              // grains across (paper: 100)
+  int grains_y = 40;              // grains high (paper: 100)
+  double diameter_min = 0.8;      // [d], uniform distribution
+  double diameter_max = 1.2;      // [d]
+  // Control numbers (paper eq 2).
+  double inertial_number = 0.1;   // I = γ̇ t_i
+  double cohesion_number = 0.0;   // C = f0/(Pd²)
+  // Contact law.
+  double normal_stiffness = 1e4;  // k_n/(Pd)
+  double stiffness_ratio = 0.5;   // k_t/k_n
+  double restitution = 0.5;       // e of a binary collision without adhesion
+  double friction = 0.5;          // μ_contact
+  FrictionCap friction_cap = FrictionCap::elastic;
+  // Numerics.
+  double steps_per_contact_time = 25;  // dt = t_c(0.8d pair)/n; see docs/dem-validation.md (time-step study)
+  double skin = 0.2;                   // Verlet skin [d]
+  double barostat_time = 10.0;         // τ_p [t_i] in L̇_y/L_y = (σ_yy − P)/(P τ_p)
+  // Preparation and run lengths.
+  double initial_packing_fraction = 0.45;  // random loose placement before compression
+  double preparation_time = 30.0;          // compression at γ̇ = 0 [t_i]
+  double transient_strain = 5.0;           // sheared, discarded
+  double measure_strain = 20.0;            // sheared and measured
+  double sample_strain = 0.01;             // strain between samples of the time series
+  double checkpoint_strain = 5.0;          // strain between checkpoints
+  std::uint64_t seed = 1;
+  int threads = 1;
+
+  // Throws std::invalid_argument naming the key, the value and the valid range.
+  void validate() const;
+};
+
+// Everything derived from the parameters, computed in one place and logged with every output.
+struct DerivedQuantities {
+  double shear_rate;           // γ̇ = I / t_i [1/t_i]
+  double adhesion_force;       // f0 = C P d² [Pd²]
+  double damping_ratio;        // ζ(e)
+  double contact_time_min;     // t_c of the smallest pair (two d_min grains) [t_i]
+  double time_step;            // dt [t_i]
+  double strain_per_step;      // γ̇ dt
+  std::int64_t grain_count;
+  double length_x;             // L_x [d], fixed; chosen so the cell is about square at φ ≈ 0.80
+};
+
+DerivedQuantities derive(const ShearCellParameters& params);
+
+LinearSpringDashpot make_contact_law(const ShearCellParameters& params);
+
+const char* to_string(FrictionCap cap);
+FrictionCap friction_cap_from_string(const std::string& name);  // throws std::invalid_argument
+
+}  // namespace granmix::dem

@@ -1,0 +1,112 @@
+#pragma once
+// The simulated shear cell: grains, Lees–Edwards box, pair list and barostat, advanced by velocity
+// Verlet. Measurements (rheology here, diffusion in observers) read it between steps.
+//
+// One step (dt):  v += F/m dt/2, ω += τ/I dt/2;  r += v dt (wrapped through the box);  Δx += γ̇L_y dt;
+//                 barostat: L_y ← L_y (1 + dt (σ_yy − P)/(P τ_p)) with y remapped affinely;
+//                 rebuild the list if needed;  F, τ from the contact law;  v += F/m dt/2, ω += τ/I dt/2.
+#include <cstdint>
+#include <string>
+
+#include "dem/box.hpp"
+#include "dem/contact_law.hpp"
+#include "dem/neighbor_list.hpp"
+#include "dem/pair_forces.hpp"
+#include "dem/parameters.hpp"
+#include "dem/particles.hpp"
+
+namespace granmix::common {
+class Hdf5File;
+}
+
+namespace granmix::dem {
+
+// Cauchy stress, positive in compression [P]: σ_ab = (1/A) [Σ_contacts r_a f_b + Σ_grains m v'_a v'_b],
+// v' the velocity relative to the mean streaming flow. The shear stress resisting the flow is −σ_xy.
+struct StressTensor {
+  double xx = 0.0, xy = 0.0, yx = 0.0, yy = 0.0;
+};
+
+// Instantaneous state measures, taken between steps.
+struct CellMeasures {
+  double time = 0.0;            // [t_i] since the start
+  double strain = 0.0;          // γ̇ t accumulated while shearing
+  StressTensor stress;          // contact + kinetic [P]
+  StressTensor kinetic_stress;  // kinetic part only [P]
+  double packing_fraction = 0.0;
+  double coordination = 0.0;    // 2 × contacts / grains
+  double length_y = 0.0;        // [d]
+  double kinetic_energy = 0.0;  // of velocities relative to the streaming flow, per grain [Pd³]
+  double rotational_energy = 0.0;  // per grain [Pd³]
+  double elastic_energy = 0.0;     // in contact springs, per grain [Pd³]
+  double max_overlap = 0.0;        // [d]
+};
+
+class ShearCell {
+ public:
+  // A new cell: random loose packing from params.seed, not yet compressed, not shearing.
+  explicit ShearCell(const ShearCellParameters& params);
+  // A cell from given grains and box (tests, restarts); the pair list is built here.
+  ShearCell(const ShearCellParameters& params, Particles particles, LeesEdwardsBox box);
+
+  void step();
+  void run(std::int64_t steps) {
+    for (std::int64_t s = 0; s < steps; ++s) step();
+  }
+
+  // Start shearing at the imposed γ̇: the grains are given the mean streaming velocity profile.
+  void start_shearing();
+  bool shearing() const { return box_.shear_rate != 0.0; }
+  // Turns the barostat off (tests of conservation laws at fixed volume).
+  void set_barostat(bool on) { barostat_on_ = on; }
+
+  CellMeasures measure() const;
+  StressTensor stress() const;
+
+  const Particles& particles() const { return particles_; }
+  Particles& particles() { return particles_; }
+  const LeesEdwardsBox& box() const { return box_; }
+  const NeighborList& neighbor_list() const { return neighbor_list_; }
+  const ShearCellParameters& parameters() const { return params_; }
+  const DerivedQuantities& derived() const { return derived_; }
+  const LinearSpringDashpot& contact_law() const { return law_; }
+  double time() const { return time_; }
+  double strain() const { return strain_; }
+  std::int64_t steps() const { return steps_; }
+  double time_step() const { return derived_.time_step; }
+  double grain_area() const { return grain_area_; }
+
+  // Checkpoint: every bit of dynamic state, so a restored cell continues exactly as this one would.
+  void save(common::Hdf5File& file, const std::string& group) const;
+  void load(const common::Hdf5File& file, const std::string& group);
+
+  // Physical sanity after a step (third error tier): throws PhysicalBreakdown naming the grain.
+  void check_sanity() const;
+
+ private:
+  void compute_forces();
+  bool list_needs_rebuild() const;
+  void rebuild_list();
+
+  ShearCellParameters params_;
+  DerivedQuantities derived_;
+  LinearSpringDashpot law_;
+  Particles particles_;
+  LeesEdwardsBox box_;
+  NeighborList neighbor_list_;
+  ForceBuffers force_buffers_;
+  ContactSums last_contacts_;
+  double kinetic_virial_yy_ = 0.0;  // Σ m v_y² after the last step [Pd³]
+  bool barostat_on_ = true;
+  double grain_area_ = 0.0;
+  double time_ = 0.0;
+  double strain_ = 0.0;
+  std::int64_t steps_ = 0;
+  // Neighbour-list rebuild bookkeeping (displacements relative to the affine flow since the build).
+  std::vector<double> drift_x_, drift_y_;
+  double strain_since_build_ = 0.0;
+  double length_y_at_build_ = 0.0;
+  double max_drift_sq_ = 0.0;
+};
+
+}  // namespace granmix::dem

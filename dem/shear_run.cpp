@@ -1,0 +1,293 @@
+#include "dem/shear_run.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fmt/core.h>
+#include <fstream>
+#include <stdexcept>
+
+#include "common/hdf5_file.hpp"
+#include "common/output_dir.hpp"
+#include "dem/breakdown.hpp"
+
+namespace granmix::dem {
+
+namespace {
+
+// Grain positions are checked for NaN and escape every this many steps (the per-step overlap and
+// stress checks catch most breakdowns at once; this catches isolated grains).
+constexpr std::int64_t sanity_check_every_steps = 1000;
+// Progress reports per run.
+constexpr std::int64_t progress_reports = 200;
+
+std::int64_t steps_for(double amount, double per_step) {
+  return std::max<std::int64_t>(0, std::llround(amount / per_step));
+}
+
+}  // namespace
+
+const char* to_string(RunPhase phase) {
+  switch (phase) {
+    case RunPhase::preparation: return "preparation";
+    case RunPhase::transient: return "transient";
+    case RunPhase::measurement: return "measurement";
+    case RunPhase::finished: return "finished";
+  }
+  return "unknown";
+}
+
+void TimeSeries::append(const CellMeasures& m, RunPhase run_phase) {
+  time.push_back(m.time);
+  strain.push_back(m.strain);
+  phase.push_back(static_cast<double>(run_phase));
+  sigma_xx.push_back(m.stress.xx);
+  sigma_xy.push_back(m.stress.xy);
+  sigma_yx.push_back(m.stress.yx);
+  sigma_yy.push_back(m.stress.yy);
+  packing_fraction.push_back(m.packing_fraction);
+  length_y.push_back(m.length_y);
+  coordination.push_back(m.coordination);
+  kinetic_energy.push_back(m.kinetic_energy);
+  rotational_energy.push_back(m.rotational_energy);
+  elastic_energy.push_back(m.elastic_energy);
+}
+
+namespace {
+
+// The named columns of a time series, in one place for checkpoint and results I/O.
+template <typename Series, typename F>
+void for_each_column(Series& s, F&& f) {
+  f("time", s.time);
+  f("strain", s.strain);
+  f("phase", s.phase);
+  f("sigma_xx", s.sigma_xx);
+  f("sigma_xy", s.sigma_xy);
+  f("sigma_yx", s.sigma_yx);
+  f("sigma_yy", s.sigma_yy);
+  f("packing_fraction", s.packing_fraction);
+  f("length_y", s.length_y);
+  f("coordination", s.coordination);
+  f("kinetic_energy", s.kinetic_energy);
+  f("rotational_energy", s.rotational_energy);
+  f("elastic_energy", s.elastic_energy);
+}
+
+}  // namespace
+
+ShearRun::ShearRun(const ShearCellParameters& params) : cell_(params) {
+  sample_every_steps_ = std::max<std::int64_t>(1, steps_for(params.sample_strain, cell_.derived().strain_per_step));
+  checkpoint_every_steps_ =
+      std::max<std::int64_t>(1, steps_for(params.checkpoint_strain, cell_.derived().strain_per_step));
+  phase_start_step_ = 0;
+}
+
+ShearRun::ShearRun(const ShearCellParameters& params, const std::filesystem::path& checkpoint) : ShearRun(params) {
+  common::Hdf5File file(checkpoint, common::Hdf5File::Mode::read_only);
+  const auto saved_dt = file.read_double_attribute("/", "time_step");
+  if (saved_dt != cell_.time_step())
+    throw std::runtime_error(fmt::format("checkpoint {} was written with time step {}, these parameters give {}",
+                                         checkpoint.string(), saved_dt, cell_.time_step()));
+  cell_.load(file, "cell");
+  phase_ = static_cast<RunPhase>(file.read_int64_attribute("/", "phase"));
+  phase_start_step_ = file.read_int64_attribute("/", "phase_start_step");
+  wall_seconds_ = file.read_double_attribute("/", "wall_seconds");
+  for_each_column(series_, [&](const char* name, std::vector<double>& column) {
+    column = file.read_doubles(std::string("series/") + name);
+  });
+  const std::size_t rows = series_.time.size();
+  for_each_column(series_, [&](const char* name, std::vector<double>& column) {
+    if (column.size() != rows)
+      throw std::runtime_error(fmt::format("checkpoint {}: series/{} has {} rows, expected {}", checkpoint.string(),
+                                           name, column.size(), rows));
+  });
+}
+
+void ShearRun::add_observer(std::unique_ptr<Observer> observer) { observers_.push_back(std::move(observer)); }
+
+double ShearRun::phase_end() const {
+  const auto& params = cell_.parameters();
+  const double per_step = cell_.derived().strain_per_step;
+  switch (phase_) {
+    case RunPhase::preparation: return static_cast<double>(phase_start_step_ + steps_for(params.preparation_time, cell_.time_step()));
+    case RunPhase::transient: return static_cast<double>(phase_start_step_ + steps_for(params.transient_strain, per_step));
+    case RunPhase::measurement: return static_cast<double>(phase_start_step_ + steps_for(params.measure_strain, per_step));
+    case RunPhase::finished: break;
+  }
+  return static_cast<double>(cell_.steps());
+}
+
+void ShearRun::enter_next_phase() {
+  phase_start_step_ = cell_.steps();
+  switch (phase_) {
+    case RunPhase::preparation:
+      cell_.start_shearing();
+      phase_ = RunPhase::transient;
+      break;
+    case RunPhase::transient:
+      phase_ = RunPhase::measurement;
+      for (auto& observer : observers_) observer->start(cell_);
+      break;
+    case RunPhase::measurement:
+    case RunPhase::finished:
+      phase_ = RunPhase::finished;
+      break;
+  }
+}
+
+void ShearRun::take_samples() {
+  const std::int64_t since_start = cell_.steps() - phase_start_step_;
+  if (since_start % sample_every_steps_ == 0) series_.append(cell_.measure(), phase_);
+  if (phase_ != RunPhase::measurement) return;
+  for (auto& observer : observers_)
+    if (since_start % observer->sample_every_steps() == 0) observer->sample(cell_);
+}
+
+RunProgress ShearRun::progress() const {
+  const auto& params = cell_.parameters();
+  RunProgress p;
+  p.phase = phase_;
+  p.strain = cell_.strain();
+  p.total_strain = params.transient_strain + params.measure_strain;
+  p.time = cell_.time();
+  const double prep_steps = static_cast<double>(steps_for(params.preparation_time, cell_.time_step()));
+  p.preparation_fraction =
+      phase_ == RunPhase::preparation && prep_steps > 0 ? static_cast<double>(cell_.steps()) / prep_steps : 1.0;
+  return p;
+}
+
+bool ShearRun::advance(const Callbacks& callbacks, const std::atomic<bool>* stop, std::int64_t max_steps) {
+  const auto started = std::chrono::steady_clock::now();
+  auto account_wall = [&] {
+    wall_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  };
+  const auto& params = cell_.parameters();
+  const std::int64_t total_steps =
+      steps_for(params.preparation_time, cell_.time_step()) +
+      steps_for(params.transient_strain + params.measure_strain, cell_.derived().strain_per_step);
+  const std::int64_t progress_every = std::max<std::int64_t>(1, total_steps / progress_reports);
+  std::int64_t done = 0;
+  try {
+    while (phase_ != RunPhase::finished) {
+      if (static_cast<double>(cell_.steps()) >= phase_end()) {
+        enter_next_phase();
+        continue;
+      }
+      if ((stop && stop->load(std::memory_order_relaxed)) || done >= max_steps) {
+        account_wall();
+        return false;
+      }
+      cell_.step();
+      ++done;
+      ++steps_in_this_process_;
+      take_samples();
+      if (cell_.steps() % sanity_check_every_steps == 0) cell_.check_sanity();
+      if (callbacks.checkpoint && cell_.steps() % checkpoint_every_steps_ == 0) callbacks.checkpoint();
+      if (callbacks.progress && cell_.steps() % progress_every == 0) callbacks.progress(progress());
+    }
+  } catch (...) {
+    account_wall();
+    throw;
+  }
+  cell_.check_sanity();
+  account_wall();
+  if (callbacks.progress) callbacks.progress(progress());
+  return true;
+}
+
+void ShearRun::save_checkpoint(const std::filesystem::path& path) const {
+  common::write_file_atomically(path, [&](const std::filesystem::path& temporary) {
+    common::Hdf5File file(temporary, common::Hdf5File::Mode::create_truncate);
+    cell_.save(file, "cell");
+    file.set_attribute("/", "time_step", cell_.time_step());
+    file.set_attribute("/", "phase", static_cast<std::int64_t>(phase_));
+    file.set_attribute("/", "phase_start_step", phase_start_step_);
+    file.set_attribute("/", "wall_seconds", wall_seconds_);
+    auto& series = const_cast<TimeSeries&>(series_);
+    for_each_column(series, [&](const char* name, std::vector<double>& column) {
+      file.write(std::string("series/") + name, column);
+    });
+    for (const auto& observer : observers_) observer->save(file, "observers/" + observer->name());
+  });
+}
+
+void ShearRun::write_results(const std::filesystem::path& path) const {
+  common::write_file_atomically(path, [&](const std::filesystem::path& temporary) {
+    common::Hdf5File file(temporary, common::Hdf5File::Mode::create_truncate);
+    auto& series = const_cast<TimeSeries&>(series_);
+    for_each_column(series, [&](const char* name, std::vector<double>& column) {
+      file.write(std::string("timeseries/") + name, column);
+    });
+    const auto& p = cell_.particles();
+    file.write("final/id", p.id);
+    std::vector<double> xyz(3 * p.size()), velocity(3 * p.size()), diameter(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      xyz[3 * i] = p.x[i];
+      xyz[3 * i + 1] = p.y[i];
+      xyz[3 * i + 2] = 0.0;
+      velocity[3 * i] = p.vx[i];
+      velocity[3 * i + 1] = p.vy[i];
+      velocity[3 * i + 2] = 0.0;
+      diameter[i] = 2.0 * p.radius[i];
+    }
+    file.write_2d("final/position", xyz, p.size(), 3);
+    file.write_2d("final/velocity", velocity, p.size(), 3);
+    file.write("final/diameter", diameter);
+    file.write("final/omega", p.omega);
+    file.write("final/x_unwrapped", p.x_unwrapped);
+    file.write("final/y_unwrapped", p.y_unwrapped);
+    const auto& box = cell_.box();
+    file.set_attribute("final", "length_x", box.length_x);
+    file.set_attribute("final", "length_y", box.length_y);
+    file.set_attribute("final", "shear_offset", box.shear_offset);
+    file.set_attribute("final", "time", cell_.time());
+    file.set_attribute("final", "strain", cell_.strain());
+    for (const auto& observer : observers_) observer->write_results(file);
+  });
+}
+
+RheologySummary ShearRun::rheology() const {
+  std::vector<double> friction, phi, z, syy, asym, ly;
+  for (std::size_t k = 0; k < series_.size(); ++k) {
+    if (series_.phase[k] != static_cast<double>(RunPhase::measurement)) continue;
+    friction.push_back(-series_.sigma_xy[k] / series_.sigma_yy[k]);
+    phi.push_back(series_.packing_fraction[k]);
+    z.push_back(series_.coordination[k]);
+    syy.push_back(series_.sigma_yy[k]);
+    asym.push_back(series_.sigma_xy[k] - series_.sigma_yx[k]);
+    ly.push_back(series_.length_y[k]);
+  }
+  if (friction.empty()) throw std::runtime_error("no measurement samples: the run has not reached measurement");
+  return {common::block_average(friction), common::block_average(phi), common::block_average(z),
+          common::block_average(syy), common::block_average(asym), common::block_average(ly)};
+}
+
+void write_grains_xdmf(const std::filesystem::path& xdmf_path, const std::string& h5_name, std::size_t grains,
+                       double time) {
+  const std::string xml = fmt::format(R"(<?xml version="1.0" ?>
+<!DOCTYPE Xdmf SYSTEM "Xdmf.dtd" []>
+<Xdmf Version="3.0">
+  <Domain>
+    <Grid Name="grains" GridType="Uniform">
+      <Time Value="{time}"/>
+      <Topology TopologyType="Polyvertex" NumberOfElements="{n}" NodesPerElement="1"/>
+      <Geometry GeometryType="XYZ">
+        <DataItem Dimensions="{n} 3" NumberType="Float" Precision="8" Format="HDF">{h5}:/final/position</DataItem>
+      </Geometry>
+      <Attribute Name="diameter" AttributeType="Scalar" Center="Node">
+        <DataItem Dimensions="{n}" NumberType="Float" Precision="8" Format="HDF">{h5}:/final/diameter</DataItem>
+      </Attribute>
+      <Attribute Name="velocity" AttributeType="Vector" Center="Node">
+        <DataItem Dimensions="{n} 3" NumberType="Float" Precision="8" Format="HDF">{h5}:/final/velocity</DataItem>
+      </Attribute>
+      <Attribute Name="omega" AttributeType="Scalar" Center="Node">
+        <DataItem Dimensions="{n}" NumberType="Float" Precision="8" Format="HDF">{h5}:/final/omega</DataItem>
+      </Attribute>
+    </Grid>
+  </Domain>
+</Xdmf>
+)",
+                                      fmt::arg("time", time), fmt::arg("n", grains), fmt::arg("h5", h5_name));
+  common::write_text_atomically(xdmf_path, xml);
+}
+
+}  // namespace granmix::dem

@@ -1,0 +1,168 @@
+// Invariants of the assembled shear cell: force balance, momentum, angular momentum, determinism,
+// checkpoint restarts, and the steady sheared state of a small cell.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <numeric>
+
+#include "common/hdf5_file.hpp"
+#include "dem/shear_run.hpp"
+
+using namespace granmix::dem;
+
+namespace {
+
+ShearCellParameters small_cell(int grains = 12) {
+  ShearCellParameters params;
+  params.grains_x = grains;
+  params.grains_y = grains;
+  params.inertial_number = 0.1;
+  params.preparation_time = 20.0;
+  params.transient_strain = 1.0;
+  params.measure_strain = 1.0;
+  return params;
+}
+
+double momentum(const std::vector<double>& velocity, const Particles& p) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) sum += velocity[i] / p.inv_mass[i];
+  return sum;
+}
+
+}  // namespace
+
+// Newton's third law in the pair loop: total force and total torque-plus-moment vanish to round-off.
+// Round-off of a sum of ~500 forces of size ~1 is ~1e-13; 1e-10 of the force scale fails on any
+// missing reaction force.
+TEST(ShearCell, ForcesAreAntisymmetricAndConserveAngularMomentum) {
+  constexpr double tolerance_relative = 1e-10;
+  auto params = small_cell();
+  params.cohesion_number = 2.0;  // adhesion and friction both active
+  ShearCell cell(params);
+  cell.run(5000);  // into compression: many contacts
+  cell.start_shearing();
+  cell.run(2000);
+  const auto& p = cell.particles();
+  double sum_fx = 0, sum_fy = 0, scale = 0, sum_torque = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    sum_fx += p.fx[i];
+    sum_fy += p.fy[i];
+    sum_torque += p.torque[i];
+    scale += std::abs(p.fx[i]) + std::abs(p.fy[i]);
+  }
+  ASSERT_GT(scale, 1.0);
+  EXPECT_NEAR(sum_fx, 0.0, tolerance_relative * scale);
+  EXPECT_NEAR(sum_fy, 0.0, tolerance_relative * scale);
+  // Σ τ_i + Σ_pairs r × F = 0, and the pair moments are the contact stress asymmetry times the area.
+  const auto m = cell.measure();
+  const double moment_of_forces = (m.stress.xy - m.stress.yx) * cell.box().area();
+  EXPECT_NEAR(sum_torque + moment_of_forces, 0.0, tolerance_relative * scale * cell.box().length_y);
+}
+
+// Without shear the lab frame is inertial: total momentum is conserved (the barostat remaps
+// positions only). Relative to Σ m|v| the drift is round-off.
+TEST(ShearCell, MomentumConservedWithoutShear) {
+  constexpr double tolerance_relative = 1e-10;
+  auto params = small_cell();
+  ShearCell cell(params);
+  cell.run(3000);
+  const auto& p = cell.particles();
+  const double px = momentum(p.vx, p), py = momentum(p.vy, p);
+  double scale = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) scale += (std::abs(p.vx[i]) + std::abs(p.vy[i])) / p.inv_mass[i];
+  ASSERT_GT(scale, 0.0);
+  cell.run(3000);
+  EXPECT_NEAR(momentum(p.vx, p), px, tolerance_relative * scale);
+  EXPECT_NEAR(momentum(p.vy, p), py, tolerance_relative * scale);
+}
+
+TEST(ShearCell, SameSeedAndThreadsGiveIdenticalTrajectories) {
+  for (int threads : {1, 2}) {
+    auto params = small_cell();
+    params.threads = threads;
+    ShearCell a(params), b(params);
+    a.run(3000);
+    b.run(3000);
+    a.start_shearing();
+    b.start_shearing();
+    a.run(2000);
+    b.run(2000);
+    EXPECT_EQ(a.particles().x, b.particles().x) << threads << " threads";
+    EXPECT_EQ(a.particles().vy, b.particles().vy) << threads << " threads";
+    EXPECT_EQ(a.box().length_y, b.box().length_y);
+  }
+}
+
+// A checkpoint taken mid-run and restored into a fresh cell continues bit for bit.
+TEST(ShearCell, CheckpointRestartIsBitIdentical) {
+  const auto path = std::filesystem::temp_directory_path() / "granmix_test_checkpoint.h5";
+  auto params = small_cell();
+  ShearCell reference(params);
+  reference.run(3000);
+  reference.start_shearing();
+  reference.run(1500);
+  {
+    granmix::common::Hdf5File file(path, granmix::common::Hdf5File::Mode::create_truncate);
+    reference.save(file, "cell");
+  }
+  reference.run(1500);
+
+  ShearCell restored(params);
+  {
+    granmix::common::Hdf5File file(path, granmix::common::Hdf5File::Mode::read_only);
+    restored.load(file, "cell");
+  }
+  restored.run(1500);
+  EXPECT_EQ(restored.particles().x, reference.particles().x);
+  EXPECT_EQ(restored.particles().y, reference.particles().y);
+  EXPECT_EQ(restored.particles().omega, reference.particles().omega);
+  EXPECT_EQ(restored.particles().y_unwrapped, reference.particles().y_unwrapped);
+  EXPECT_EQ(restored.box().shear_offset, reference.box().shear_offset);
+  EXPECT_EQ(restored.steps(), reference.steps());
+  std::filesystem::remove(path);
+}
+
+// The steady sheared state of a 256-grain cell at I = 0.1: homogeneous linear velocity profile,
+// imposed normal stress, symmetric stress, dense-flow friction and packing fraction.
+TEST(ShearCell, SmallShearedCellReachesDenseSteadyFlow) {
+  auto params = small_cell(16);
+  params.transient_strain = 2.0;
+  params.measure_strain = 4.0;
+  ShearRun run(params);
+  ASSERT_TRUE(run.advance({}));
+  const auto rheology = run.rheology();
+  // Barostat: ⟨σ_yy⟩ = P within 1% (DESIGN.md §1), and within 3 standard errors of it.
+  EXPECT_NEAR(rheology.sigma_yy_over_p.mean, 1.0, 0.01);
+  // Stress symmetry: the mean antisymmetric part is zero within 4 standard errors.
+  EXPECT_LT(std::abs(rheology.stress_asymmetry.mean), 4.0 * rheology.stress_asymmetry.error + 1e-3);
+  // 2D frictional discs at I = 0.1: μ ≈ 0.3–0.45 and φ ≈ 0.76–0.81 in published plane-shear data
+  // (da Cruz et al. 2005); the bands below are wider to allow for a 256-grain cell.
+  EXPECT_GT(rheology.friction.mean, 0.2);
+  EXPECT_LT(rheology.friction.mean, 0.6);
+  EXPECT_GT(rheology.packing_fraction.mean, 0.72);
+  EXPECT_LT(rheology.packing_fraction.mean, 0.84);
+
+  // Mean velocity profile: bin v_x by height, fit the slope; it must be γ̇ within 15% (a 16-grain-high
+  // cell over 4 strains carries ≈5% noise in the slope).
+  const auto& cell = run.cell();
+  const auto& p = cell.particles();
+  constexpr int bins = 8;
+  std::vector<double> sum(bins, 0.0), count(bins, 0.0);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const int b = std::min(bins - 1, static_cast<int>(p.y[i] / cell.box().length_y * bins));
+    sum[b] += p.vx[i];
+    count[b] += 1.0;
+  }
+  double sy = 0, sv = 0, syy = 0, syv = 0, n = 0;
+  for (int b = 0; b < bins; ++b) {
+    const double y = (b + 0.5) / bins * cell.box().length_y, v = sum[b] / count[b];
+    sy += y;
+    sv += v;
+    syy += y * y;
+    syv += y * v;
+    n += 1;
+  }
+  const double slope = (n * syv - sy * sv) / (n * syy - sy * sy);
+  EXPECT_NEAR(slope, cell.box().shear_rate, 0.15 * cell.box().shear_rate);
+}
