@@ -1,11 +1,241 @@
+// granmix shear: one Lees–Edwards plane-shear DEM run (DESIGN.md §1) from defaults, a TOML config and
+// flags (in that order of precedence), with progress, checkpoints, resume and documented outputs.
 #include <CLI/CLI.hpp>
-#include <stdexcept>
+#include <fmt/core.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <regex>
+#include <toml++/toml.h>
 
 #include "apps/commands.hpp"
+#include "apps/progress.hpp"
+#include "common/output_dir.hpp"
+#include "common/version.hpp"
+#include "dem/parameters_json.hpp"
+#include "dem/shear_run.hpp"
 
 namespace granmix::apps {
-Subcommand add_shear_command(CLI::App& parent) {
-  auto* app = parent.add_subcommand("shear", "Lees–Edwards plane-shear DEM run (in development)");
-  return {app, [] () -> int { throw std::runtime_error("granmix shear is being written"); }};
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::atomic<bool> stop_requested{false};
+extern "C" void request_stop(int) { stop_requested.store(true); }
+
+// A TOML config is a flat table of parameter keys (those of dem/parameters_json.cpp).
+json read_config(const fs::path& path) {
+  if (!fs::exists(path)) throw std::invalid_argument("--config: file '" + path.string() + "' does not exist");
+  if (!fs::is_regular_file(path)) throw std::invalid_argument("--config: '" + path.string() + "' is not a file");
+  toml::table table;
+  try {
+    table = toml::parse_file(path.string());
+  } catch (const toml::parse_error& e) {
+    throw std::invalid_argument(fmt::format("--config: {} line {}: {}", path.string(), e.source().begin.line,
+                                            std::string(e.description())));
+  }
+  json out = json::object();
+  for (const auto& [key, node] : table) {
+    const std::string name(key.str());
+    if (auto v = node.as_integer()) out[name] = v->get();
+    else if (auto d = node.as_floating_point()) out[name] = d->get();
+    else if (auto s = node.as_string()) out[name] = s->get();
+    else if (auto b = node.as_boolean()) out[name] = b->get();
+    else throw std::invalid_argument("--config: key '" + name + "' must be a number or a string");
+  }
+  return out;
 }
+
+std::pair<int, int> parse_grains(const std::string& text) {
+  static const std::regex pattern(R"((\d{1,6})x(\d{1,6}))");
+  std::smatch match;
+  if (!std::regex_match(text, match, pattern))
+    throw std::invalid_argument("--grains = '" + text + "' is malformed; expected NXxNY, e.g. 40x40, each >= 4");
+  return {std::stoi(match[1]), std::stoi(match[2])};
+}
+
+json summary_json(const dem::ShearRun& run, const fs::path& dir) {
+  const auto rheology = run.rheology();
+  const auto& cell = run.cell();
+  const auto& params = run.parameters();
+  json inputs = dem::resolved_inputs(params);
+  inputs["box"] = {{"Lx", cell.box().length_x}, {"Ly", rheology.length_y.mean}, {"Ly_err", rheology.length_y.error}};
+  json summary;
+  summary["inputs"] = inputs;
+  summary["rheology"] = {{"mu", rheology.friction.mean},
+                         {"mu_err", rheology.friction.error},
+                         {"phi", rheology.packing_fraction.mean},
+                         {"phi_err", rheology.packing_fraction.error},
+                         {"coordination", rheology.coordination.mean},
+                         {"coordination_err", rheology.coordination.error},
+                         {"sigma_yy_over_P", rheology.sigma_yy_over_p.mean},
+                         {"sigma_yy_over_P_err", rheology.sigma_yy_over_p.error},
+                         {"stress_asymmetry", rheology.stress_asymmetry.mean},
+                         {"stress_asymmetry_err", rheology.stress_asymmetry.error},
+                         {"samples", rheology.friction.samples}};
+  const double wall = run.wall_seconds();
+  const auto steps = cell.steps();
+  summary["performance"] = {
+      {"particle_steps_per_second", wall > 0 ? static_cast<double>(steps) * static_cast<double>(cell.particles().size()) / wall : 0.0},
+      {"steps", steps},
+      {"wall_seconds", wall},
+      {"threads", params.threads},
+      {"neighbor_list_builds", cell.neighbor_list().builds()}};
+  summary["units"] = "mu, phi, coordination dimensionless; sigma in P; lengths in d; times in t_i";
+  summary["files"] = {{"results", "run.h5"}, {"paraview", "run.xmf"}, {"checkpoint", "checkpoint.h5"},
+                      {"inputs", "inputs.json"}, {"directory", dir.string()}};
+  return summary;
+}
+
+struct ShearOptions {
+  double inertial_number = 0, cohesion_number = 0, strain = 0, transient_strain = 0, checkpoint_every = 0;
+  double barostat_time = 0, steps_per_contact_time = 0, stiffness_ratio = 0, skin = 0, preparation_time = 0;
+  std::string grains, friction_cap, config, out, resume;
+  std::uint64_t seed = 0;
+  int threads = 0;
+  bool force = false, quiet = false;
+};
+
+int run_shear(CLI::App& app, const ShearOptions& o) {
+  const bool resuming = app.count("--resume") > 0;
+  if (resuming && app.count("--out")) throw std::invalid_argument("--resume and --out are exclusive: a resumed run writes into its own directory");
+  if (!resuming && o.out.empty()) throw std::invalid_argument("--out DIR is required (or --resume DIR)");
+
+  dem::ShearCellParameters params;
+  const fs::path dir = resuming ? fs::path(o.resume) : fs::path(o.out);
+  if (resuming) {
+    for (const char* flag : {"-I", "-C", "--grains", "--strain", "--transient-strain", "--seed", "--config",
+                             "--friction-cap", "--barostat-time", "--steps-per-contact-time", "--stiffness-ratio",
+                             "--skin", "--preparation-time", "--checkpoint-every"})
+      if (app.count(flag)) throw std::invalid_argument(std::string(flag) + " cannot change a resumed run; it keeps its inputs.json");
+    if (!fs::is_directory(dir)) throw std::invalid_argument("--resume: '" + dir.string() + "' is not a directory");
+    if (fs::exists(dir / "summary.json")) throw std::invalid_argument("--resume: '" + dir.string() + "' is already finished (summary.json exists)");
+    if (!fs::exists(dir / "inputs.json") || !fs::exists(dir / "checkpoint.h5"))
+      throw std::invalid_argument("--resume: '" + dir.string() + "' has no inputs.json + checkpoint.h5 to resume from");
+    json inputs;
+    try {
+      inputs = json::parse(common::read_text_file(dir / "inputs.json"));
+    } catch (const json::exception& e) {
+      throw std::invalid_argument("--resume: " + (dir / "inputs.json").string() + " is not valid JSON: " + e.what());
+    }
+    params = dem::parameters_from_json(inputs.at("parameters"));
+    if (app.count("--threads")) params.threads = o.threads;
+  } else {
+    if (!o.config.empty()) params = dem::parameters_from_json(read_config(o.config), params);
+    if (app.count("-I")) params.inertial_number = o.inertial_number;
+    if (app.count("-C")) params.cohesion_number = o.cohesion_number;
+    if (app.count("--grains")) std::tie(params.grains_x, params.grains_y) = parse_grains(o.grains);
+    if (app.count("--strain")) params.measure_strain = o.strain;
+    if (app.count("--transient-strain")) params.transient_strain = o.transient_strain;
+    if (app.count("--seed")) params.seed = o.seed;
+    if (app.count("--threads")) params.threads = o.threads;
+    if (app.count("--friction-cap")) params.friction_cap = dem::friction_cap_from_string(o.friction_cap);
+    if (app.count("--barostat-time")) params.barostat_time = o.barostat_time;
+    if (app.count("--steps-per-contact-time")) params.steps_per_contact_time = o.steps_per_contact_time;
+    if (app.count("--stiffness-ratio")) params.stiffness_ratio = o.stiffness_ratio;
+    if (app.count("--skin")) params.skin = o.skin;
+    if (app.count("--preparation-time")) params.preparation_time = o.preparation_time;
+    if (app.count("--checkpoint-every")) params.checkpoint_strain = o.checkpoint_every;
+  }
+  params.validate();
+
+  if (!resuming) {
+    if (fs::exists(dir) && !fs::is_directory(dir))
+      throw std::invalid_argument("--out: '" + dir.string() + "' exists and is not a directory");
+    if (fs::is_directory(dir) && !fs::is_empty(dir) && !o.force)
+      throw std::invalid_argument("--out: '" + dir.string() +
+                                  "' is not empty; use --force to overwrite, or --resume to continue an interrupted run");
+  }
+  // All input is valid: from here on the directory is written.
+  auto run = resuming ? std::make_unique<dem::ShearRun>(params, dir / "checkpoint.h5") : std::make_unique<dem::ShearRun>(params);
+  if (!resuming) {
+    if (o.force && fs::is_directory(dir))
+      for (const char* name : {"summary.json", "run.h5", "run.xmf", "checkpoint.h5", "inputs.json"}) fs::remove(dir / name);
+    fs::create_directories(dir);
+    common::write_text_atomically(dir / "inputs.json", dem::resolved_inputs(params).dump(2) + "\n");
+  }
+
+  std::signal(SIGINT, request_stop);
+  std::signal(SIGTERM, request_stop);
+  ProgressBar bar(!o.quiet && ::isatty(STDERR_FILENO));
+  dem::ShearRun::Callbacks callbacks;
+  callbacks.checkpoint = [&] { run->save_checkpoint(dir / "checkpoint.h5"); };
+  callbacks.progress = [&](const dem::RunProgress& p) {
+    if (p.phase == dem::RunPhase::preparation)
+      bar.update(0.1 * p.preparation_fraction, fmt::format("preparing  t = {:.1f} t_i", p.time));
+    else
+      bar.update(0.1 + 0.9 * p.strain / p.total_strain, fmt::format("{:<11} strain {:.2f}/{:.2f}", to_string(p.phase), p.strain, p.total_strain));
+  };
+  const bool finished = run->advance(callbacks, &stop_requested);
+  bar.finish();
+  if (!finished) {
+    run->save_checkpoint(dir / "checkpoint.h5");
+    fmt::print(stderr, "granmix shear: stopped at strain {:.3f}; checkpoint written, continue with: granmix shear --resume {}\n",
+               run->cell().strain(), dir.string());
+    return exit_failure;
+  }
+  run->save_checkpoint(dir / "checkpoint.h5");
+  run->write_results(dir / "run.h5");
+  dem::write_grains_xdmf(dir / "run.xmf", "run.h5", run->cell().particles().size(), run->cell().time());
+  const json summary = summary_json(*run, dir);
+  common::write_text_atomically(dir / "summary.json", summary.dump(2) + "\n");  // last: marks completion
+
+  const auto& r = summary["rheology"];
+  const auto& perf = summary["performance"];
+  fmt::print("granmix shear: I = {} C = {} grains {}x{} strain {} (after {} transient)\n", params.inertial_number,
+             params.cohesion_number, params.grains_x, params.grains_y, params.measure_strain, params.transient_strain);
+  fmt::print("  mu              = {:.4f} ± {:.4f}\n", r["mu"].get<double>(), r["mu_err"].get<double>());
+  fmt::print("  phi             = {:.4f} ± {:.4f}\n", r["phi"].get<double>(), r["phi_err"].get<double>());
+  fmt::print("  coordination Z  = {:.3f} ± {:.3f}\n", r["coordination"].get<double>(), r["coordination_err"].get<double>());
+  fmt::print("  sigma_yy / P    = {:.4f} ± {:.4f}\n", r["sigma_yy_over_P"].get<double>(), r["sigma_yy_over_P_err"].get<double>());
+  fmt::print("  speed           = {:.3g} particle-steps/s ({} steps, {:.1f} s, {} thread{})\n",
+             perf["particle_steps_per_second"].get<double>(), perf["steps"].get<long long>(),
+             perf["wall_seconds"].get<double>(), params.threads, params.threads > 1 ? "s" : "");
+  fmt::print("  results in {}/ (summary.json, run.h5, run.xmf)\n", dir.string());
+  return exit_success;
+}
+
+}  // namespace
+
+Subcommand add_shear_command(CLI::App& parent) {
+  auto* app = parent.add_subcommand("shear", "Run the Lees–Edwards plane-shear DEM cell (paper §2) and measure its rheology");
+  auto options = std::make_shared<ShearOptions>();
+  const dem::ShearCellParameters defaults;
+  app->add_option("-I,--inertial-number", options->inertial_number, "inertial number I = γ̇ t_i, in (0, 1]")
+      ->default_val(defaults.inertial_number);
+  app->add_option("-C,--cohesion-number", options->cohesion_number, "cohesion number C = f0/(Pd²), in [0, 100]")
+      ->default_val(defaults.cohesion_number);
+  app->add_option("--grains", options->grains, "grains across x high, e.g. 40x40 (paper: 100x100)")->default_str("40x40");
+  app->add_option("--strain", options->strain, "measured strain after the transient")->default_val(defaults.measure_strain);
+  app->add_option("--transient-strain", options->transient_strain, "sheared strain discarded before measuring")
+      ->default_val(defaults.transient_strain);
+  app->add_option("--seed", options->seed, "random seed of the initial packing")->default_val(defaults.seed);
+  app->add_option("--threads", options->threads, "OpenMP threads")->default_val(defaults.threads);
+  app->add_option("--out", options->out, "output directory");
+  app->add_option("--resume", options->resume, "continue the interrupted run in this directory");
+  app->add_option("--config", options->config, "TOML file of parameter keys (see docs/dem-output.md)");
+  app->add_option("--checkpoint-every", options->checkpoint_every, "strain between checkpoints")
+      ->default_val(defaults.checkpoint_strain);
+  app->add_option("--friction-cap", options->friction_cap, "normal load capping Coulomb friction: elastic (k_n δ) or total (f_n)")
+      ->default_str("elastic");
+  app->add_option("--barostat-time", options->barostat_time, "barostat time τ_p [t_i]")->default_val(defaults.barostat_time);
+  app->add_option("--steps-per-contact-time", options->steps_per_contact_time, "dt = t_c(0.8d pair)/n")
+      ->default_val(defaults.steps_per_contact_time);
+  app->add_option("--stiffness-ratio", options->stiffness_ratio, "k_t/k_n")->default_val(defaults.stiffness_ratio);
+  app->add_option("--skin", options->skin, "Verlet skin [d]")->default_val(defaults.skin);
+  app->add_option("--preparation-time", options->preparation_time, "compression time at zero shear [t_i]")
+      ->default_val(defaults.preparation_time);
+  app->add_flag("--force", options->force, "overwrite a non-empty output directory");
+  app->add_flag("--quiet", options->quiet, "no progress bar");
+  return {app, [app, options] { return run_shear(*app, *options); }};
+}
+
 }  // namespace granmix::apps

@@ -4,5 +4,6 @@ granmix_add_library(dem
   packing.cpp
   neighbor_list.cpp
   shear_cell.cpp
-  shear_run.cpp)
-target_link_libraries(granmix_dem PUBLIC granmix::common OpenMP::OpenMP_CXX PRIVATE fmt::fmt)
+  shear_run.cpp
+  parameters_json.cpp)
+target_link_libraries(granmix_dem PUBLIC granmix::common OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
