@@ -19,6 +19,8 @@
 #include "common/output_dir.hpp"
 #include "common/version.hpp"
 #include "dem/parameters_json.hpp"
+#include "dem/diffusion_observer.hpp"
+#include "dem/mixing_observer.hpp"
 #include "dem/shear_run.hpp"
 
 namespace granmix::apps {
@@ -62,7 +64,34 @@ std::pair<int, int> parse_grains(const std::string& text) {
   return {std::stoi(match[1]), std::stoi(match[2])};
 }
 
-json summary_json(const dem::ShearRun& run, const fs::path& dir) {
+json diffusion_json(const dem::DiffusionSummary& d) {
+  // Reported in the paper's units: δv/(γ̇d), Ψ/t_i, D/(γ̇d²) (d = t_i = 1, γ̇ = I).
+  const double g = d.shear_rate;
+  auto direction = [&](const dem::DirectionalDiffusion& v) {
+    return json{{"delta_v", v.delta_v / g},           {"delta_v_err", v.delta_v_err / g},
+                {"psi", v.psi},                       {"psi_err", v.psi_err},
+                {"psi_cutoff", v.psi_cutoff},         {"psi_reached_zero", v.psi_reached_zero},
+                {"D_einstein", v.D_einstein / g},     {"D_einstein_err", v.D_einstein_err / g},
+                {"D_green_kubo", v.D_green_kubo / g}, {"D_green_kubo_err", v.D_green_kubo_err / g}};
+  };
+  json out = direction(d.y);
+  out["D_xx"] = d.x.D_einstein / g;
+  out["D_xx_err"] = d.x.D_einstein_err / g;
+  out["x"] = direction(d.x);
+  out["fit_window_strain"] = {d.fit_window_start * g, d.fit_window_end * g};
+  out["fit_window_short"] = d.fit_window_short;
+  out["units"] = "delta_v in gamma_dot*d, psi and psi_cutoff in t_i, D in gamma_dot*d^2; x relative to the mean flow";
+  out["psi_rule"] = "integral of the normalised VACF up to its first zero crossing";
+  return out;
+}
+
+json mixing_json(const dem::MixingSeries& m) {
+  return json{{"strain", m.strain}, {"sigma2", m.sigma2}, {"mixing_index", m.mixing_index}, {"bins", m.bins},
+              {"units", "sigma2 in d^2; strain since the colouring at the start of measurement"}};
+}
+
+json summary_json(const dem::ShearRun& run, const fs::path& dir, const dem::DiffusionObserver* diffusion,
+                  const dem::MixingObserver* mixing) {
   const auto rheology = run.rheology();
   const auto& cell = run.cell();
   const auto& params = run.parameters();
@@ -90,6 +119,8 @@ json summary_json(const dem::ShearRun& run, const fs::path& dir) {
       {"threads", params.threads},
       {"neighbor_list_builds", cell.neighbor_list().builds()}};
   summary["units"] = "mu, phi, coordination dimensionless; sigma in P; lengths in d; times in t_i";
+  if (diffusion) summary["diffusion"] = diffusion_json(diffusion->summary());
+  if (mixing) summary["mixing"] = mixing_json(mixing->series());
   summary["files"] = {{"results", "run.h5"}, {"paraview", "run.xmf"}, {"checkpoint", "checkpoint.h5"},
                       {"inputs", "inputs.json"}, {"directory", dir.string()}};
   return summary;
@@ -163,6 +194,13 @@ int run_shear(CLI::App& app, const ShearOptions& o) {
     common::write_text_atomically(dir / "inputs.json", dem::resolved_inputs(params).dump(2) + "\n");
   }
 
+  auto diffusion_owner = std::make_unique<dem::DiffusionObserver>(params, dem::default_diffusion_settings(params));
+  auto mixing_owner = std::make_unique<dem::MixingObserver>(dem::default_mixing_settings(params));
+  const auto* diffusion = diffusion_owner.get();
+  const auto* mixing = mixing_owner.get();
+  run->add_observer(std::move(diffusion_owner));
+  run->add_observer(std::move(mixing_owner));
+
   std::signal(SIGINT, request_stop);
   std::signal(SIGTERM, request_stop);
   ProgressBar bar(!o.quiet && ::isatty(STDERR_FILENO));
@@ -185,7 +223,7 @@ int run_shear(CLI::App& app, const ShearOptions& o) {
   run->save_checkpoint(dir / "checkpoint.h5");
   run->write_results(dir / "run.h5");
   dem::write_grains_xdmf(dir / "run.xmf", "run.h5", run->cell().particles().size(), run->cell().time());
-  const json summary = summary_json(*run, dir);
+  const json summary = summary_json(*run, dir, diffusion, mixing);
   common::write_text_atomically(dir / "summary.json", summary.dump(2) + "\n");  // last: marks completion
 
   const auto& r = summary["rheology"];
@@ -196,6 +234,13 @@ int run_shear(CLI::App& app, const ShearOptions& o) {
   fmt::print("  phi             = {:.4f} ± {:.4f}\n", r["phi"].get<double>(), r["phi_err"].get<double>());
   fmt::print("  coordination Z  = {:.3f} ± {:.3f}\n", r["coordination"].get<double>(), r["coordination_err"].get<double>());
   fmt::print("  sigma_yy / P    = {:.4f} ± {:.4f}\n", r["sigma_yy_over_P"].get<double>(), r["sigma_yy_over_P_err"].get<double>());
+  const auto& d = summary["diffusion"];
+  fmt::print("  delta_v/(γ̇d)    = {:.4f} ± {:.4f}\n", d["delta_v"].get<double>(), d["delta_v_err"].get<double>());
+  fmt::print("  Psi/t_i         = {:.4f} ± {:.4f}\n", d["psi"].get<double>(), d["psi_err"].get<double>());
+  fmt::print("  D_einstein/(γ̇d²) = {:.4f} ± {:.4f}  (fit over strain {:.2f}–{:.2f})\n", d["D_einstein"].get<double>(),
+             d["D_einstein_err"].get<double>(), d["fit_window_strain"][0].get<double>(), d["fit_window_strain"][1].get<double>());
+  fmt::print("  D_green_kubo/(γ̇d²) = {:.4f} ± {:.4f}   D_xx/(γ̇d²) = {:.4f}\n", d["D_green_kubo"].get<double>(),
+             d["D_green_kubo_err"].get<double>(), d["D_xx"].get<double>());
   fmt::print("  speed           = {:.3g} particle-steps/s ({} steps, {:.1f} s, {} thread{})\n",
              perf["particle_steps_per_second"].get<double>(), perf["steps"].get<long long>(),
              perf["wall_seconds"].get<double>(), params.threads, params.threads > 1 ? "s" : "");

@@ -5,5 +5,9 @@ granmix_add_library(dem
   neighbor_list.cpp
   shear_cell.cpp
   shear_run.cpp
-  parameters_json.cpp)
+  parameters_json.cpp
+  correlator.cpp
+  diffusion_analysis.cpp
+  diffusion_observer.cpp
+  mixing_observer.cpp)
 target_link_libraries(granmix_dem PUBLIC granmix::common OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json PRIVATE fmt::fmt)

@@ -91,7 +91,8 @@ void ShearCell::step() {
     p.omega[i] += half_dt * p.torque[i] * p.inv_inertia[i];
     const double dx = p.vx[i] * dt;
     const double dy = p.vy[i] * dt;
-    const double nonaffine_dx = (p.vx[i] - shear_rate * (p.y[i] - mid_height)) * dt;
+    // The mean flow at the step's mid-height (midpoint rule: exact for straight motion).
+    const double nonaffine_dx = (p.vx[i] - shear_rate * (p.y[i] + 0.5 * dy - mid_height)) * dt;
     const double y_moved = p.y[i] + dy;
     const double remap_dy = (scale - 1.0) * y_moved;
     p.x[i] += dx;

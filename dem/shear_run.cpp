@@ -82,6 +82,7 @@ ShearRun::ShearRun(const ShearCellParameters& params) : cell_(params) {
 }
 
 ShearRun::ShearRun(const ShearCellParameters& params, const std::filesystem::path& checkpoint) : ShearRun(params) {
+  resumed_from_ = checkpoint;
   common::Hdf5File file(checkpoint, common::Hdf5File::Mode::read_only);
   const auto saved_dt = file.read_double_attribute("/", "time_step");
   if (saved_dt != cell_.time_step())
@@ -102,7 +103,13 @@ ShearRun::ShearRun(const ShearCellParameters& params, const std::filesystem::pat
   });
 }
 
-void ShearRun::add_observer(std::unique_ptr<Observer> observer) { observers_.push_back(std::move(observer)); }
+void ShearRun::add_observer(std::unique_ptr<Observer> observer) {
+  if (!resumed_from_.empty()) {
+    common::Hdf5File file(resumed_from_, common::Hdf5File::Mode::read_only);
+    observer->load(file, "observers/" + observer->name());
+  }
+  observers_.push_back(std::move(observer));
+}
 
 double ShearRun::phase_end() const {
   const auto& params = cell_.parameters();

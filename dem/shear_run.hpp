@@ -51,6 +51,7 @@ class ShearRun {
   // Continue from a checkpoint written by save_checkpoint (the parameters must be those of the run).
   ShearRun(const ShearCellParameters& params, const std::filesystem::path& checkpoint);
 
+  // Observers added to a resumed run get their saved state back from the checkpoint.
   void add_observer(std::unique_ptr<Observer> observer);
 
   // Advances until the run is finished, `stop` becomes true, or `max_steps` more steps are done.
@@ -88,6 +89,7 @@ class ShearRun {
   std::int64_t checkpoint_every_steps_ = 1;
   TimeSeries series_;
   std::vector<std::unique_ptr<Observer>> observers_;
+  std::filesystem::path resumed_from_;  // empty for a fresh run
   double wall_seconds_ = 0.0;  // accumulated over all processes that ran this run
   std::int64_t steps_in_this_process_ = 0;
 };
