@@ -71,7 +71,7 @@ void set_parameter(ShearCellParameters& params, const std::string& name, const n
   };
   std::visit(
       [&](auto member) {
-        using T = std::remove_reference_t<decltype(params.*member)>;
+        using T = std::remove_cvref_t<decltype(params.*member)>;
         if constexpr (std::is_same_v<T, double>) {
           if (!value.is_number()) throw wrong_type("a number");
           params.*member = value.get<double>();
@@ -97,7 +97,7 @@ nlohmann::json to_json(const ShearCellParameters& params) {
   for (const auto& key : keys()) {
     std::visit(
         [&](auto member) {
-          using T = std::remove_reference_t<decltype(params.*member)>;
+          using T = std::remove_cvref_t<decltype(params.*member)>;
           if constexpr (std::is_same_v<T, FrictionCap>)
             out[key.name] = to_string(params.*member);
           else

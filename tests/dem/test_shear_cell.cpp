@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "common/hdf5_file.hpp"
+#include "dem/diffusion_observer.hpp"
 #include "dem/shear_run.hpp"
 
 using namespace granmix::dem;
@@ -165,4 +166,28 @@ TEST(ShearCell, SmallShearedCellReachesDenseSteadyFlow) {
   }
   const double slope = (n * syv - sy * sv) / (n * syy - sy * sy);
   EXPECT_NEAR(slope, cell.box().shear_rate, 0.15 * cell.box().shear_rate);
+}
+
+// Green–Kubo (δv²Ψ, eq 7) and Einstein (eq 6) diffusivities of one short run agree within three
+// combined standard errors. (A 256-grain cell at I = 0.2 over 10 strains: observed 0.103 ± 0.015
+// against 0.128 ± 0.011, i.e. 1.3σ apart.)
+TEST(ShearCell, EinsteinAndGreenKuboDiffusivitiesAgree) {
+  constexpr double allowed_sigmas = 3.0;
+  auto params = small_cell(16);
+  params.inertial_number = 0.2;
+  params.transient_strain = 2.0;
+  params.measure_strain = 10.0;
+  ShearRun run(params);
+  auto observer = std::make_unique<DiffusionObserver>(params, default_diffusion_settings(params));
+  const auto* diffusion = observer.get();
+  run.add_observer(std::move(observer));
+  ASSERT_TRUE(run.advance({}));
+  const auto d = diffusion->summary().y;
+  ASSERT_GT(d.D_einstein, 0.0);
+  ASSERT_GT(d.D_einstein_err, 0.0);
+  ASSERT_GT(d.D_green_kubo_err, 0.0);
+  const double combined = std::hypot(d.D_einstein_err, d.D_green_kubo_err);
+  EXPECT_LT(std::abs(d.D_einstein - d.D_green_kubo), allowed_sigmas * combined)
+      << "D_einstein " << d.D_einstein << " ± " << d.D_einstein_err << ", D_green_kubo " << d.D_green_kubo << " ± "
+      << d.D_green_kubo_err;
 }
