@@ -1,0 +1,103 @@
+#pragma once
+// The calibrated cluster law of the paper (eqs 8–10):
+//   δv/(γ̇d) = α(C) I^−a,  Ψ/t_i = β(C) I^−b,  α(C) = α0 + α1 C,  β(C) = β0 + β1 C,
+//   D = δv² Ψ = d²γ̇ α²β I^(1−2a−b)   (eq 10; a = 0.5, b = 0.75 gives D = d²γ̇ α²β / I^0.75),
+// with the cluster reading ℓ = δv/γ̇ (size) and T = Ψ (lifetime), D = (ℓγ̇T)²/T (eq 9).
+// t_i = d sqrt(ρ/P) and I = γ̇ t_i. The law refuses I ≤ 0 and C < 0, and says when it is evaluated
+// outside the (I, C) range it was calibrated on. In 2D the measured Ψ and D grow with the cell size, so
+// the law carries the cell it was calibrated in.
+#include <string>
+
+#include "closure/diffusivity_law.hpp"
+
+namespace granmix::closure {
+
+// c(C) = intercept + slope · C, with standard errors.
+struct LinearInCohesion {
+  double intercept = 0.0;
+  double intercept_err = 0.0;
+  double slope = 0.0;
+  double slope_err = 0.0;
+  double at(double cohesion_number) const { return intercept + slope * cohesion_number; }
+};
+
+// The (I, C) box the calibration runs covered.
+struct CalibrationRange {
+  double inertial_min = 0.0;
+  double inertial_max = 0.0;
+  double cohesion_min = 0.0;
+  double cohesion_max = 0.0;
+  bool contains(double inertial_number, double cohesion_number) const;
+  void validate() const;  // 0 < I_min ≤ I_max, 0 ≤ C_min ≤ C_max, all finite
+};
+
+// The DEM cell the calibration was measured in: grains across x and y, and the range of the cell
+// height L_y [d] over the runs (L_y follows the packing fraction, which depends on I and C).
+struct CalibrationCell {
+  int grains_x = 0;
+  int grains_y = 0;
+  double length_y_min = 0.0;
+  double length_y_max = 0.0;
+  std::string describe() const;  // e.g. "40x40 grains, L_y = 41.2..43.0 d"
+  void validate() const;
+};
+
+// Which exponents the law uses: the paper's fixed (0.5, 0.75) or those fitted freely.
+enum class ExponentChoice { paper_fixed, fitted_free };
+std::string to_string(ExponentChoice choice);
+
+struct CalibratedLawParameters {
+  // The paper's exponents (eq 8), used with ExponentChoice::paper_fixed.
+  static constexpr double paper_delta_v_exponent = 0.5;
+  static constexpr double paper_psi_exponent = 0.75;
+
+  LinearInCohesion alpha;                        // δv prefactor α(C) [-]
+  LinearInCohesion beta;                         // Ψ prefactor β(C) [-]
+  double delta_v_exponent = paper_delta_v_exponent;  // a in δv/(γ̇d) = α I^−a
+  double psi_exponent = paper_psi_exponent;          // b in Ψ/t_i = β I^−b
+  ExponentChoice exponents = ExponentChoice::paper_fixed;
+  CalibrationRange range;
+  CalibrationCell cell;
+
+  // Throws std::invalid_argument naming the key, value and valid range: finite coefficients, α and β
+  // positive over the calibrated C range, exponents finite.
+  void validate() const;
+};
+
+// Everything the law says at one state (DEM units, or any consistent units of d, ρ, P).
+struct ClusterLawValues {
+  double inertial_number = 0.0;         // I = γ̇ d sqrt(ρ/P)
+  double velocity_fluctuation = 0.0;    // δv [d/t_i] (eq 8)
+  double persistence_time = 0.0;        // Ψ [t_i] (eq 8)
+  double cluster_size = 0.0;            // ℓ = δv/γ̇ [d] (eq 9)
+  double cluster_lifetime = 0.0;        // T = Ψ [t_i] (eq 9)
+  double diffusivity = 0.0;             // D = δv²Ψ [d²/t_i] (eq 10)
+  bool inside_calibrated_range = true;  // (I, C) inside CalibrationRange
+};
+
+class CalibratedDiffusivity final : public DiffusivityLaw {
+ public:
+  explicit CalibratedDiffusivity(CalibratedLawParameters parameters);
+
+  // D [d²/t_i], eq 10. Throws std::invalid_argument for I ≤ 0 or C < 0 (or an invalid state).
+  double diffusivity(const LocalFlowState& state) const override;
+  std::string name() const override;
+
+  // All of δv, Ψ, ℓ, T, D and the range flag at once.
+  ClusterLawValues evaluate(const LocalFlowState& state) const;
+  double velocity_fluctuation(const LocalFlowState& state) const { return evaluate(state).velocity_fluctuation; }
+  double persistence_time(const LocalFlowState& state) const { return evaluate(state).persistence_time; }
+  double cluster_size(const LocalFlowState& state) const { return evaluate(state).cluster_size; }
+  double cluster_lifetime(const LocalFlowState& state) const { return evaluate(state).cluster_lifetime; }
+  // False when (I, C) lies outside the calibrated range (the value is then an extrapolation).
+  bool inside_calibrated_range(const LocalFlowState& state) const;
+
+  const CalibratedLawParameters& parameters() const { return parameters_; }
+  const CalibrationCell& calibration_cell() const { return parameters_.cell; }
+  const CalibrationRange& calibration_range() const { return parameters_.range; }
+
+ private:
+  CalibratedLawParameters parameters_;
+};
+
+}  // namespace granmix::closure

@@ -1,0 +1,282 @@
+#include "closure/closure_file.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "common/output_dir.hpp"
+#include "common/version.hpp"
+
+namespace granmix::closure {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// NaN (e.g. χ²/ν of an exactly determined fit) is written as null.
+json finite_or_null(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
+
+json interval_json(const Interval& interval, int resamples) {
+  if (resamples == 0) return nullptr;
+  return json::array({interval.low, interval.high});
+}
+
+json power_law_json(const PowerLawFit& fit, const char* prefactor_key, const char* exponent_key) {
+  json out;
+  out[prefactor_key] = fit.prefactor;
+  out[std::string(prefactor_key) + "_err"] = fit.prefactor_err;
+  out[exponent_key] = fit.exponent;
+  out[std::string(exponent_key) + "_err"] = fit.exponent_err;
+  out["reduced_chi2"] = finite_or_null(fit.quality.reduced_chi_square());
+  return out;
+}
+
+json line_json(const LinearFit& fit, const char* intercept_key, const char* slope_key, const Interval& intercept_ci,
+               const Interval& slope_ci, int resamples) {
+  const std::string i(intercept_key), s(slope_key);
+  return {{i, fit.intercept},
+          {i + "_err", fit.intercept_err},
+          {s, fit.slope},
+          {s + "_err", fit.slope_err},
+          {i + "_ci", interval_json(intercept_ci, resamples)},
+          {s + "_ci", interval_json(slope_ci, resamples)},
+          {"covariance", fit.covariance},
+          {"reduced_chi2", finite_or_null(fit.quality.reduced_chi_square())}};
+}
+
+// ---- reading ----------------------------------------------------------------------------------
+
+struct Reader {
+  fs::path file;
+
+  [[noreturn]] void fail(const std::string& key, const std::string& why) const {
+    throw std::invalid_argument(file.string() + ": key '" + key + "' " + why);
+  }
+  const json& child(const json& node, const std::string& parent, const std::string& key) const {
+    if (!node.is_object() || !node.contains(key)) fail(parent.empty() ? key : parent + "." + key, "is missing");
+    return node.at(key);
+  }
+  double finite(const json& node, const std::string& parent, const std::string& key) const {
+    const json& value = child(node, parent, key);
+    const std::string name = parent.empty() ? key : parent + "." + key;
+    if (!value.is_number()) fail(name, "must be a number, got " + value.dump());
+    const double v = value.get<double>();
+    if (!std::isfinite(v)) fail(name, "is not finite");
+    return v;
+  }
+  int integer(const json& node, const std::string& parent, const std::string& key) const {
+    const json& value = child(node, parent, key);
+    if (!value.is_number_integer()) fail(parent + "." + key, "must be an integer, got " + value.dump());
+    return value.get<int>();
+  }
+};
+
+json parse_file(const fs::path& path) {
+  if (!fs::exists(path)) throw std::invalid_argument(path.string() + ": file does not exist");
+  try {
+    return json::parse(common::read_text_file(path));
+  } catch (const json::exception& e) {
+    throw std::invalid_argument(path.string() + ": not valid JSON: " + e.what());
+  }
+}
+
+LinearInCohesion read_line(const Reader& r, const json& node, const std::string& parent, const char* intercept_key,
+                           const char* slope_key) {
+  const json& block = r.child(node, "", parent);
+  const std::string i(intercept_key), s(slope_key);
+  return {r.finite(block, parent, i), r.finite(block, parent, i + "_err"), r.finite(block, parent, s),
+          r.finite(block, parent, s + "_err")};
+}
+
+CalibratedLawParameters read_calibrated(const Reader& r, const json& doc, ExponentChoice choice) {
+  CalibratedLawParameters p;
+  p.exponents = choice;
+  const json& exponents = r.child(doc, "", "exponents");
+  if (choice == ExponentChoice::paper_fixed) {
+    p.alpha = read_line(r, doc, "alpha", "a0", "a1");
+    p.beta = read_line(r, doc, "beta", "b0", "b1");
+  } else {
+    const Reader nested{r.file};
+    p.alpha = read_line(nested, exponents, "alpha", "a0", "a1");
+    p.beta = read_line(nested, exponents, "beta", "b0", "b1");
+    p.delta_v_exponent = r.finite(exponents, "exponents", "delta_v");
+    p.psi_exponent = r.finite(exponents, "exponents", "psi");
+  }
+  const json& range = r.child(doc, "", "range");
+  p.range = {r.finite(range, "range", "I_min"), r.finite(range, "range", "I_max"), r.finite(range, "range", "C_min"),
+             r.finite(range, "range", "C_max")};
+  const json& cell = r.child(doc, "", "calibration_cell");
+  p.cell = {r.integer(cell, "calibration_cell", "grains_x"), r.integer(cell, "calibration_cell", "grains_y"),
+            r.finite(cell, "calibration_cell", "Ly_min"), r.finite(cell, "calibration_cell", "Ly_max")};
+  try {
+    p.validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(r.file.string() + ": " + e.what());
+  }
+  return p;
+}
+
+}  // namespace
+
+ClosureLawChoice closure_law_choice_from_string(const std::string& text) {
+  if (text == "paper") return ClosureLawChoice::calibrated_paper_exponents;
+  if (text == "free") return ClosureLawChoice::calibrated_free_exponents;
+  if (text == "bagnold") return ClosureLawChoice::fitted_bagnold;
+  throw std::invalid_argument("law = '" + text + "' is invalid; valid: paper, free, bagnold");
+}
+
+std::string closure_json_text(const Calibration& c, const std::vector<std::string>& missing_cases) {
+  const int n = c.bootstrap.resamples;
+  const auto& boot = c.bootstrap;
+  json doc;
+  doc["alpha"] = line_json(c.alpha, "a0", "a1", boot.alpha0, boot.alpha1, n);
+  doc["beta"] = line_json(c.beta, "b0", "b1", boot.beta0, boot.beta1, n);
+  doc["exponents"] = {
+      {"delta_v", c.delta_v_shared.exponent},
+      {"delta_v_err", c.delta_v_shared.exponent_err},
+      {"delta_v_ci", interval_json(boot.delta_v_exponent, n)},
+      {"delta_v_reduced_chi2", finite_or_null(c.delta_v_shared.quality.reduced_chi_square())},
+      {"psi", c.psi_shared.exponent},
+      {"psi_err", c.psi_shared.exponent_err},
+      {"psi_ci", interval_json(boot.psi_exponent, n)},
+      {"psi_reduced_chi2", finite_or_null(c.psi_shared.quality.reduced_chi_square())},
+      {"alpha", line_json(c.alpha_free, "a0", "a1", boot.alpha0_free, boot.alpha1_free, n)},
+      {"beta", line_json(c.beta_free, "b0", "b1", boot.beta0_free, boot.beta1_free, n)}};
+  doc["bagnold_b"] = {{"b", c.bagnold.value},
+                      {"b_err", c.bagnold.value_err},
+                      {"b_ci", interval_json(boot.bagnold_b, n)},
+                      {"reduced_chi2", finite_or_null(c.bagnold.quality.reduced_chi_square())}};
+  json levels = json::array();
+  for (std::size_t g = 0; g < c.per_cohesion.size(); ++g) {
+    const auto& level = c.per_cohesion[g];
+    json entry = {{"C", level.cohesion_number},
+                  {"cases", level.cases},
+                  {"fixed", {{"delta_v", power_law_json(level.delta_v_fixed, "alpha", "a")},
+                             {"psi", power_law_json(level.psi_fixed, "beta", "b")}}},
+                  {"free", nullptr},
+                  {"shared_exponents",
+                   {{"alpha", c.delta_v_shared.prefactor[g]},
+                    {"alpha_err", c.delta_v_shared.prefactor_err[g]},
+                    {"beta", c.psi_shared.prefactor[g]},
+                    {"beta_err", c.psi_shared.prefactor_err[g]}}}};
+    if (level.delta_v_free && level.psi_free)
+      entry["free"] = {{"delta_v", power_law_json(*level.delta_v_free, "alpha", "a")},
+                       {"psi", power_law_json(*level.psi_free, "beta", "b")}};
+    levels.push_back(entry);
+  }
+  doc["per_cohesion"] = levels;
+  doc["range"] = {{"I_min", c.range.inertial_min},
+                  {"I_max", c.range.inertial_max},
+                  {"C_min", c.range.cohesion_min},
+                  {"C_max", c.range.cohesion_max}};
+  doc["calibration_cell"] = {{"grains_x", c.cell.grains_x},
+                             {"grains_y", c.cell.grains_y},
+                             {"Ly_min", c.cell.length_y_min},
+                             {"Ly_max", c.cell.length_y_max},
+                             {"note", "in 2D the measured Psi and D grow with the cell size; apply this closure to "
+                                      "cells of this size or state the extrapolation"}};
+  json cases = json::array();
+  for (const auto& m : c.cases)
+    cases.push_back({{"name", m.name},
+                     {"I", m.inertial_number},
+                     {"C", m.cohesion_number},
+                     {"grains", std::to_string(m.grains_x) + "x" + std::to_string(m.grains_y)},
+                     {"strain", m.measure_strain},
+                     {"transient_strain", m.transient_strain},
+                     {"seed", m.seed},
+                     {"Ly", m.length_y},
+                     {"delta_v", m.delta_v},
+                     {"delta_v_err", m.delta_v_err},
+                     {"psi", m.psi},
+                     {"psi_err", m.psi_err},
+                     {"D_einstein", m.d_einstein},
+                     {"D_einstein_err", m.d_einstein_err},
+                     {"D_green_kubo", m.d_green_kubo},
+                     {"D_green_kubo_err", m.d_green_kubo_err}});
+  doc["cases"] = cases;
+  doc["fit"] = {{"method", "weighted least squares in log-log; errors from the covariance, scaled by "
+                           "sqrt(reduced chi2) when it exceeds 1; *_ci are bootstrap percentile intervals "
+                           "over cases resampled within each C"},
+                {"bootstrap_resamples", boot.resamples},
+                {"bootstrap_rejected", boot.rejected},
+                {"bootstrap_seed", c.options.bootstrap_seed},
+                {"confidence", c.options.confidence},
+                {"missing_cases", missing_cases},
+                {"units", "delta_v in gamma_dot d, psi in t_i, D in gamma_dot d^2"},
+                {"version", granmix::version_string}};
+  return doc.dump(2) + "\n";
+}
+
+CalibratedLawParameters load_calibrated_law(const fs::path& path, ExponentChoice choice) {
+  const json doc = parse_file(path);
+  return read_calibrated(Reader{path}, doc, choice);
+}
+
+std::unique_ptr<DiffusivityLaw> load_closure(const fs::path& path, ClosureLawChoice choice) {
+  const json doc = parse_file(path);
+  const Reader r{path};
+  if (!doc.is_object()) throw std::invalid_argument(path.string() + ": a closure file must be a JSON object");
+  auto wrap = [&](auto&& make) -> std::unique_ptr<DiffusivityLaw> {
+    try {
+      return make();
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      if (what.rfind(path.string(), 0) == 0) throw;
+      throw std::invalid_argument(path.string() + ": " + what);
+    }
+  };
+  if (doc.contains("law")) {  // a hand-written comparison law
+    const json& law = doc.at("law");
+    const std::string kind = law.is_string() ? law.get<std::string>() : law.dump();
+    if (kind == "constant") return wrap([&] { return std::make_unique<ConstantDiffusivity>(r.finite(doc, "", "D")); });
+    if (kind == "bagnold") return wrap([&] { return std::make_unique<BagnoldDiffusivity>(r.finite(doc, "", "b")); });
+    r.fail("law", "= " + kind + " is invalid; valid: constant, bagnold (or no 'law' key for a calibration's closure.json)");
+  }
+  switch (choice) {
+    case ClosureLawChoice::calibrated_paper_exponents:
+      return std::make_unique<CalibratedDiffusivity>(read_calibrated(r, doc, ExponentChoice::paper_fixed));
+    case ClosureLawChoice::calibrated_free_exponents:
+      return std::make_unique<CalibratedDiffusivity>(read_calibrated(r, doc, ExponentChoice::fitted_free));
+    case ClosureLawChoice::fitted_bagnold: {
+      const json& block = r.child(doc, "", "bagnold_b");
+      return wrap([&] { return std::make_unique<BagnoldDiffusivity>(r.finite(block, "bagnold_b", "b")); });
+    }
+  }
+  throw std::logic_error("unhandled closure law choice");
+}
+
+CaseMeasurement read_case_summary(const fs::path& summary_json, const std::string& case_name) {
+  const json doc = parse_file(summary_json);
+  const Reader r{summary_json};
+  CaseMeasurement m;
+  m.name = case_name;
+  const json& inputs = r.child(doc, "", "inputs");
+  const json& parameters = r.child(inputs, "inputs", "parameters");
+  const std::string p = "inputs.parameters";
+  m.inertial_number = r.finite(parameters, p, "inertial_number");
+  m.cohesion_number = r.finite(parameters, p, "cohesion_number");
+  m.grains_x = r.integer(parameters, p, "grains_x");
+  m.grains_y = r.integer(parameters, p, "grains_y");
+  m.measure_strain = r.finite(parameters, p, "measure_strain");
+  m.transient_strain = r.finite(parameters, p, "transient_strain");
+  const json& seed = r.child(parameters, p, "seed");
+  if (!seed.is_number_unsigned() && !seed.is_number_integer()) r.fail(p + ".seed", "must be an integer");
+  m.seed = seed.get<std::uint64_t>();
+  m.length_y = r.finite(r.child(inputs, "inputs", "box"), "inputs.box", "Ly");
+  const json& diffusion = r.child(doc, "", "diffusion");
+  const std::string d = "diffusion";
+  m.delta_v = r.finite(diffusion, d, "delta_v");
+  m.delta_v_err = r.finite(diffusion, d, "delta_v_err");
+  m.psi = r.finite(diffusion, d, "psi");
+  m.psi_err = r.finite(diffusion, d, "psi_err");
+  m.d_einstein = r.finite(diffusion, d, "D_einstein");
+  m.d_einstein_err = r.finite(diffusion, d, "D_einstein_err");
+  m.d_green_kubo = r.finite(diffusion, d, "D_green_kubo");
+  m.d_green_kubo_err = r.finite(diffusion, d, "D_green_kubo_err");
+  return m;
+}
+
+}  // namespace granmix::closure

@@ -1,0 +1,42 @@
+#pragma once
+// closure.json: the file a calibration writes and the continuum model reads (layout in
+// docs/calibration.md), and the reader of one DEM case's summary.json. JSON stays inside the .cpp.
+//
+// load_closure also accepts two hand-written forms for the comparison laws:
+//   {"law": "constant", "D": 0.01}      D [d²/t_i]
+//   {"law": "bagnold",  "b": 0.042}     D = b d²γ̇ (paper eq 1)
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "closure/calibration.hpp"
+#include "closure/diffusivity_law.hpp"
+
+namespace granmix::closure {
+
+// Which law to build from a calibration's closure.json.
+enum class ClosureLawChoice {
+  calibrated_paper_exponents,  // α(C), β(C) with a = 0.5, b = 0.75 (eq 10)
+  calibrated_free_exponents,   // α(C), β(C) with the fitted common exponents a, b
+  fitted_bagnold,              // D = b d²γ̇ with the b fitted to the same runs
+};
+// "paper", "free", "bagnold"; throws std::invalid_argument naming the valid choices.
+ClosureLawChoice closure_law_choice_from_string(const std::string& text);
+
+// The closure.json text of a calibration. `missing_cases` names the requested cases that did not
+// finish (recorded so that a partial sweep says so).
+std::string closure_json_text(const Calibration& calibration, const std::vector<std::string>& missing_cases = {});
+
+// Builds the law a closure file describes. Throws std::invalid_argument naming the file and the
+// missing or bad key (non-finite or out-of-range coefficient, unknown "law", unreadable JSON).
+std::unique_ptr<DiffusivityLaw> load_closure(const std::filesystem::path& path,
+                                             ClosureLawChoice choice = ClosureLawChoice::calibrated_paper_exponents);
+
+// The calibrated law's parameters from a calibration's closure.json (same errors as load_closure).
+CalibratedLawParameters load_calibrated_law(const std::filesystem::path& path, ExponentChoice choice);
+
+// Reads one `granmix shear` summary.json into a measurement. Throws std::invalid_argument naming the
+// file and the first missing or non-finite key (a summary without the `diffusion` block is incomplete).
+CaseMeasurement read_case_summary(const std::filesystem::path& summary_json, const std::string& case_name);
+
+}  // namespace granmix::closure

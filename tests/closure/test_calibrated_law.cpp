@@ -1,0 +1,192 @@
+// The calibrated law against eq 10 worked by hand, its cluster reading (eq 9), its refusals and its
+// range flag; closure.json round trip and loader errors.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "closure/calibrated_law.hpp"
+#include "closure/closure_file.hpp"
+#include "synthetic_sweep.hpp"
+
+namespace granmix::closure {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Closed-form evaluations agree to round-off of a few pow/exp calls.
+constexpr double round_off = 1e-12;
+
+CalibratedLawParameters paper_law() {
+  CalibratedLawParameters p;
+  p.alpha = {0.3, 0.01, 0.04, 0.002};
+  p.beta = {0.22, 0.01, 0.019, 0.001};
+  p.range = {0.02, 0.5, 0.0, 10.0};
+  p.cell = {40, 40, 41.0, 43.0};
+  return p;
+}
+
+LocalFlowState dem_state(double inertial_number, double cohesion_number) {
+  LocalFlowState s;
+  s.shear_rate = inertial_number;  // t_i = 1 in DEM units
+  s.cohesion_number = cohesion_number;
+  return s;
+}
+
+// DESIGN.md §2: with C = 0 the paper's law gives D/(γ̇d²) ≈ 1.05, 0.63, 0.19, 0.11, 0.033 at
+// I = 0.005, 0.01, 0.05, 0.1, 0.5 (two significant figures, hence the 1.5% tolerance).
+TEST(CalibratedLaw, MatchesTheDesignTableAtZeroCohesion) {
+  constexpr double table_rounding = 0.015;
+  const CalibratedDiffusivity law(paper_law());
+  const std::vector<std::pair<double, double>> table{{0.005, 1.05}, {0.01, 0.63}, {0.05, 0.19}, {0.1, 0.11}, {0.5, 0.033}};
+  for (const auto& [inertial, d_over] : table) {
+    const double d = law.diffusivity(dem_state(inertial, 0.0));
+    EXPECT_NEAR(d / inertial, d_over, table_rounding * d_over) << "I = " << inertial;
+  }
+}
+
+// eq 10 by hand at C = 2, I = 0.03 (d = ρ = P = 1): α = 0.38, β = 0.258,
+// D = γ̇ α² β I^(−0.75) = 0.03 · 0.1444 · 0.258 · 0.03^−0.75.
+TEST(CalibratedLaw, MatchesEquationTenByHand) {
+  const CalibratedDiffusivity law(paper_law());
+  const auto v = law.evaluate(dem_state(0.03, 2.0));
+  const double by_hand = 0.03 * 0.38 * 0.38 * 0.258 * std::pow(0.03, -0.75);
+  EXPECT_NEAR(v.diffusivity, by_hand, round_off * by_hand);
+  EXPECT_NEAR(v.velocity_fluctuation, 0.38 * 0.03 * std::pow(0.03, -0.5), round_off);  // δv = α γ̇ d I^−0.5
+  EXPECT_NEAR(v.persistence_time, 0.258 * std::pow(0.03, -0.75), round_off);         // Ψ = β t_i I^−0.75
+  EXPECT_NEAR(v.cluster_size, v.velocity_fluctuation / 0.03, round_off);              // ℓ = δv/γ̇
+  EXPECT_DOUBLE_EQ(v.cluster_lifetime, v.persistence_time);                           // T = Ψ
+  EXPECT_TRUE(v.inside_calibrated_range);
+}
+
+// In other units (d = 2, ρ = 3, P = 5, γ̇ = 0.4): I = γ̇ d sqrt(ρ/P), t_i = d sqrt(ρ/P); D = δv²Ψ = (ℓγ̇T)²/T.
+TEST(CalibratedLaw, IsDimensionallyConsistentAndObeysTheClusterReading) {
+  auto p = paper_law();
+  p.delta_v_exponent = 0.45;  // free exponents take the same formula
+  p.psi_exponent = 0.8;
+  p.exponents = ExponentChoice::fitted_free;
+  const CalibratedDiffusivity law(p);
+  LocalFlowState s;
+  s.grain_diameter = 2.0;
+  s.density = 3.0;
+  s.pressure = 5.0;
+  s.shear_rate = 0.04;
+  s.cohesion_number = 5.0;
+  const double t_i = 2.0 * std::sqrt(3.0 / 5.0);
+  const double inertial = 0.04 * t_i;
+  const auto v = law.evaluate(s);
+  EXPECT_NEAR(v.inertial_number, inertial, round_off);
+  const double alpha = 0.3 + 0.04 * 5.0, beta = 0.22 + 0.019 * 5.0;
+  const double by_hand = 4.0 * 0.04 * alpha * alpha * beta * std::pow(inertial, 1.0 - 0.9 - 0.8);
+  EXPECT_NEAR(v.diffusivity, by_hand, round_off * by_hand);
+  EXPECT_NEAR(v.diffusivity, v.velocity_fluctuation * v.velocity_fluctuation * v.persistence_time, round_off * by_hand);
+  const double ell_gamma_t = v.cluster_size * s.shear_rate * v.cluster_lifetime;
+  EXPECT_NEAR(v.diffusivity, ell_gamma_t * ell_gamma_t / v.cluster_lifetime, round_off * by_hand);
+}
+
+TEST(CalibratedLaw, RefusesZeroShearAndNegativeCohesionAndFlagsExtrapolation) {
+  const CalibratedDiffusivity law(paper_law());
+  EXPECT_THROW(law.diffusivity(dem_state(0.0, 1.0)), std::invalid_argument);
+  EXPECT_THROW(law.diffusivity(dem_state(0.1, -0.5)), std::invalid_argument);
+  EXPECT_TRUE(law.inside_calibrated_range(dem_state(0.1, 5.0)));
+  EXPECT_FALSE(law.inside_calibrated_range(dem_state(0.005, 5.0)));  // below I_min
+  EXPECT_FALSE(law.inside_calibrated_range(dem_state(0.1, 12.0)));   // above C_max
+  EXPECT_FALSE(law.evaluate(dem_state(0.9, 0.0)).inside_calibrated_range);
+  EXPECT_GT(law.diffusivity(dem_state(0.9, 0.0)), 0.0);  // still evaluates, flagged
+  EXPECT_EQ(law.calibration_cell().grains_x, 40);
+  EXPECT_NE(law.name().find("40x40"), std::string::npos);
+}
+
+TEST(CalibratedLaw, ValidatesItsParameters) {
+  auto p = paper_law();
+  p.alpha.intercept = std::nan("");
+  EXPECT_THROW(CalibratedDiffusivity{p}, std::invalid_argument);
+  p = paper_law();
+  p.beta.slope = -0.1;  // β(10) = 0.22 − 1 < 0
+  EXPECT_THROW(CalibratedDiffusivity{p}, std::invalid_argument);
+  p = paper_law();
+  p.range.inertial_min = 0.0;
+  EXPECT_THROW(CalibratedDiffusivity{p}, std::invalid_argument);
+}
+
+class ClosureFile : public ::testing::Test {
+ protected:
+  fs::path dir = fs::temp_directory_path() / ("granmix_closure_file_" + std::to_string(::getpid()));
+  void SetUp() override { fs::create_directories(dir); }
+  void TearDown() override { fs::remove_all(dir); }
+  fs::path write(const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return dir / name;
+  }
+};
+
+TEST_F(ClosureFile, RoundTripGivesTheCalibratedLaws) {
+  std::mt19937_64 rng(5);
+  CalibrationOptions options;
+  options.bootstrap_resamples = 50;
+  const auto cal = calibrate(testing::synthetic_sweep(testing::TrueLaw{}, testing::SweepDesign{}, rng), options);
+  const auto path = write("closure.json", closure_json_text(cal, {"I0.01_C0"}));
+  const auto state = dem_state(0.07, 3.0);
+  for (auto [choice, exponents] : {std::pair{ClosureLawChoice::calibrated_paper_exponents, ExponentChoice::paper_fixed},
+                                   std::pair{ClosureLawChoice::calibrated_free_exponents, ExponentChoice::fitted_free}}) {
+    const auto law = load_closure(path, choice);
+    const CalibratedDiffusivity direct(cal.law(exponents));
+    EXPECT_NEAR(law->diffusivity(state), direct.diffusivity(state), round_off * direct.diffusivity(state));
+  }
+  const auto bagnold = load_closure(path, ClosureLawChoice::fitted_bagnold);
+  EXPECT_NEAR(bagnold->diffusivity(state), cal.bagnold.value * 0.07, round_off);
+}
+
+TEST_F(ClosureFile, HandWrittenComparisonLaws) {
+  EXPECT_DOUBLE_EQ(load_closure(write("c.json", R"({"law": "constant", "D": 0.01})"))->diffusivity(dem_state(0.1, 0)), 0.01);
+  EXPECT_DOUBLE_EQ(load_closure(write("b.json", R"({"law": "bagnold", "b": 0.042})"))->diffusivity(dem_state(0.1, 0)),
+                   0.0042);
+  EXPECT_THROW(load_closure(write("u.json", R"({"law": "magic"})")), std::invalid_argument);
+  EXPECT_THROW(load_closure(write("n.json", R"({"law": "constant", "D": -1})")), std::invalid_argument);
+}
+
+TEST_F(ClosureFile, ErrorsNameTheFileAndTheKey) {
+  auto message_of = [&](const fs::path& path) {
+    try {
+      load_closure(path);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  std::mt19937_64 rng(5);
+  CalibrationOptions options;
+  options.bootstrap_resamples = 0;
+  const auto cal = calibrate(testing::synthetic_sweep(testing::TrueLaw{}, testing::SweepDesign{}, rng), options);
+  const std::string text = closure_json_text(cal);
+  // text with the first `from` replaced by `to`
+  auto edited = [&](const std::string& from, const std::string& to) {
+    const auto at = text.find(from);
+    return text.substr(0, at) + to + text.substr(at + from.size());
+  };
+  const auto missing = write("missing.json", edited("\"a1\"", "\"zz\""));
+  const std::string m = message_of(missing);
+  EXPECT_NE(m.find("missing.json"), std::string::npos) << m;
+  EXPECT_NE(m.find("alpha.a1"), std::string::npos) << m;
+  const auto bad_type = write("bad.json", edited("\"I_min\": ", "\"I_min\": \"x\", \"q\": "));
+  EXPECT_NE(message_of(bad_type).find("range.I_min"), std::string::npos) << message_of(bad_type);
+  EXPECT_NE(message_of(write("broken.json", "{ not json")).find("not valid JSON"), std::string::npos);
+  EXPECT_NE(message_of(dir / "absent.json").find("does not exist"), std::string::npos);
+}
+
+TEST_F(ClosureFile, CaseSummaryWithoutDiffusionIsIncomplete) {
+  const auto path = write("summary.json", R"({"inputs": {"parameters": {"inertial_number": 0.1, "cohesion_number": 0,
+      "grains_x": 8, "grains_y": 8, "measure_strain": 1, "transient_strain": 0.5, "seed": 1}, "box": {"Lx": 8, "Ly": 8}},
+      "rheology": {"mu": 0.3}})");
+  try {
+    read_case_summary(path, "I0.1_C0");
+    FAIL() << "summary without diffusion accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'diffusion'"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace granmix::closure

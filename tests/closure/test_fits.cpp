@@ -1,0 +1,191 @@
+// Fits recover known coefficients and exponents from synthetic noisy data, within their reported
+// errors, and those errors are honest: over many synthetic sweeps the true value falls inside the
+// ±1.96σ interval about 95% of the time (DESIGN.md §4 "fits recover known parameters").
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "closure/calibration.hpp"
+#include "closure/fits.hpp"
+#include "synthetic_sweep.hpp"
+
+namespace granmix::closure {
+namespace {
+
+using testing::SweepDesign;
+using testing::synthetic_sweep;
+using testing::TrueLaw;
+
+// A fitted value within this many of its reported standard errors of the truth (a 3σ band fails by
+// chance with probability 0.3% per parameter, so ten parameters fail together < 3% of the time with
+// the fixed seeds below, which were not tuned).
+constexpr double recovery_sigmas = 3.0;
+// Two-sided 95% normal quantile.
+constexpr double z95 = 1.959964;
+// Draws for the coverage checks: the binomial standard deviation of a 95% coverage estimate from 1000
+// draws is sqrt(0.95·0.05/1000) ≈ 0.7%.
+constexpr int coverage_draws = 1000;
+// Accepted coverage band. Lower edge 95% − 3 binomial σ ≈ 0.93. Upper edge: scaling by
+// sqrt(max(1, χ²/ν)) widens intervals only when the scatter exceeds the stated errors, which makes
+// intervals slightly conservative (most for the α(C) line with ν = 2); 0.99 still fails for errors
+// inflated by a factor 1.5 (coverage 99.8%) and for errors halved (coverage ≈ 68%).
+constexpr double coverage_min = 0.93;
+constexpr double coverage_max = 0.99;
+
+CalibrationOptions without_bootstrap() {
+  CalibrationOptions options;
+  options.bootstrap_resamples = 0;
+  return options;
+}
+
+TEST(PowerLawFit, ExactDataGiveExactParameters) {
+  std::vector<Observation> points;
+  for (double x : {0.02, 0.05, 0.1, 0.2, 0.5}) points.push_back({x, 0.3 * std::pow(x, -0.5), 0.01});
+  const auto fit = fit_power_law(points);
+  EXPECT_NEAR(fit.prefactor, 0.3, 1e-12);
+  EXPECT_NEAR(fit.exponent, 0.5, 1e-12);
+  EXPECT_NEAR(fit.quality.chi_square, 0.0, 1e-20);
+  const auto fixed = fit_power_law(points, 0.5);
+  EXPECT_NEAR(fixed.prefactor, 0.3, 1e-12);
+  EXPECT_TRUE(fixed.exponent_fixed);
+  EXPECT_EQ(fixed.quality.degrees_of_freedom, 4);
+}
+
+TEST(PowerLawFit, RefusesDegenerateAndInvalidData) {
+  std::vector<Observation> one_x{{0.1, 1.0, 0.1}, {0.1, 1.1, 0.1}};
+  EXPECT_THROW(fit_power_law(one_x), std::invalid_argument);
+  EXPECT_NO_THROW(fit_power_law(one_x, 0.5));
+  std::vector<Observation> negative{{0.1, -1.0, 0.1}, {0.2, 1.0, 0.1}};
+  EXPECT_THROW(fit_power_law(negative), std::invalid_argument);
+  std::vector<Observation> zero_error{{0.1, 1.0, 0.0}, {0.2, 1.0, 0.1}};
+  EXPECT_THROW(fit_power_law(zero_error), std::invalid_argument);
+  std::vector<Observation> nan{{0.1, std::nan(""), 0.1}, {0.2, 1.0, 0.1}};
+  EXPECT_THROW(fit_line(nan), std::invalid_argument);
+}
+
+TEST(Calibration, RecoversPaperCoefficientsWithinReportedErrors) {
+  const TrueLaw truth;
+  std::mt19937_64 rng(7);
+  const auto cases = synthetic_sweep(truth, SweepDesign{}, rng);
+  const auto cal = calibrate(cases);
+  auto expect_within = [](const char* name, double fitted, double error, double exact) {
+    SCOPED_TRACE(name);
+    EXPECT_GT(error, 0.0);
+    EXPECT_LT(std::abs(fitted - exact), recovery_sigmas * error) << fitted << " ± " << error << " vs " << exact;
+  };
+  expect_within("alpha0", cal.alpha.intercept, cal.alpha.intercept_err, truth.alpha0);
+  expect_within("alpha1", cal.alpha.slope, cal.alpha.slope_err, truth.alpha1);
+  expect_within("beta0", cal.beta.intercept, cal.beta.intercept_err, truth.beta0);
+  expect_within("beta1", cal.beta.slope, cal.beta.slope_err, truth.beta1);
+  expect_within("a (shared)", cal.delta_v_shared.exponent, cal.delta_v_shared.exponent_err, truth.delta_v_exponent);
+  expect_within("b (shared)", cal.psi_shared.exponent, cal.psi_shared.exponent_err, truth.psi_exponent);
+  expect_within("alpha0 free", cal.alpha_free.intercept, cal.alpha_free.intercept_err, truth.alpha0);
+  expect_within("beta0 free", cal.beta_free.intercept, cal.beta_free.intercept_err, truth.beta0);
+  for (const auto& level : cal.per_cohesion) {
+    ASSERT_TRUE(level.delta_v_free && level.psi_free);
+    expect_within("per-C a", level.delta_v_free->exponent, level.delta_v_free->exponent_err, truth.delta_v_exponent);
+    expect_within("per-C b", level.psi_free->exponent, level.psi_free->exponent_err, truth.psi_exponent);
+    expect_within("per-C alpha", level.delta_v_fixed.prefactor, level.delta_v_fixed.prefactor_err,
+                  truth.alpha(level.cohesion_number));
+  }
+  // Bootstrap intervals bracket the point estimates.
+  EXPECT_EQ(cal.bootstrap.resamples, cal.options.bootstrap_resamples);
+  EXPECT_LT(cal.bootstrap.alpha0.low, cal.alpha.intercept);
+  EXPECT_GT(cal.bootstrap.alpha0.high, cal.alpha.intercept);
+  EXPECT_LT(cal.bootstrap.psi_exponent.low, cal.psi_shared.exponent);
+  EXPECT_GT(cal.bootstrap.psi_exponent.high, cal.psi_shared.exponent);
+  // Range and cell come from the cases.
+  EXPECT_DOUBLE_EQ(cal.range.inertial_min, 0.02);
+  EXPECT_DOUBLE_EQ(cal.range.inertial_max, 0.5);
+  EXPECT_DOUBLE_EQ(cal.range.cohesion_max, 10.0);
+  EXPECT_EQ(cal.cell.grains_x, 40);
+}
+
+// Bagnold's b is a weighted mean of D/(γ̇d²); data that rise as I falls give χ²/ν ≫ 1, and the error
+// is scaled up by it (the fit says the constant law does not describe the data).
+TEST(Calibration, BagnoldConstantFlagsItsMisfit) {
+  std::mt19937_64 rng(11);
+  const auto cal = calibrate(synthetic_sweep(TrueLaw{}, SweepDesign{}, rng), without_bootstrap());
+  EXPECT_GT(cal.bagnold.quality.reduced_chi_square(), 10.0);
+  EXPECT_GT(cal.bagnold.value, 0.0);
+}
+
+struct Coverage {
+  int inside = 0, total = 0;
+  void add(double estimate, double error, double exact) {
+    ++total;
+    if (std::abs(estimate - exact) <= z95 * error) ++inside;
+  }
+  double fraction() const { return static_cast<double>(inside) / total; }
+};
+
+TEST(Calibration, NinetyFivePercentIntervalsCoverTheTruth) {
+  const TrueLaw truth;
+  std::mt19937_64 rng(2024);
+  Coverage a0, a1, b0, b1, ea, eb;
+  for (int draw = 0; draw < coverage_draws; ++draw) {
+    const auto cal = calibrate(synthetic_sweep(truth, SweepDesign{}, rng), without_bootstrap());
+    a0.add(cal.alpha.intercept, cal.alpha.intercept_err, truth.alpha0);
+    a1.add(cal.alpha.slope, cal.alpha.slope_err, truth.alpha1);
+    b0.add(cal.beta.intercept, cal.beta.intercept_err, truth.beta0);
+    b1.add(cal.beta.slope, cal.beta.slope_err, truth.beta1);
+    ea.add(cal.delta_v_shared.exponent, cal.delta_v_shared.exponent_err, truth.delta_v_exponent);
+    eb.add(cal.psi_shared.exponent, cal.psi_shared.exponent_err, truth.psi_exponent);
+  }
+  for (const auto& [name, c] : {std::pair{"alpha0", a0}, std::pair{"alpha1", a1}, std::pair{"beta0", b0},
+                                std::pair{"beta1", b1}, std::pair{"a", ea}, std::pair{"b", eb}}) {
+    std::printf("coverage of the 95%% interval for %-6s: %.3f (%d draws)\n", name, c.fraction(), c.total);
+    EXPECT_GE(c.fraction(), coverage_min) << name;
+    EXPECT_LE(c.fraction(), coverage_max) << name;
+  }
+}
+
+// Stated errors 3× too small: the sqrt(χ²/ν) scaling must restore honest intervals. With ν = 18 the
+// scale itself is estimated, so the 95% interval uses Student's t quantile for 18 degrees of freedom.
+TEST(PowerLawFit, UnderstatedErrorsAreScaledToTheScatter) {
+  constexpr double understatement = 3.0;
+  constexpr double t95_nu18 = 2.100922;
+  constexpr double relative_error = 0.05;
+  std::mt19937_64 rng(99);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  Coverage scaled, unscaled;
+  for (int draw = 0; draw < coverage_draws; ++draw) {
+    std::vector<Observation> points;
+    for (int k = 0; k < 20; ++k) {
+      const double x = 0.01 * std::pow(50.0, k / 19.0);
+      const double y = 0.3 * std::pow(x, -0.5) * std::exp(understatement * relative_error * normal(rng));
+      points.push_back({x, y, relative_error * y});
+    }
+    const auto fit = fit_power_law(points);
+    ASSERT_EQ(fit.quality.degrees_of_freedom, 18);
+    scaled.add(fit.exponent, fit.exponent_err * t95_nu18 / z95, 0.5);
+    unscaled.add(fit.exponent, fit.exponent_err / fit.quality.error_scale(), 0.5);
+  }
+  std::printf("understated errors: coverage %.3f with scaling, %.3f without\n", scaled.fraction(), unscaled.fraction());
+  EXPECT_GE(scaled.fraction(), coverage_min);
+  EXPECT_LE(scaled.fraction(), coverage_max);
+  EXPECT_LT(unscaled.fraction(), 0.6);  // ±1.96σ/3 covers about 50%
+}
+
+TEST(Calibration, RefusesMixedCellsAndSingleCohesionLevel) {
+  std::mt19937_64 rng(3);
+  auto cases = synthetic_sweep(TrueLaw{}, SweepDesign{}, rng);
+  auto mixed = cases;
+  mixed[3].grains_x = 100;
+  EXPECT_THROW(calibrate(mixed, without_bootstrap()), std::invalid_argument);
+  SweepDesign one_level;
+  one_level.cohesion_numbers = {0.0};
+  EXPECT_THROW(calibrate(synthetic_sweep(TrueLaw{}, one_level, rng), without_bootstrap()), std::invalid_argument);
+  auto broken = cases;
+  broken[0].psi_err = 0.0;
+  try {
+    calibrate(broken, without_bootstrap());
+    FAIL() << "zero error accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("psi_err"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace granmix::closure
