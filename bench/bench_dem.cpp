@@ -1,0 +1,73 @@
+// DEM speed (issue 2): particle-steps per second of the sheared 100x100 cell at I = 0.1 (steady
+// state, 1 and 2 threads), and cost per step against N from 10^3 to 10^6 (same preparation for each
+// N, so the contact density is comparable). Run: build/bench/bench_dem --benchmark_repetitions=3
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <map>
+#include <memory>
+
+#include "dem/shear_cell.hpp"
+
+using namespace granmix::dem;
+
+namespace {
+
+// Steady sheared 100x100 cell at I = 0.1: compressed for 30 t_i, then sheared for 1 strain.
+std::unique_ptr<ShearCell> steady_cell(int threads) {
+  ShearCellParameters params;
+  params.grains_x = params.grains_y = 100;
+  params.inertial_number = 0.1;
+  params.threads = threads;
+  auto cell = std::make_unique<ShearCell>(params);
+  cell->run(static_cast<std::int64_t>(params.preparation_time / cell->time_step()));
+  cell->start_shearing();
+  cell->run(static_cast<std::int64_t>(1.0 / cell->derived().strain_per_step));
+  return cell;
+}
+
+void BM_SteadyShear100x100(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  static std::map<int, std::unique_ptr<ShearCell>> cells;
+  if (!cells.count(threads)) cells[threads] = steady_cell(threads);
+  auto& cell = *cells[threads];
+  constexpr std::int64_t steps_per_iteration = 1000;
+  for (auto _ : state) cell.run(steps_per_iteration);
+  const double particle_steps = static_cast<double>(state.iterations()) * steps_per_iteration *
+                                static_cast<double>(cell.particles().size());
+  state.counters["particle_steps_per_second"] = benchmark::Counter(particle_steps, benchmark::Counter::kIsRate);
+  state.counters["pairs_per_grain"] = static_cast<double>(cell.neighbor_list().pairs().size()) /
+                                      static_cast<double>(cell.particles().size());
+  state.counters["coordination"] = cell.measure().coordination;
+}
+BENCHMARK(BM_SteadyShear100x100)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5.0);
+
+// Scaling: an N-grain square cell compressed for a fixed 4000 steps (fast barostat), then sheared;
+// reports the wall time per step and per grain-step.
+void BM_CostPerStep(benchmark::State& state) {
+  const auto side = static_cast<int>(std::lround(std::sqrt(static_cast<double>(state.range(0)))));
+  ShearCellParameters params;
+  params.grains_x = params.grains_y = side;
+  params.barostat_time = 4.0;
+  ShearCell cell(params);
+  cell.run(4000);
+  cell.start_shearing();
+  cell.run(200);
+  constexpr std::int64_t steps_per_iteration = 20;
+  for (auto _ : state) cell.run(steps_per_iteration);
+  const double grains = static_cast<double>(cell.particles().size());
+  state.counters["grains"] = grains;
+  state.counters["ns_per_grain_step"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * steps_per_iteration * grains,
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["phi"] = cell.measure().packing_fraction;
+  // Memory: SoA grain state + pair list + per-thread buffers, in bytes per grain.
+  const double pair_bytes = static_cast<double>(cell.neighbor_list().pairs().size()) * (4 + 4 + 8 + 8 /*key*/);
+  state.counters["bytes_per_grain"] = (grains * (17 * 8 + 8) + pair_bytes) / grains;
+}
+BENCHMARK(BM_CostPerStep)->Arg(1000)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)
+    ->UseRealTime()->Iterations(10);
+
+}  // namespace
+
+BENCHMARK_MAIN();
