@@ -24,12 +24,21 @@ struct LeesEdwardsBox {
     double image_y;
   };
 
-  Separation min_image(double dx, double dy) const {
-    const double image_y = std::nearbyint(dy / length_y);
-    dy -= image_y * length_y;
-    dx -= image_y * shear_offset;
-    dx -= std::nearbyint(dx / length_x) * length_x;
-    return {dx, dy, image_y};
+  Separation min_image(double dx, double dy) const { return with_inverses().min_image(dx, dy); }
+
+  // The box with its inverse lengths precomputed, for hot loops (a multiply instead of a divide).
+  struct WithInverses {
+    double length_x, length_y, shear_offset, inverse_length_x, inverse_length_y;
+    Separation min_image(double dx, double dy) const {
+      const double image_y = std::nearbyint(dy * inverse_length_y);
+      dy -= image_y * length_y;
+      dx -= image_y * shear_offset;
+      dx -= std::nearbyint(dx * inverse_length_x) * length_x;
+      return {dx, dy, image_y};
+    }
+  };
+  WithInverses with_inverses() const {
+    return {length_x, length_y, shear_offset, 1.0 / length_x, 1.0 / length_y};
   }
 
   // The x-velocity difference across one image height: v_x(image above) − v_x = γ̇ L_y [d/t_i].
@@ -50,9 +59,14 @@ struct LeesEdwardsBox {
       x += shear_offset;
       vx += velocity_jump();
     }
-    x -= std::floor(x / length_x) * length_x;
-    // floor can round x/L_x up to exactly L_x for x slightly below 0; keep the half-open interval.
+    // A grain moves far less than L_x per step, so at most one period is added or removed; the
+    // general floor() is kept for the shift Δx ∈ [0, L_x) applied above.
+    if (x < 0.0) x += length_x;
     if (x >= length_x) x -= length_x;
+    if (x < 0.0 || x >= length_x) {
+      x -= std::floor(x / length_x) * length_x;
+      if (x >= length_x) x -= length_x;  // floor can round x/L_x to exactly 1 for x just below 0
+    }
     assert(y >= 0.0 && y < length_y);
   }
 

@@ -62,12 +62,13 @@ void pair_range(const Law& law, const Particles& p, const LeesEdwardsBox& box, P
                 std::size_t begin, std::size_t end, double* force_x, double* force_y, double* torque,
                 ContactSums& sums) {
   const double velocity_jump = box.velocity_jump();
+  const auto image = box.with_inverses();
   const std::uint32_t* first = pairs.first.data();
   const std::uint32_t* second = pairs.second.data();
   double* stretch = pairs.tangential_stretch.data();
   for (std::size_t k = begin; k < end; ++k) {
     const std::uint32_t i = first[k], j = second[k];
-    const auto separation = box.min_image(p.x[j] - p.x[i], p.y[j] - p.y[i]);
+    const auto separation = image.min_image(p.x[j] - p.x[i], p.y[j] - p.y[i]);
     const double distance_sq = separation.dx * separation.dx + separation.dy * separation.dy;
     const double radius_sum = p.radius[i] + p.radius[j];
     if (distance_sq >= radius_sum * radius_sum) {
