@@ -4,5 +4,6 @@ granmix_add_library(common
   statistics.cpp
   output_dir.cpp
   hdf5_file.cpp
-  mixing.cpp)
+  mixing.cpp
+  mixing_growth.cpp)
 target_link_libraries(granmix_common PUBLIC granmix_hdf5 nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
