@@ -1,8 +1,11 @@
 # granmix CLI: one source file per subcommand (cmd_<sub>.cpp), registered in main.cpp.
-add_executable(granmix main.cpp cmd_shear.cpp)
+add_executable(granmix main.cpp cmd_shear.cpp cmd_calibrate.cpp cmd_closure.cpp)
 target_include_directories(granmix PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(granmix PRIVATE granmix::dem granmix::closure granmix::continuum CLI11::CLI11 fmt::fmt
-                      nlohmann_json::nlohmann_json)
+                      nlohmann_json::nlohmann_json MPI::MPI_CXX)
 # CLI11 is a heavy header: compile it once for all subcommand files.
 target_precompile_headers(granmix PRIVATE <CLI/CLI.hpp>)
+# granmix calibrate draws Figures 2–4 with this script (installed beside the binary's share/ folder).
+target_compile_definitions(granmix PRIVATE GRANMIX_SOURCE_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_calibration.py")
+install(FILES ${PROJECT_SOURCE_DIR}/scripts/plot_calibration.py DESTINATION ${CMAKE_INSTALL_DATADIR}/granmix)
 install(TARGETS granmix)

@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
 
   std::vector<Subcommand> commands;
   commands.push_back(add_shear_command(app));
+  commands.push_back(add_calibrate_command(app));
+  commands.push_back(add_closure_command(app));
 
   try {
     app.parse(argc, argv);

@@ -16,30 +16,32 @@ std::string number(double value) {
 }
 
 void require_finite(const std::string& key, double value) {
-  if (!std::isfinite(value)) throw std::invalid_argument(key + " = " + number(value) + " is invalid; valid range: finite");
+  if (!std::isfinite(value))
+    throw std::invalid_argument(key + " = " + number(value) + " is invalid; valid range: finite");
 }
 
 }  // namespace
 
 bool CalibrationRange::contains(double inertial_number, double cohesion_number) const {
-  return inertial_number >= inertial_min && inertial_number <= inertial_max && cohesion_number >= cohesion_min &&
-         cohesion_number <= cohesion_max;
+  return inertial_number >= inertial_min && inertial_number <= inertial_max &&
+         cohesion_number >= cohesion_min && cohesion_number <= cohesion_max;
 }
 
 void CalibrationRange::validate() const {
-  for (const auto& [key, value] : {std::pair{"range.I_min", inertial_min}, std::pair{"range.I_max", inertial_max},
-                                   std::pair{"range.C_min", cohesion_min}, std::pair{"range.C_max", cohesion_max}})
+  for (const auto& [key, value] :
+       {std::pair{"range.I_min", inertial_min}, std::pair{"range.I_max", inertial_max},
+        std::pair{"range.C_min", cohesion_min}, std::pair{"range.C_max", cohesion_max}})
     require_finite(key, value);
   if (!(inertial_min > 0.0))
     throw std::invalid_argument("range.I_min = " + number(inertial_min) + " is invalid; valid range: > 0");
   if (!(inertial_max >= inertial_min))
-    throw std::invalid_argument("range.I_max = " + number(inertial_max) + " is invalid; valid range: >= I_min = " +
-                                number(inertial_min));
+    throw std::invalid_argument("range.I_max = " + number(inertial_max) +
+                                " is invalid; valid range: >= I_min = " + number(inertial_min));
   if (!(cohesion_min >= 0.0))
     throw std::invalid_argument("range.C_min = " + number(cohesion_min) + " is invalid; valid range: >= 0");
   if (!(cohesion_max >= cohesion_min))
-    throw std::invalid_argument("range.C_max = " + number(cohesion_max) + " is invalid; valid range: >= C_min = " +
-                                number(cohesion_min));
+    throw std::invalid_argument("range.C_max = " + number(cohesion_max) +
+                                " is invalid; valid range: >= C_min = " + number(cohesion_min));
 }
 
 std::string CalibrationCell::describe() const {
@@ -52,13 +54,17 @@ std::string CalibrationCell::describe() const {
 }
 
 void CalibrationCell::validate() const {
-  if (grains_x < 1) throw std::invalid_argument("calibration_cell.grains_x = " + std::to_string(grains_x) + " is invalid; valid range: >= 1");
-  if (grains_y < 1) throw std::invalid_argument("calibration_cell.grains_y = " + std::to_string(grains_y) + " is invalid; valid range: >= 1");
+  if (grains_x < 1)
+    throw std::invalid_argument("calibration_cell.grains_x = " + std::to_string(grains_x) +
+                                " is invalid; valid range: >= 1");
+  if (grains_y < 1)
+    throw std::invalid_argument("calibration_cell.grains_y = " + std::to_string(grains_y) +
+                                " is invalid; valid range: >= 1");
   require_finite("calibration_cell.Ly_min", length_y_min);
   require_finite("calibration_cell.Ly_max", length_y_max);
   if (!(length_y_min > 0.0) || !(length_y_max >= length_y_min))
-    throw std::invalid_argument("calibration_cell.Ly_min..Ly_max = " + number(length_y_min) + ".." + number(length_y_max) +
-                                " is invalid; valid range: 0 < Ly_min <= Ly_max");
+    throw std::invalid_argument("calibration_cell.Ly_min..Ly_max = " + number(length_y_min) + ".." +
+                                number(length_y_max) + " is invalid; valid range: 0 < Ly_min <= Ly_max");
 }
 
 std::string to_string(ExponentChoice choice) {
@@ -89,7 +95,8 @@ void CalibratedLawParameters::validate() const {
   }
 }
 
-CalibratedDiffusivity::CalibratedDiffusivity(CalibratedLawParameters parameters) : parameters_(std::move(parameters)) {
+CalibratedDiffusivity::CalibratedDiffusivity(CalibratedLawParameters parameters)
+    : parameters_(std::move(parameters)) {
   parameters_.validate();
 }
 
@@ -101,22 +108,25 @@ ClusterLawValues CalibratedDiffusivity::evaluate(const LocalFlowState& state) co
   state.validate();
   const double inertial = state.inertial_number();
   if (!(inertial > 0.0))
-    throw std::invalid_argument("inertial number I = " + number(inertial) +
-                                " is invalid for the calibrated law; valid range: > 0 (the law diverges as I -> 0)");
+    throw std::invalid_argument(
+        "inertial number I = " + number(inertial) +
+        " is invalid for the calibrated law; valid range: > 0 (the law diverges as I -> 0)");
   const double cohesion = state.cohesion_number;
   const double alpha = parameters_.alpha.at(cohesion);
   const double beta = parameters_.beta.at(cohesion);
   if (!(alpha > 0.0) || !(beta > 0.0))
-    throw std::invalid_argument("cohesion number C = " + number(cohesion) + " gives alpha = " + number(alpha) +
-                                ", beta = " + number(beta) + "; valid range: C where both are > 0");
+    throw std::invalid_argument("cohesion number C = " + number(cohesion) +
+                                " gives alpha = " + number(alpha) + ", beta = " + number(beta) +
+                                "; valid range: C where both are > 0");
   const double d = state.grain_diameter;
   const double inertial_time = d * std::sqrt(state.density / state.pressure);  // t_i
   ClusterLawValues v;
   v.inertial_number = inertial;
-  v.velocity_fluctuation = alpha * state.shear_rate * d * std::pow(inertial, -parameters_.delta_v_exponent);  // eq 8
-  v.persistence_time = beta * inertial_time * std::pow(inertial, -parameters_.psi_exponent);                  // eq 8
-  v.cluster_size = v.velocity_fluctuation / state.shear_rate;                                                 // eq 9
-  v.cluster_lifetime = v.persistence_time;                                                                    // eq 9
+  v.velocity_fluctuation =
+      alpha * state.shear_rate * d * std::pow(inertial, -parameters_.delta_v_exponent);       // eq 8
+  v.persistence_time = beta * inertial_time * std::pow(inertial, -parameters_.psi_exponent);  // eq 8
+  v.cluster_size = v.velocity_fluctuation / state.shear_rate;                                 // eq 9
+  v.cluster_lifetime = v.persistence_time;                                                    // eq 9
   // eq 10 written as D = d²γ̇ α²β I^(1−2a−b), which equals δv²Ψ since γ̇ t_i = I.
   v.diffusivity = d * d * state.shear_rate * alpha * alpha * beta *
                   std::pow(inertial, 1.0 - 2.0 * parameters_.delta_v_exponent - parameters_.psi_exponent);
@@ -124,15 +134,24 @@ ClusterLawValues CalibratedDiffusivity::evaluate(const LocalFlowState& state) co
   return v;
 }
 
-double CalibratedDiffusivity::diffusivity(const LocalFlowState& state) const { return evaluate(state).diffusivity; }
+double CalibratedDiffusivity::diffusivity(const LocalFlowState& state) const {
+  return evaluate(state).diffusivity;
+}
 
 std::string CalibratedDiffusivity::name() const {
   const auto& p = parameters_;
   std::ostringstream out;
   out.precision(4);
-  out << "calibrated D = d^2 gamma_dot alpha^2 beta I^(1-2a-b), alpha = " << p.alpha.intercept << " + "
-      << p.alpha.slope << " C, beta = " << p.beta.intercept << " + " << p.beta.slope << " C, a = " << p.delta_v_exponent
-      << ", b = " << p.psi_exponent << " (" << to_string(p.exponents) << "; " << p.cell.describe() << ")";
+  auto signed_term = [](double v) {
+    std::ostringstream t;
+    t.precision(4);
+    t << (v < 0 ? " - " : " + ") << std::abs(v);
+    return t.str();
+  };
+  out << "calibrated D = d^2 gamma_dot alpha^2 beta I^(1-2a-b), alpha = " << p.alpha.intercept
+      << signed_term(p.alpha.slope) << " C, beta = " << p.beta.intercept << signed_term(p.beta.slope)
+      << " C, a = " << p.delta_v_exponent << ", b = " << p.psi_exponent << " (" << to_string(p.exponents)
+      << "; " << p.cell.describe() << ")";
   return out.str();
 }
 

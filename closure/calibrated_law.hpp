@@ -51,8 +51,8 @@ struct CalibratedLawParameters {
   static constexpr double paper_delta_v_exponent = 0.5;
   static constexpr double paper_psi_exponent = 0.75;
 
-  LinearInCohesion alpha;                        // δv prefactor α(C) [-]
-  LinearInCohesion beta;                         // Ψ prefactor β(C) [-]
+  LinearInCohesion alpha;                            // δv prefactor α(C) [-]
+  LinearInCohesion beta;                             // Ψ prefactor β(C) [-]
   double delta_v_exponent = paper_delta_v_exponent;  // a in δv/(γ̇d) = α I^−a
   double psi_exponent = paper_psi_exponent;          // b in Ψ/t_i = β I^−b
   ExponentChoice exponents = ExponentChoice::paper_fixed;
@@ -85,7 +85,9 @@ class CalibratedDiffusivity final : public DiffusivityLaw {
 
   // All of δv, Ψ, ℓ, T, D and the range flag at once.
   ClusterLawValues evaluate(const LocalFlowState& state) const;
-  double velocity_fluctuation(const LocalFlowState& state) const { return evaluate(state).velocity_fluctuation; }
+  double velocity_fluctuation(const LocalFlowState& state) const {
+    return evaluate(state).velocity_fluctuation;
+  }
   double persistence_time(const LocalFlowState& state) const { return evaluate(state).persistence_time; }
   double cluster_size(const LocalFlowState& state) const { return evaluate(state).cluster_size; }
   double cluster_lifetime(const LocalFlowState& state) const { return evaluate(state).cluster_lifetime; }

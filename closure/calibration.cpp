@@ -20,7 +20,8 @@ std::string number(double value) {
 
 void require_positive_measurement(const CaseMeasurement& c, const char* key, double value) {
   if (!std::isfinite(value) || !(value > 0.0))
-    throw std::invalid_argument("case " + c.name + ": " + key + " = " + number(value) + " is invalid; valid range: finite, > 0");
+    throw std::invalid_argument("case " + c.name + ": " + key + " = " + number(value) +
+                                " is invalid; valid range: finite, > 0");
 }
 
 void validate_case(const CaseMeasurement& c) {
@@ -46,7 +47,8 @@ struct CoreFits {
 };
 
 // groups: cases per cohesion level, levels sorted by C.
-CoreFits fit_all(const std::vector<double>& levels, const std::vector<std::vector<const CaseMeasurement*>>& groups) {
+CoreFits fit_all(const std::vector<double>& levels,
+                 const std::vector<std::vector<const CaseMeasurement*>>& groups) {
   CoreFits out;
   std::vector<Observation> alpha_points, beta_points, bagnold_points;
   std::vector<std::vector<Observation>> delta_v_groups, psi_groups;
@@ -81,7 +83,8 @@ CoreFits fit_all(const std::vector<double>& levels, const std::vector<std::vecto
   out.psi_shared = fit_shared_exponent(psi_groups);
   std::vector<Observation> alpha_free_points, beta_free_points;
   for (std::size_t g = 0; g < levels.size(); ++g) {
-    alpha_free_points.push_back({levels[g], out.delta_v_shared.prefactor[g], out.delta_v_shared.prefactor_err[g]});
+    alpha_free_points.push_back(
+        {levels[g], out.delta_v_shared.prefactor[g], out.delta_v_shared.prefactor_err[g]});
     beta_free_points.push_back({levels[g], out.psi_shared.prefactor[g], out.psi_shared.prefactor_err[g]});
   }
   out.alpha_free = fit_line(alpha_free_points);
@@ -109,7 +112,8 @@ Interval percentile_interval(std::vector<double> values, double confidence) {
 
 void CalibrationOptions::validate() const {
   if (bootstrap_resamples < 0)
-    throw std::invalid_argument("bootstrap_resamples = " + std::to_string(bootstrap_resamples) + " is invalid; valid range: >= 0");
+    throw std::invalid_argument("bootstrap_resamples = " + std::to_string(bootstrap_resamples) +
+                                " is invalid; valid range: >= 0");
   if (!(confidence > 0.0 && confidence < 1.0))
     throw std::invalid_argument("confidence = " + number(confidence) + " is invalid; valid range: (0, 1)");
 }
@@ -135,9 +139,10 @@ Calibration calibrate(std::vector<CaseMeasurement> cases, const CalibrationOptio
   for (const auto& c : cases) validate_case(c);
   for (const auto& c : cases)
     if (c.grains_x != cases.front().grains_x || c.grains_y != cases.front().grains_y)
-      throw std::invalid_argument("case " + c.name + " has " + std::to_string(c.grains_x) + "x" + std::to_string(c.grains_y) +
-                                  " grains but case " + cases.front().name + " has " + std::to_string(cases.front().grains_x) +
-                                  "x" + std::to_string(cases.front().grains_y) + "; one calibration uses one cell size");
+      throw std::invalid_argument(
+          "case " + c.name + " has " + std::to_string(c.grains_x) + "x" + std::to_string(c.grains_y) +
+          " grains but case " + cases.front().name + " has " + std::to_string(cases.front().grains_x) + "x" +
+          std::to_string(cases.front().grains_y) + "; one calibration uses one cell size");
   std::sort(cases.begin(), cases.end(), [](const auto& l, const auto& r) {
     return std::pair(l.cohesion_number, l.inertial_number) < std::pair(r.cohesion_number, r.inertial_number);
   });

@@ -18,22 +18,22 @@ namespace granmix::closure {
 
 // One finished DEM run (the `granmix shear` summary.json), in the units it reports.
 struct CaseMeasurement {
-  std::string name;               // case folder name, e.g. I0.05_C2
-  double inertial_number = 0.0;   // I [-]
-  double cohesion_number = 0.0;   // C [-]
+  std::string name;              // case folder name, e.g. I0.05_C2
+  double inertial_number = 0.0;  // I [-]
+  double cohesion_number = 0.0;  // C [-]
   int grains_x = 0;
   int grains_y = 0;
   double measure_strain = 0.0;    // measured strain [-]
   double transient_strain = 0.0;  // discarded strain [-]
   std::uint64_t seed = 0;
-  double length_y = 0.0;          // mean L_y [d]
-  double delta_v = 0.0;           // δv/(γ̇d) (eq 4)
+  double length_y = 0.0;  // mean L_y [d]
+  double delta_v = 0.0;   // δv/(γ̇d) (eq 4)
   double delta_v_err = 0.0;
-  double psi = 0.0;               // Ψ/t_i (eq 5)
+  double psi = 0.0;  // Ψ/t_i (eq 5)
   double psi_err = 0.0;
-  double d_einstein = 0.0;        // D_einstein/(γ̇d²) (eq 6)
+  double d_einstein = 0.0;  // D_einstein/(γ̇d²) (eq 6)
   double d_einstein_err = 0.0;
-  double d_green_kubo = 0.0;      // D_green_kubo/(γ̇d²) (eq 7); δv²Ψ/(γ̇d²) = (δv/γ̇d)² · I · Ψ/t_i
+  double d_green_kubo = 0.0;  // D_green_kubo/(γ̇d²) (eq 7); δv²Ψ/(γ̇d²) = (δv/γ̇d)² · I · Ψ/t_i
   double d_green_kubo_err = 0.0;
 };
 
@@ -50,10 +50,10 @@ struct CalibrationOptions {
 struct CohesionLevelFit {
   double cohesion_number = 0.0;
   int cases = 0;
-  PowerLawFit delta_v_fixed;                 // δv/(γ̇d) = α I^−0.5
-  PowerLawFit psi_fixed;                     // Ψ/t_i = β I^−0.75
-  std::optional<PowerLawFit> delta_v_free;   // δv/(γ̇d) = α I^−a (needs 2 distinct I)
-  std::optional<PowerLawFit> psi_free;       // Ψ/t_i = β I^−b
+  PowerLawFit delta_v_fixed;                // δv/(γ̇d) = α I^−0.5
+  PowerLawFit psi_fixed;                    // Ψ/t_i = β I^−0.75
+  std::optional<PowerLawFit> delta_v_free;  // δv/(γ̇d) = α I^−a (needs 2 distinct I)
+  std::optional<PowerLawFit> psi_free;      // Ψ/t_i = β I^−b
 };
 
 // Percentile interval from the bootstrap; empty when resampling was off.
@@ -65,8 +65,8 @@ struct Interval {
 struct BootstrapIntervals {
   int resamples = 0;  // accepted resamples
   int rejected = 0;   // resamples whose fits were degenerate (e.g. one distinct I), drawn again
-  Interval alpha0, alpha1, beta0, beta1;                   // fixed exponents
-  Interval delta_v_exponent, psi_exponent;                 // common free exponents a, b
+  Interval alpha0, alpha1, beta0, beta1;    // fixed exponents
+  Interval delta_v_exponent, psi_exponent;  // common free exponents a, b
   Interval alpha0_free, alpha1_free, beta0_free, beta1_free;
   Interval bagnold_b;
 };

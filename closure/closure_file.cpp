@@ -17,7 +17,9 @@ using nlohmann::json;
 namespace {
 
 // NaN (e.g. χ²/ν of an exactly determined fit) is written as null.
-json finite_or_null(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
+json finite_or_null(double value) {
+  return std::isfinite(value) ? json(value) : json(nullptr);
+}
 
 json interval_json(const Interval& interval, int resamples) {
   if (resamples == 0) return nullptr;
@@ -34,8 +36,8 @@ json power_law_json(const PowerLawFit& fit, const char* prefactor_key, const cha
   return out;
 }
 
-json line_json(const LinearFit& fit, const char* intercept_key, const char* slope_key, const Interval& intercept_ci,
-               const Interval& slope_ci, int resamples) {
+json line_json(const LinearFit& fit, const char* intercept_key, const char* slope_key,
+               const Interval& intercept_ci, const Interval& slope_ci, int resamples) {
   const std::string i(intercept_key), s(slope_key);
   return {{i, fit.intercept},
           {i + "_err", fit.intercept_err},
@@ -56,7 +58,8 @@ struct Reader {
     throw std::invalid_argument(file.string() + ": key '" + key + "' " + why);
   }
   const json& child(const json& node, const std::string& parent, const std::string& key) const {
-    if (!node.is_object() || !node.contains(key)) fail(parent.empty() ? key : parent + "." + key, "is missing");
+    if (!node.is_object() || !node.contains(key))
+      fail(parent.empty() ? key : parent + "." + key, "is missing");
     return node.at(key);
   }
   double finite(const json& node, const std::string& parent, const std::string& key) const {
@@ -83,8 +86,8 @@ json parse_file(const fs::path& path) {
   }
 }
 
-LinearInCohesion read_line(const Reader& r, const json& node, const std::string& parent, const char* intercept_key,
-                           const char* slope_key) {
+LinearInCohesion read_line(const Reader& r, const json& node, const std::string& parent,
+                           const char* intercept_key, const char* slope_key) {
   const json& block = r.child(node, "", parent);
   const std::string i(intercept_key), s(slope_key);
   return {r.finite(block, parent, i), r.finite(block, parent, i + "_err"), r.finite(block, parent, s),
@@ -106,8 +109,8 @@ CalibratedLawParameters read_calibrated(const Reader& r, const json& doc, Expone
     p.psi_exponent = r.finite(exponents, "exponents", "psi");
   }
   const json& range = r.child(doc, "", "range");
-  p.range = {r.finite(range, "range", "I_min"), r.finite(range, "range", "I_max"), r.finite(range, "range", "C_min"),
-             r.finite(range, "range", "C_max")};
+  p.range = {r.finite(range, "range", "I_min"), r.finite(range, "range", "I_max"),
+             r.finite(range, "range", "C_min"), r.finite(range, "range", "C_max")};
   const json& cell = r.child(doc, "", "calibration_cell");
   p.cell = {r.integer(cell, "calibration_cell", "grains_x"), r.integer(cell, "calibration_cell", "grains_y"),
             r.finite(cell, "calibration_cell", "Ly_min"), r.finite(cell, "calibration_cell", "Ly_max")};
@@ -134,17 +137,16 @@ std::string closure_json_text(const Calibration& c, const std::vector<std::strin
   json doc;
   doc["alpha"] = line_json(c.alpha, "a0", "a1", boot.alpha0, boot.alpha1, n);
   doc["beta"] = line_json(c.beta, "b0", "b1", boot.beta0, boot.beta1, n);
-  doc["exponents"] = {
-      {"delta_v", c.delta_v_shared.exponent},
-      {"delta_v_err", c.delta_v_shared.exponent_err},
-      {"delta_v_ci", interval_json(boot.delta_v_exponent, n)},
-      {"delta_v_reduced_chi2", finite_or_null(c.delta_v_shared.quality.reduced_chi_square())},
-      {"psi", c.psi_shared.exponent},
-      {"psi_err", c.psi_shared.exponent_err},
-      {"psi_ci", interval_json(boot.psi_exponent, n)},
-      {"psi_reduced_chi2", finite_or_null(c.psi_shared.quality.reduced_chi_square())},
-      {"alpha", line_json(c.alpha_free, "a0", "a1", boot.alpha0_free, boot.alpha1_free, n)},
-      {"beta", line_json(c.beta_free, "b0", "b1", boot.beta0_free, boot.beta1_free, n)}};
+  doc["exponents"] = {{"delta_v", c.delta_v_shared.exponent},
+                      {"delta_v_err", c.delta_v_shared.exponent_err},
+                      {"delta_v_ci", interval_json(boot.delta_v_exponent, n)},
+                      {"delta_v_reduced_chi2", finite_or_null(c.delta_v_shared.quality.reduced_chi_square())},
+                      {"psi", c.psi_shared.exponent},
+                      {"psi_err", c.psi_shared.exponent_err},
+                      {"psi_ci", interval_json(boot.psi_exponent, n)},
+                      {"psi_reduced_chi2", finite_or_null(c.psi_shared.quality.reduced_chi_square())},
+                      {"alpha", line_json(c.alpha_free, "a0", "a1", boot.alpha0_free, boot.alpha1_free, n)},
+                      {"beta", line_json(c.beta_free, "b0", "b1", boot.beta0_free, boot.beta1_free, n)}};
   doc["bagnold_b"] = {{"b", c.bagnold.value},
                       {"b_err", c.bagnold.value_err},
                       {"b_ci", interval_json(boot.bagnold_b, n)},
@@ -154,8 +156,9 @@ std::string closure_json_text(const Calibration& c, const std::vector<std::strin
     const auto& level = c.per_cohesion[g];
     json entry = {{"C", level.cohesion_number},
                   {"cases", level.cases},
-                  {"fixed", {{"delta_v", power_law_json(level.delta_v_fixed, "alpha", "a")},
-                             {"psi", power_law_json(level.psi_fixed, "beta", "b")}}},
+                  {"fixed",
+                   {{"delta_v", power_law_json(level.delta_v_fixed, "alpha", "a")},
+                    {"psi", power_law_json(level.psi_fixed, "beta", "b")}}},
                   {"free", nullptr},
                   {"shared_exponents",
                    {{"alpha", c.delta_v_shared.prefactor[g]},
@@ -176,8 +179,9 @@ std::string closure_json_text(const Calibration& c, const std::vector<std::strin
                              {"grains_y", c.cell.grains_y},
                              {"Ly_min", c.cell.length_y_min},
                              {"Ly_max", c.cell.length_y_max},
-                             {"note", "in 2D the measured Psi and D grow with the cell size; apply this closure to "
-                                      "cells of this size or state the extrapolation"}};
+                             {"note",
+                              "in 2D the measured Psi and D grow with the cell size; apply this closure to "
+                              "cells of this size or state the extrapolation"}};
   json cases = json::array();
   for (const auto& m : c.cases)
     cases.push_back({{"name", m.name},
@@ -197,9 +201,10 @@ std::string closure_json_text(const Calibration& c, const std::vector<std::strin
                      {"D_green_kubo", m.d_green_kubo},
                      {"D_green_kubo_err", m.d_green_kubo_err}});
   doc["cases"] = cases;
-  doc["fit"] = {{"method", "weighted least squares in log-log; errors from the covariance, scaled by "
-                           "sqrt(reduced chi2) when it exceeds 1; *_ci are bootstrap percentile intervals "
-                           "over cases resampled within each C"},
+  doc["fit"] = {{"method",
+                 "weighted least squares in log-log; errors from the covariance, scaled by "
+                 "sqrt(reduced chi2) when it exceeds 1; *_ci are bootstrap percentile intervals "
+                 "over cases resampled within each C"},
                 {"bootstrap_resamples", boot.resamples},
                 {"bootstrap_rejected", boot.rejected},
                 {"bootstrap_seed", c.options.bootstrap_seed},
@@ -231,9 +236,13 @@ std::unique_ptr<DiffusivityLaw> load_closure(const fs::path& path, ClosureLawCho
   if (doc.contains("law")) {  // a hand-written comparison law
     const json& law = doc.at("law");
     const std::string kind = law.is_string() ? law.get<std::string>() : law.dump();
-    if (kind == "constant") return wrap([&] { return std::make_unique<ConstantDiffusivity>(r.finite(doc, "", "D")); });
-    if (kind == "bagnold") return wrap([&] { return std::make_unique<BagnoldDiffusivity>(r.finite(doc, "", "b")); });
-    r.fail("law", "= " + kind + " is invalid; valid: constant, bagnold (or no 'law' key for a calibration's closure.json)");
+    if (kind == "constant")
+      return wrap([&] { return std::make_unique<ConstantDiffusivity>(r.finite(doc, "", "D")); });
+    if (kind == "bagnold")
+      return wrap([&] { return std::make_unique<BagnoldDiffusivity>(r.finite(doc, "", "b")); });
+    r.fail("law",
+           "= " + kind +
+               " is invalid; valid: constant, bagnold (or no 'law' key for a calibration's closure.json)");
   }
   switch (choice) {
     case ClosureLawChoice::calibrated_paper_exponents:

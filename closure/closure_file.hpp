@@ -25,12 +25,14 @@ ClosureLawChoice closure_law_choice_from_string(const std::string& text);
 
 // The closure.json text of a calibration. `missing_cases` names the requested cases that did not
 // finish (recorded so that a partial sweep says so).
-std::string closure_json_text(const Calibration& calibration, const std::vector<std::string>& missing_cases = {});
+std::string closure_json_text(const Calibration& calibration,
+                              const std::vector<std::string>& missing_cases = {});
 
 // Builds the law a closure file describes. Throws std::invalid_argument naming the file and the
 // missing or bad key (non-finite or out-of-range coefficient, unknown "law", unreadable JSON).
-std::unique_ptr<DiffusivityLaw> load_closure(const std::filesystem::path& path,
-                                             ClosureLawChoice choice = ClosureLawChoice::calibrated_paper_exponents);
+std::unique_ptr<DiffusivityLaw> load_closure(
+    const std::filesystem::path& path,
+    ClosureLawChoice choice = ClosureLawChoice::calibrated_paper_exponents);
 
 // The calibrated law's parameters from a calibration's closure.json (same errors as load_closure).
 CalibratedLawParameters load_calibrated_law(const std::filesystem::path& path, ExponentChoice choice);

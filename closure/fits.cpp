@@ -19,8 +19,8 @@ std::string number(double value) {
 }
 
 std::string point_name(const char* what, std::size_t index, const Observation& p) {
-  return std::string(what) + ": point " + std::to_string(index) + " (x = " + number(p.x) + ", y = " + number(p.y) +
-         ", y_err = " + number(p.y_err) + ")";
+  return std::string(what) + ": point " + std::to_string(index) + " (x = " + number(p.x) +
+         ", y = " + number(p.y) + ", y_err = " + number(p.y_err) + ")";
 }
 
 void require_valid(const char* what, std::size_t index, const Observation& p, bool positive_y) {
@@ -48,7 +48,8 @@ WeightedSolution solve_weighted(const Eigen::MatrixXd& design, const Eigen::Vect
   const Eigen::MatrixXd normal = a.transpose() * a;
   Eigen::FullPivLU<Eigen::MatrixXd> lu(normal);
   if (lu.rank() < design.cols())
-    throw std::invalid_argument(std::string(what) + ": the data do not determine every parameter (need more distinct x)");
+    throw std::invalid_argument(std::string(what) +
+                                ": the data do not determine every parameter (need more distinct x)");
   WeightedSolution out;
   out.parameters = lu.solve(a.transpose() * b);
   const Eigen::VectorXd residual = b - a * out.parameters;
@@ -113,7 +114,9 @@ LinearFit fit_line(std::span<const Observation> points) {
     design(i, 0) = 1.0;
     design(i, 1) = p.x;
   }
-  if (n < 2) throw std::invalid_argument(std::string(what) + ": needs at least 2 points with distinct x, got " + std::to_string(n));
+  if (n < 2)
+    throw std::invalid_argument(std::string(what) + ": needs at least 2 points with distinct x, got " +
+                                std::to_string(n));
   const auto solution = solve_weighted(design, y, err, what);
   LinearFit fit;
   fit.intercept = solution.parameters(0);
@@ -146,7 +149,8 @@ SharedExponentFit fit_shared_exponent(const std::vector<std::vector<Observation>
   if (groups.empty()) throw std::invalid_argument(std::string(what) + ": no groups");
   Eigen::Index rows = 0;
   for (std::size_t g = 0; g < groups.size(); ++g) {
-    if (groups[g].empty()) throw std::invalid_argument(std::string(what) + ": group " + std::to_string(g) + " is empty");
+    if (groups[g].empty())
+      throw std::invalid_argument(std::string(what) + ": group " + std::to_string(g) + " is empty");
     rows += static_cast<Eigen::Index>(groups[g].size());
   }
   const auto group_count = static_cast<Eigen::Index>(groups.size());

@@ -35,7 +35,7 @@ struct PowerLawFit {
   double prefactor = 0.0;
   double prefactor_err = 0.0;  // first-order: prefactor · σ(log prefactor)
   double exponent = 0.0;
-  double exponent_err = 0.0;   // 0 when the exponent was fixed
+  double exponent_err = 0.0;  // 0 when the exponent was fixed
   bool exponent_fixed = false;
   FitQuality quality;
 };

@@ -1,3 +1,13 @@
 # Closure tests: fits on synthetic sweeps, the calibrated law, closure.json.
 granmix_add_test(test_closure LIBS granmix::closure SOURCES test_fits.cpp test_calibrated_law.cpp)
 target_link_libraries(test_closure PRIVATE GTest::gtest_main)
+
+# The calibrate sweep, end to end through the granmix executable with a millisecond stand-in for
+# `granmix shear` (also under mpirun with 2 ranks).
+add_executable(fake_shear fake_shear.cpp)
+target_link_libraries(fake_shear PRIVATE nlohmann_json::nlohmann_json)
+granmix_add_test(test_calibrate_sweep LIBS nlohmann_json::nlohmann_json SOURCES test_calibrate_sweep.cpp)
+target_link_libraries(test_calibrate_sweep PRIVATE GTest::gtest_main)
+target_compile_definitions(test_calibrate_sweep PRIVATE GRANMIX_EXECUTABLE="$<TARGET_FILE:granmix>"
+                           FAKE_SHEAR_EXECUTABLE="$<TARGET_FILE:fake_shear>")
+add_dependencies(test_calibrate_sweep granmix fake_shear)

@@ -26,10 +26,14 @@ struct SweepDesign {
   double noise_factor = 1.0;     // true scatter = noise_factor × stated error (1: honest errors)
 };
 
-// Each measurement is value · exp(noise_factor · relative_error · N(0,1)), stated error relative_error · value.
-inline std::vector<CaseMeasurement> synthetic_sweep(const TrueLaw& law, const SweepDesign& design, std::mt19937_64& rng) {
+// Each measurement is value · exp(noise_factor · relative_error · N(0,1)), stated error relative_error ·
+// value.
+inline std::vector<CaseMeasurement> synthetic_sweep(const TrueLaw& law, const SweepDesign& design,
+                                                    std::mt19937_64& rng) {
   std::normal_distribution<double> normal(0.0, 1.0);
-  auto noisy = [&](double value) { return value * std::exp(design.noise_factor * design.relative_error * normal(rng)); };
+  auto noisy = [&](double value) {
+    return value * std::exp(design.noise_factor * design.relative_error * normal(rng));
+  };
   std::vector<CaseMeasurement> cases;
   for (double c : design.cohesion_numbers)
     for (double i : design.inertial_numbers) {

@@ -40,7 +40,8 @@ LocalFlowState dem_state(double inertial_number, double cohesion_number) {
 TEST(CalibratedLaw, MatchesTheDesignTableAtZeroCohesion) {
   constexpr double table_rounding = 0.015;
   const CalibratedDiffusivity law(paper_law());
-  const std::vector<std::pair<double, double>> table{{0.005, 1.05}, {0.01, 0.63}, {0.05, 0.19}, {0.1, 0.11}, {0.5, 0.033}};
+  const std::vector<std::pair<double, double>> table{
+      {0.005, 1.05}, {0.01, 0.63}, {0.05, 0.19}, {0.1, 0.11}, {0.5, 0.033}};
   for (const auto& [inertial, d_over] : table) {
     const double d = law.diffusivity(dem_state(inertial, 0.0));
     EXPECT_NEAR(d / inertial, d_over, table_rounding * d_over) << "I = " << inertial;
@@ -55,9 +56,9 @@ TEST(CalibratedLaw, MatchesEquationTenByHand) {
   const double by_hand = 0.03 * 0.38 * 0.38 * 0.258 * std::pow(0.03, -0.75);
   EXPECT_NEAR(v.diffusivity, by_hand, round_off * by_hand);
   EXPECT_NEAR(v.velocity_fluctuation, 0.38 * 0.03 * std::pow(0.03, -0.5), round_off);  // δv = α γ̇ d I^−0.5
-  EXPECT_NEAR(v.persistence_time, 0.258 * std::pow(0.03, -0.75), round_off);         // Ψ = β t_i I^−0.75
-  EXPECT_NEAR(v.cluster_size, v.velocity_fluctuation / 0.03, round_off);              // ℓ = δv/γ̇
-  EXPECT_DOUBLE_EQ(v.cluster_lifetime, v.persistence_time);                           // T = Ψ
+  EXPECT_NEAR(v.persistence_time, 0.258 * std::pow(0.03, -0.75), round_off);  // Ψ = β t_i I^−0.75
+  EXPECT_NEAR(v.cluster_size, v.velocity_fluctuation / 0.03, round_off);      // ℓ = δv/γ̇
+  EXPECT_DOUBLE_EQ(v.cluster_lifetime, v.persistence_time);                   // T = Ψ
   EXPECT_TRUE(v.inside_calibrated_range);
 }
 
@@ -81,7 +82,8 @@ TEST(CalibratedLaw, IsDimensionallyConsistentAndObeysTheClusterReading) {
   const double alpha = 0.3 + 0.04 * 5.0, beta = 0.22 + 0.019 * 5.0;
   const double by_hand = 4.0 * 0.04 * alpha * alpha * beta * std::pow(inertial, 1.0 - 0.9 - 0.8);
   EXPECT_NEAR(v.diffusivity, by_hand, round_off * by_hand);
-  EXPECT_NEAR(v.diffusivity, v.velocity_fluctuation * v.velocity_fluctuation * v.persistence_time, round_off * by_hand);
+  EXPECT_NEAR(v.diffusivity, v.velocity_fluctuation * v.velocity_fluctuation * v.persistence_time,
+              round_off * by_hand);
   const double ell_gamma_t = v.cluster_size * s.shear_rate * v.cluster_lifetime;
   EXPECT_NEAR(v.diffusivity, ell_gamma_t * ell_gamma_t / v.cluster_lifetime, round_off * by_hand);
 }
@@ -126,11 +128,13 @@ TEST_F(ClosureFile, RoundTripGivesTheCalibratedLaws) {
   std::mt19937_64 rng(5);
   CalibrationOptions options;
   options.bootstrap_resamples = 50;
-  const auto cal = calibrate(testing::synthetic_sweep(testing::TrueLaw{}, testing::SweepDesign{}, rng), options);
+  const auto cal =
+      calibrate(testing::synthetic_sweep(testing::TrueLaw{}, testing::SweepDesign{}, rng), options);
   const auto path = write("closure.json", closure_json_text(cal, {"I0.01_C0"}));
   const auto state = dem_state(0.07, 3.0);
-  for (auto [choice, exponents] : {std::pair{ClosureLawChoice::calibrated_paper_exponents, ExponentChoice::paper_fixed},
-                                   std::pair{ClosureLawChoice::calibrated_free_exponents, ExponentChoice::fitted_free}}) {
+  for (auto [choice, exponents] :
+       {std::pair{ClosureLawChoice::calibrated_paper_exponents, ExponentChoice::paper_fixed},
+        std::pair{ClosureLawChoice::calibrated_free_exponents, ExponentChoice::fitted_free}}) {
     const auto law = load_closure(path, choice);
     const CalibratedDiffusivity direct(cal.law(exponents));
     EXPECT_NEAR(law->diffusivity(state), direct.diffusivity(state), round_off * direct.diffusivity(state));
@@ -140,9 +144,12 @@ TEST_F(ClosureFile, RoundTripGivesTheCalibratedLaws) {
 }
 
 TEST_F(ClosureFile, HandWrittenComparisonLaws) {
-  EXPECT_DOUBLE_EQ(load_closure(write("c.json", R"({"law": "constant", "D": 0.01})"))->diffusivity(dem_state(0.1, 0)), 0.01);
-  EXPECT_DOUBLE_EQ(load_closure(write("b.json", R"({"law": "bagnold", "b": 0.042})"))->diffusivity(dem_state(0.1, 0)),
-                   0.0042);
+  EXPECT_DOUBLE_EQ(
+      load_closure(write("c.json", R"({"law": "constant", "D": 0.01})"))->diffusivity(dem_state(0.1, 0)),
+      0.01);
+  EXPECT_DOUBLE_EQ(
+      load_closure(write("b.json", R"({"law": "bagnold", "b": 0.042})"))->diffusivity(dem_state(0.1, 0)),
+      0.0042);
   EXPECT_THROW(load_closure(write("u.json", R"({"law": "magic"})")), std::invalid_argument);
   EXPECT_THROW(load_closure(write("n.json", R"({"law": "constant", "D": -1})")), std::invalid_argument);
 }
@@ -159,7 +166,8 @@ TEST_F(ClosureFile, ErrorsNameTheFileAndTheKey) {
   std::mt19937_64 rng(5);
   CalibrationOptions options;
   options.bootstrap_resamples = 0;
-  const auto cal = calibrate(testing::synthetic_sweep(testing::TrueLaw{}, testing::SweepDesign{}, rng), options);
+  const auto cal =
+      calibrate(testing::synthetic_sweep(testing::TrueLaw{}, testing::SweepDesign{}, rng), options);
   const std::string text = closure_json_text(cal);
   // text with the first `from` replaced by `to`
   auto edited = [&](const std::string& from, const std::string& to) {
@@ -177,7 +185,8 @@ TEST_F(ClosureFile, ErrorsNameTheFileAndTheKey) {
 }
 
 TEST_F(ClosureFile, CaseSummaryWithoutDiffusionIsIncomplete) {
-  const auto path = write("summary.json", R"({"inputs": {"parameters": {"inertial_number": 0.1, "cohesion_number": 0,
+  const auto path =
+      write("summary.json", R"({"inputs": {"parameters": {"inertial_number": 0.1, "cohesion_number": 0,
       "grains_x": 8, "grains_y": 8, "measure_strain": 1, "transient_strain": 0.5, "seed": 1}, "box": {"Lx": 8, "Ly": 8}},
       "rheology": {"mu": 0.3}})");
   try {

@@ -27,9 +27,10 @@ constexpr double z95 = 1.959964;
 // draws is sqrt(0.95·0.05/1000) ≈ 0.7%.
 constexpr int coverage_draws = 1000;
 // Accepted coverage band. Lower edge 95% − 3 binomial σ ≈ 0.93. Upper edge: scaling by
-// sqrt(max(1, χ²/ν)) widens intervals only when the scatter exceeds the stated errors, which makes
-// intervals slightly conservative (most for the α(C) line with ν = 2); 0.99 still fails for errors
-// inflated by a factor 1.5 (coverage 99.8%) and for errors halved (coverage ≈ 68%).
+// sqrt(max(1, χ²/ν)) widens intervals only when the scatter exceeds the stated errors, which makes them
+// slightly conservative (measured 0.95–0.98 here, most for the α(C), β(C) lines with ν = 2; without
+// the scaling all six sit at 0.94–0.96), so 0.99 leaves room for that and still rejects errors that
+// are systematically too large.
 constexpr double coverage_min = 0.93;
 constexpr double coverage_max = 0.99;
 
@@ -72,19 +73,22 @@ TEST(Calibration, RecoversPaperCoefficientsWithinReportedErrors) {
   auto expect_within = [](const char* name, double fitted, double error, double exact) {
     SCOPED_TRACE(name);
     EXPECT_GT(error, 0.0);
-    EXPECT_LT(std::abs(fitted - exact), recovery_sigmas * error) << fitted << " ± " << error << " vs " << exact;
+    EXPECT_LT(std::abs(fitted - exact), recovery_sigmas * error)
+        << fitted << " ± " << error << " vs " << exact;
   };
   expect_within("alpha0", cal.alpha.intercept, cal.alpha.intercept_err, truth.alpha0);
   expect_within("alpha1", cal.alpha.slope, cal.alpha.slope_err, truth.alpha1);
   expect_within("beta0", cal.beta.intercept, cal.beta.intercept_err, truth.beta0);
   expect_within("beta1", cal.beta.slope, cal.beta.slope_err, truth.beta1);
-  expect_within("a (shared)", cal.delta_v_shared.exponent, cal.delta_v_shared.exponent_err, truth.delta_v_exponent);
+  expect_within("a (shared)", cal.delta_v_shared.exponent, cal.delta_v_shared.exponent_err,
+                truth.delta_v_exponent);
   expect_within("b (shared)", cal.psi_shared.exponent, cal.psi_shared.exponent_err, truth.psi_exponent);
   expect_within("alpha0 free", cal.alpha_free.intercept, cal.alpha_free.intercept_err, truth.alpha0);
   expect_within("beta0 free", cal.beta_free.intercept, cal.beta_free.intercept_err, truth.beta0);
   for (const auto& level : cal.per_cohesion) {
     ASSERT_TRUE(level.delta_v_free && level.psi_free);
-    expect_within("per-C a", level.delta_v_free->exponent, level.delta_v_free->exponent_err, truth.delta_v_exponent);
+    expect_within("per-C a", level.delta_v_free->exponent, level.delta_v_free->exponent_err,
+                  truth.delta_v_exponent);
     expect_within("per-C b", level.psi_free->exponent, level.psi_free->exponent_err, truth.psi_exponent);
     expect_within("per-C alpha", level.delta_v_fixed.prefactor, level.delta_v_fixed.prefactor_err,
                   truth.alpha(level.cohesion_number));
@@ -162,7 +166,8 @@ TEST(PowerLawFit, UnderstatedErrorsAreScaledToTheScatter) {
     scaled.add(fit.exponent, fit.exponent_err * t95_nu18 / z95, 0.5);
     unscaled.add(fit.exponent, fit.exponent_err / fit.quality.error_scale(), 0.5);
   }
-  std::printf("understated errors: coverage %.3f with scaling, %.3f without\n", scaled.fraction(), unscaled.fraction());
+  std::printf("understated errors: coverage %.3f with scaling, %.3f without\n", scaled.fraction(),
+              unscaled.fraction());
   EXPECT_GE(scaled.fraction(), coverage_min);
   EXPECT_LE(scaled.fraction(), coverage_max);
   EXPECT_LT(unscaled.fraction(), 0.6);  // ±1.96σ/3 covers about 50%
@@ -176,7 +181,8 @@ TEST(Calibration, RefusesMixedCellsAndSingleCohesionLevel) {
   EXPECT_THROW(calibrate(mixed, without_bootstrap()), std::invalid_argument);
   SweepDesign one_level;
   one_level.cohesion_numbers = {0.0};
-  EXPECT_THROW(calibrate(synthetic_sweep(TrueLaw{}, one_level, rng), without_bootstrap()), std::invalid_argument);
+  EXPECT_THROW(calibrate(synthetic_sweep(TrueLaw{}, one_level, rng), without_bootstrap()),
+               std::invalid_argument);
   auto broken = cases;
   broken[0].psi_err = 0.0;
   try {
