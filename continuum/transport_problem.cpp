@@ -1,0 +1,88 @@
+#include "continuum/transport_problem.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace granmix::continuum {
+
+namespace {
+std::string number(double value) {
+  std::ostringstream out;
+  out.precision(17);
+  out << value;
+  return out.str();
+}
+// Fewer cells than this along y cannot hold the two-face diffusion stencil on each MPI rank.
+constexpr int min_cells_y = 2;
+}  // namespace
+
+void CellGrid::validate() const {
+  if (nx < 1) throw std::invalid_argument("grid nx = " + std::to_string(nx) + " is invalid; valid range: >= 1");
+  if (ny < min_cells_y)
+    throw std::invalid_argument("grid ny = " + std::to_string(ny) + " is invalid; valid range: >= 2");
+  if (!(width > 0.0) || !std::isfinite(width))
+    throw std::invalid_argument("width = " + number(width) + " is invalid; valid range: > 0");
+  if (!(height > 0.0) || !std::isfinite(height))
+    throw std::invalid_argument("height = " + number(height) + " is invalid; valid range: > 0");
+}
+
+Reconstruction parse_reconstruction(const std::string& name) {
+  if (name == "upwind") return Reconstruction::upwind;
+  if (name == "minmod") return Reconstruction::minmod;
+  if (name == "vanleer") return Reconstruction::van_leer;
+  if (name == "mc") return Reconstruction::monotonized_central;
+  throw std::invalid_argument("scheme = '" + name + "' is invalid; valid values: upwind, minmod, vanleer, mc");
+}
+
+std::string to_string(Reconstruction scheme) {
+  switch (scheme) {
+    case Reconstruction::upwind: return "upwind";
+    case Reconstruction::minmod: return "minmod";
+    case Reconstruction::van_leer: return "vanleer";
+    case Reconstruction::monotonized_central: return "mc";
+  }
+  return "?";
+}
+
+YBoundary parse_y_boundary(const std::string& name) {
+  if (name == "lees-edwards") return YBoundary::lees_edwards;
+  if (name == "walls") return YBoundary::walls;
+  throw std::invalid_argument("boundary = '" + name + "' is invalid; valid values: lees-edwards, walls");
+}
+
+std::string to_string(YBoundary boundary) {
+  return boundary == YBoundary::lees_edwards ? "lees-edwards" : "walls";
+}
+
+TransportProblem TransportProblem::uniform(const CellGrid& grid, double shear_rate, double diffusivity) {
+  TransportProblem problem;
+  problem.grid = grid;
+  problem.shear_rate = shear_rate;
+  problem.diffusivity_yy.assign(grid.ny > 0 ? grid.ny : 0, diffusivity);
+  problem.diffusivity_xx = problem.diffusivity_yy;
+  return problem;
+}
+
+double TransportProblem::lees_edwards_offset(double time) const {
+  const double offset = std::fmod(shear_rate * grid.height * time, grid.width);
+  return offset < 0.0 ? offset + grid.width : offset;
+}
+
+void TransportProblem::validate() const {
+  grid.validate();
+  if (!std::isfinite(shear_rate))
+    throw std::invalid_argument("shear_rate = " + number(shear_rate) + " is invalid; valid range: finite");
+  const auto check_profile = [&](const std::vector<double>& profile, const char* key) {
+    if (profile.size() != static_cast<std::size_t>(grid.ny))
+      throw std::invalid_argument(std::string(key) + " has " + std::to_string(profile.size()) +
+                                  " values; valid: one per row, ny = " + std::to_string(grid.ny));
+    for (double value : profile)
+      if (!(value > 0.0) || !std::isfinite(value))
+        throw std::invalid_argument(std::string(key) + " value " + number(value) + " is invalid; valid range: > 0");
+  };
+  check_profile(diffusivity_yy, "diffusivity_yy");
+  check_profile(diffusivity_xx, "diffusivity_xx");
+}
+
+}  // namespace granmix::continuum

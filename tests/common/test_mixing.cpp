@@ -1,0 +1,58 @@
+// The shared mixing-width routine: the fit recovers σ² from synthetic noisy profiles, and the variance
+// mixing index has its limits.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "common/mixing.hpp"
+
+namespace granmix::common {
+namespace {
+
+// Bin noise of 0.02 (a DEM bin of ~50 grains has binomial noise ≈ sqrt(0.25/50) = 0.07; this is a
+// better-averaged profile) over 80 bins leaves σ² uncertain by a few percent: 5% is ~3 standard errors
+// in a sweep of seeds, and far below the factor-of-two error of a fit that ignores the images.
+constexpr double noisy_sigma2_relative_tolerance = 0.05;
+// Noise-free profiles are recovered to the fit's convergence tolerance.
+constexpr double exact_sigma2_relative_tolerance = 1e-6;
+
+TEST(MixingWidth, RecoversSigmaSquaredFromExactProfiles) {
+  const double height = 39.9;
+  for (double sigma : {0.3, 2.0, 6.0, 12.0}) {  // sharp (sub-bin), clean, overlapping images
+    const auto profile = periodic_erf_profile(64, height, sigma, 0.0, 0.5 * height);
+    const auto fit = fit_mixing_width(profile, height);
+    EXPECT_NEAR(fit.sigma2, sigma * sigma, exact_sigma2_relative_tolerance * sigma * sigma) << sigma;
+    EXPECT_TRUE(fit.converged);
+  }
+}
+
+TEST(MixingWidth, RecoversSigmaSquaredFromNoisyShiftedProfiles) {
+  const double height = 40.0;
+  std::mt19937 engine(7);
+  std::normal_distribution<double> noise(0.0, 0.02);
+  for (double sigma : {1.5, 4.0, 8.0}) {
+    // Interfaces displaced from their initial places, as a barostat or a drift would.
+    auto profile = periodic_erf_profile(80, height, sigma, 0.7, 0.5 * height - 0.4);
+    for (auto& value : profile) value = std::clamp(value + noise(engine), 0.0, 1.0);
+    const auto fit = fit_mixing_width(profile, height);
+    EXPECT_NEAR(fit.sigma2, sigma * sigma, noisy_sigma2_relative_tolerance * sigma * sigma) << sigma;
+    EXPECT_NEAR(fit.lower_interface, 0.7, 0.2 * sigma);
+  }
+}
+
+TEST(MixingWidth, MixingIndexLimits) {
+  const auto unmixed = periodic_erf_profile(50, 1.0, 0.0, 0.0, 0.5);
+  EXPECT_NEAR(variance_mixing_index(unmixed, 0.25), 0.0, 1e-15);
+  const std::vector<double> mixed(50, 0.5);
+  EXPECT_NEAR(variance_mixing_index(mixed, 0.25), 1.0, 1e-15);
+}
+
+TEST(MixingWidth, RejectsBadProfiles) {
+  EXPECT_THROW(fit_mixing_width(std::vector<double>{0.0, 1.0}, 1.0), std::invalid_argument);
+  EXPECT_THROW(fit_mixing_width(std::vector<double>{0.0, 1.0, 1.5, 0.0}, 1.0), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace granmix::common
