@@ -4,7 +4,9 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <fstream>
 #include <map>
+#include <string>
 #include <memory>
 
 #include "dem/shear_cell.hpp"
@@ -12,6 +14,21 @@
 using namespace granmix::dem;
 
 namespace {
+
+// Resident memory of this process [bytes], from /proc/self/status.
+double resident_bytes() {
+  std::ifstream status("/proc/self/status");
+  std::string key;
+  while (status >> key) {
+    if (key == "VmRSS:") {
+      double kilobytes = 0;
+      status >> kilobytes;
+      return kilobytes * 1024.0;
+    }
+    status.ignore(1 << 12, '\n');
+  }
+  return 0.0;
+}
 
 // Steady sheared 100x100 cell at I = 0.1: compressed for 30 t_i, then sheared for 1 strain.
 std::unique_ptr<ShearCell> steady_cell(int threads) {
@@ -46,6 +63,7 @@ BENCHMARK(BM_SteadyShear100x100)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)-
 // reports the wall time per step and per grain-step.
 void BM_CostPerStep(benchmark::State& state) {
   const auto side = static_cast<int>(std::lround(std::sqrt(static_cast<double>(state.range(0)))));
+  const double resident_before = resident_bytes();
   ShearCellParameters params;
   params.grains_x = params.grains_y = side;
   params.barostat_time = 4.0;
@@ -61,9 +79,9 @@ void BM_CostPerStep(benchmark::State& state) {
       static_cast<double>(state.iterations()) * steps_per_iteration * grains,
       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["phi"] = cell.measure().packing_fraction;
-  // Memory: SoA grain state + pair list + per-thread buffers, in bytes per grain.
-  const double pair_bytes = static_cast<double>(cell.neighbor_list().pairs().size()) * (4 + 4 + 8 + 8 /*key*/);
-  state.counters["bytes_per_grain"] = (grains * (17 * 8 + 8) + pair_bytes) / grains;
+  // Memory of the engine (grains, pair list, cells, force buffers): growth of the resident set while
+  // the cell was built and run, per grain. Meaningful for large N, where it dominates the process.
+  state.counters["resident_bytes_per_grain"] = (resident_bytes() - resident_before) / grains;
 }
 BENCHMARK(BM_CostPerStep)->Arg(1000)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)
     ->UseRealTime()->Iterations(10);

@@ -19,6 +19,7 @@ MixingSettings default_mixing_settings(const ShearCellParameters& params) {
   MixingSettings s;
   s.bins = std::max(min_bins, params.grains_y / 2);
   s.sample_every_steps = std::max<std::int64_t>(1, std::llround(profile_interval_strain / derive(params).strain_per_step));
+  s.snapshot_strain = 0.5 * params.measure_strain;
   return s;
 }
 
@@ -60,6 +61,14 @@ void MixingObserver::sample(const ShearCell& cell) {
   series_.mixing_index.push_back(common::variance_mixing_index(profile, initial_variance_));
   series_.length_y.push_back(length_y);
   series_.profiles.insert(series_.profiles.end(), profile.begin(), profile.end());
+  const double strain = series_.strain.back();
+  const bool first = series_.snapshot_strain.empty();
+  const bool half_way = series_.snapshot_strain.size() == 1 && strain >= settings_.snapshot_strain;
+  if (first || half_way) {
+    series_.snapshot_strain.push_back(strain);
+    series_.snapshot_x.push_back(p.x);
+    series_.snapshot_y.push_back(p.y);
+  }
 }
 
 void MixingObserver::save(common::Hdf5File& file, const std::string& group) const {
@@ -72,6 +81,11 @@ void MixingObserver::save(common::Hdf5File& file, const std::string& group) cons
   file.write(group + "/profiles", series_.profiles);
   file.write(group + "/length_y", series_.length_y);
   file.write(group + "/start", std::vector<double>{start_strain_, start_time_, initial_variance_});
+  file.write(group + "/snapshot_strain", series_.snapshot_strain);
+  for (std::size_t k = 0; k < series_.snapshot_strain.size(); ++k) {
+    file.write(group + "/snapshot_x" + std::to_string(k), series_.snapshot_x[k]);
+    file.write(group + "/snapshot_y" + std::to_string(k), series_.snapshot_y[k]);
+  }
 }
 
 void MixingObserver::load(const common::Hdf5File& file, const std::string& group) {
@@ -89,6 +103,15 @@ void MixingObserver::load(const common::Hdf5File& file, const std::string& group
   if (start.size() != 3 || series_.profiles.size() != rows * static_cast<std::size_t>(settings_.bins) ||
       series_.sigma2.size() != rows || series_.time.size() != rows || series_.length_y.size() != rows)
     throw std::runtime_error("checkpoint " + file.path().string() + ": mixing series are inconsistent");
+  series_.snapshot_strain = file.read_doubles(group + "/snapshot_strain");
+  series_.snapshot_x.clear();
+  series_.snapshot_y.clear();
+  for (std::size_t k = 0; k < series_.snapshot_strain.size(); ++k) {
+    series_.snapshot_x.push_back(file.read_doubles(group + "/snapshot_x" + std::to_string(k)));
+    series_.snapshot_y.push_back(file.read_doubles(group + "/snapshot_y" + std::to_string(k)));
+    if (series_.snapshot_x.back().size() != red_.size() || series_.snapshot_y.back().size() != red_.size())
+      throw std::runtime_error("checkpoint " + file.path().string() + ": mixing snapshot has the wrong size");
+  }
   start_strain_ = start[0];
   start_time_ = start[1];
   initial_variance_ = start[2];
@@ -103,6 +126,17 @@ void MixingObserver::write_results(common::Hdf5File& file) const {
   file.write("mixing/length_y", series_.length_y);
   file.write_2d("mixing/profiles", series_.profiles, series_.strain.size(), static_cast<std::size_t>(settings_.bins));
   file.write("mixing/red", std::vector<std::int64_t>(red_.begin(), red_.end()));
+  for (std::size_t k = 0; k < series_.snapshot_strain.size(); ++k) {
+    const std::string name = "mixing/snapshots/" + std::to_string(k);
+    std::vector<double> xyz(3 * red_.size());
+    for (std::size_t i = 0; i < red_.size(); ++i) {
+      xyz[3 * i] = series_.snapshot_x[k][i];
+      xyz[3 * i + 1] = series_.snapshot_y[k][i];
+      xyz[3 * i + 2] = 0.0;
+    }
+    file.write_2d(name + "/position", xyz, red_.size(), 3);
+    file.set_attribute(name, "strain", series_.snapshot_strain[k]);
+  }
   file.set_attribute("mixing", "units", std::string("profiles: red fraction per bin of y/L_y (rows: strain); sigma2 in d^2"));
 }
 

@@ -14,9 +14,11 @@ namespace granmix::dem {
 struct MixingSettings {
   int bins = 20;                   // bins of y/L_y
   std::int64_t sample_every_steps = 1;
+  double snapshot_strain = 1e300;  // strain after the start at which the grains are saved once more
 };
 
-// bins = max(8, grains_y/2) (about two grain layers per bin); one profile every 0.02 strain.
+// bins = max(8, grains_y/2) (about two grain layers per bin); one profile every 0.02 strain; grain
+// snapshots at the start and half way (the end is the run's final state), for Figure-1 views.
 MixingSettings default_mixing_settings(const ShearCellParameters& params);
 
 struct MixingSeries {
@@ -27,6 +29,9 @@ struct MixingSeries {
   std::vector<double> profiles;         // strain-major, bins per row
   std::vector<double> length_y;         // L_y at each profile [d]
   int bins = 0;
+  // Grain positions [d] at the colouring and once more later (x then y per grain, by storage index).
+  std::vector<double> snapshot_strain;
+  std::vector<std::vector<double>> snapshot_x, snapshot_y;
 };
 
 class MixingObserver final : public Observer {

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# The shipped reference calibration (data/closure_reference.json): 40x40 grains, 5 + 20 strains,
+# I = 0.02..0.5, C = 0, 2, 5, 10. The C = 0 and C = 10 cases of the paper comparison
+# (validation/plans/paper.txt: the same command-line inputs) are reused as sweep cases when present,
+# so they are not run twice; calibrate checks that their inputs match before skipping them.
+# Usage: validation/reference_calibration.sh [granmix binary] [sweep dir]
+set -euo pipefail
+granmix=${1:-build/apps/granmix}
+sweep=${2:-validation/runs/reference-sweep}
+mkdir -p "$sweep/cases"
+for C in 0 10; do
+  for I in 0.02 0.05 0.1 0.2 0.5; do
+    from=validation/runs/paper_C${C}_I${I}
+    to=$sweep/cases/I${I}_C${C}
+    if [[ -f $from/summary.json && ! -e $to ]]; then cp -r "$from" "$to"; fi
+  done
+done
+"$granmix" calibrate --inertial-numbers 0.02,0.05,0.1,0.2,0.5 --cohesion-numbers 0,2,5,10 \
+  --grains 40x40 --strain 20 --jobs 2 --out "$sweep"
