@@ -8,6 +8,8 @@
 #include <chrono>
 #include <csignal>
 #include <filesystem>
+#include <fstream>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -126,6 +128,55 @@ json summary_json(const dem::ShearRun& run, const fs::path& dir, const dem::Diff
   return summary;
 }
 
+// Memory a run needs [bytes]: grain state, pair list and force buffers (measured ≈ 300 B per grain,
+// see bench_dem's resident_bytes_per_grain), plus the diffusion correlators (4 × p × L doubles per
+// grain) and the mixing snapshots.
+double estimated_memory_bytes(const dem::ShearCellParameters& params) {
+  constexpr double engine_bytes_per_grain = 300.0;
+  constexpr double correlators = 4.0;
+  const auto settings = dem::default_diffusion_settings(params);
+  const double grains = static_cast<double>(params.grains_x) * params.grains_y;
+  const double per_grain = engine_bytes_per_grain + 24.0 * params.threads +
+                           correlators * (settings.points_per_level + 1) * settings.levels * sizeof(double) +
+                           2 * 2 * sizeof(double);
+  return grains * per_grain;
+}
+
+// Disk a run writes [bytes]: checkpoint (≈ 20 doubles per grain + pairs + correlators) written twice
+// (temporary + final) and run.h5 (≈ 12 doubles per grain + series).
+double estimated_disk_bytes(const dem::ShearCellParameters& params) {
+  const double grains = static_cast<double>(params.grains_x) * params.grains_y;
+  return 2.0 * (estimated_memory_bytes(params)) + grains * 12 * sizeof(double);
+}
+
+double available_memory_bytes() {
+  std::ifstream meminfo("/proc/meminfo");
+  std::string key;
+  double kilobytes = 0;
+  while (meminfo >> key >> kilobytes) {
+    if (key == "MemAvailable:") return kilobytes * 1024.0;
+    meminfo.ignore(1 << 10, '\n');
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
+void check_resources(const dem::ShearCellParameters& params, const fs::path& dir) {
+  const double memory = estimated_memory_bytes(params);
+  const double available = available_memory_bytes();
+  if (memory > available)
+    throw std::invalid_argument(fmt::format("--grains {}x{} needs about {:.3g} GB of memory, {:.3g} GB are available",
+                                            params.grains_x, params.grains_y, memory / 1e9, available / 1e9));
+  fs::path existing = dir;
+  while (!existing.empty() && !fs::exists(existing)) existing = existing.parent_path();
+  if (existing.empty()) existing = ".";
+  std::error_code error;
+  const auto space = fs::space(existing, error);
+  const double disk = estimated_disk_bytes(params);
+  if (!error && disk > static_cast<double>(space.available))
+    throw std::invalid_argument(fmt::format("--out {}: the run writes about {:.3g} GB, {:.3g} GB are free there",
+                                            dir.string(), disk / 1e9, static_cast<double>(space.available) / 1e9));
+}
+
 struct ShearOptions {
   double inertial_number = 0, cohesion_number = 0, strain = 0, transient_strain = 0, checkpoint_every = 0;
   double barostat_time = 0, steps_per_contact_time = 0, stiffness_ratio = 0, skin = 0, preparation_time = 0;
@@ -177,6 +228,7 @@ int run_shear(CLI::App& app, const ShearOptions& o) {
     if (app.count("--checkpoint-every")) params.checkpoint_strain = o.checkpoint_every;
   }
   params.validate();
+  check_resources(params, dir);
 
   if (!resuming) {
     if (fs::exists(dir) && !fs::is_directory(dir))

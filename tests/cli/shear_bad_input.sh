@@ -38,6 +38,7 @@ printf 'grains_x = "forty"\n' >"$work/type.toml"
 expect_bad "grains_x" --config "$work/type.toml" --out "$work/out"
 expect_bad "does not exist" --config "$work/missing.toml" --out "$work/out"
 expect_bad "resume" --resume "$work/nothing-here"
+expect_bad "GB of memory" --grains 20000x20000 --out "$work/out"
 # An existing result is not overwritten without --force.
 mkdir -p "$work/existing" && echo '{}' >"$work/existing/summary.json"
 "$granmix" shear --out "$work/existing" >/dev/null 2>"$work/stderr"
