@@ -1,5 +1,5 @@
 # granmix CLI: one source file per subcommand (cmd_<sub>.cpp), registered in main.cpp.
-add_executable(granmix main.cpp cmd_shear.cpp cmd_calibrate.cpp cmd_closure.cpp)
+add_executable(granmix main.cpp child_process.cpp cmd_shear.cpp cmd_calibrate.cpp cmd_closure.cpp cmd_mix.cpp)
 target_include_directories(granmix PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(granmix PRIVATE granmix::dem granmix::closure granmix::continuum CLI11::CLI11 fmt::fmt
                       nlohmann_json::nlohmann_json MPI::MPI_CXX)

@@ -24,5 +24,6 @@ struct Subcommand {
 Subcommand add_shear_command(CLI::App& parent);
 Subcommand add_calibrate_command(CLI::App& parent);
 Subcommand add_closure_command(CLI::App& parent);
+Subcommand add_mix_command(CLI::App& parent);
 
 }  // namespace granmix::apps

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   commands.push_back(add_shear_command(app));
   commands.push_back(add_calibrate_command(app));
   commands.push_back(add_closure_command(app));
+  commands.push_back(add_mix_command(app));
 
   try {
     app.parse(argc, argv);

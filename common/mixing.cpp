@@ -38,8 +38,9 @@ constexpr double derivative_step = 1e-7;       // central-difference step, relat
 // Starting widths, fractions of the height: sharp, intermediate and wide profiles; the best fit wins,
 // which keeps the fit from stalling on the flat branch at large σ.
 constexpr std::array<double, 4> starting_width_fractions = {0.005, 0.03, 0.1, 0.25};
-// σ above this fraction of the height means the profile is flat to round-off (fully mixed).
-constexpr double max_width_fraction = 2.0;
+// σ above this fraction of the height means the profile is flat (its first Fourier mode is damped by
+// exp(−2π² 0.5²) < 1e-2): the width is no longer measurable, and the fit stops growing it there.
+constexpr double max_width_fraction = 0.5;
 
 struct Model {
   std::size_t bins;

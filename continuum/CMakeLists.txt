@@ -8,7 +8,8 @@ granmix_add_library(continuum
   petsc_session.cpp
   petsc_integrator.cpp
   newton_matrix.cpp
-  sundials_integrator.cpp)
+  sundials_integrator.cpp
+  mixing_run.cpp)
 target_link_libraries(granmix_continuum
   PUBLIC granmix::closure granmix::common MPI::MPI_CXX
   PRIVATE PkgConfig::PETSC SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial SUNDIALS::sunlinsolspgmr)

@@ -1,0 +1,235 @@
+// granmix mix: the continuum mixing model of the sheared cell (DESIGN.md §3). Thin: parse, validate,
+// call continuum::run_mixing, write summary.json, inputs.json, fields.h5 and fields.xmf. PETSc is
+// started here (and only here); options CLI11 does not know (-ts_type bdf, -ksp_type ...) go to it.
+#include <fmt/core.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <stdexcept>
+
+#include "apps/commands.hpp"
+#include "apps/progress.hpp"
+#include "closure/closure_file.hpp"
+#include "closure/diffusivity_law.hpp"
+#include "common/output_dir.hpp"
+#include "common/version.hpp"
+#include "continuum/mixing_run.hpp"
+#include "continuum/petsc_session.hpp"
+
+namespace granmix::apps {
+
+namespace {
+
+struct MixOptions {
+  std::string closure_file, closure_law = "paper";
+  std::optional<double> bagnold, diffusivity;
+  double inertial_number = 0.1, cohesion_number = 0.0, strain = 20.0;
+  std::string grid = "1x256";
+  std::string integrator = "petsc";
+  std::optional<double> height, width;
+  std::string like;
+  std::string out;
+  std::string scheme = "mc", boundary = "lees-edwards";
+  double rtol = 1e-6, atol = 1e-9, fixed_step = 0.0, record_every = 0.5, anisotropy = 1.0;
+  std::vector<double> fields_at;
+  bool force = false;
+};
+
+continuum::CellGrid parse_grid(const std::string& text) {
+  const auto x = text.find('x');
+  int nx = 0, ny = 0;
+  try {
+    if (x == std::string::npos) throw std::invalid_argument("");
+    std::size_t used = 0;
+    nx = std::stoi(text.substr(0, x), &used);
+    if (used != x) throw std::invalid_argument("");
+    ny = std::stoi(text.substr(x + 1), &used);
+    if (used != text.size() - x - 1) throw std::invalid_argument("");
+  } catch (const std::exception&) {
+    throw std::invalid_argument("--grid = '" + text + "' is invalid; valid: NXxNY, e.g. 1x256 or 128x128");
+  }
+  continuum::CellGrid grid;  // L_x = L_y = the 40x40-grain DEM cell unless --height/--width/--like
+  grid.width = grid.height = continuum::dem_40x40_cell_side;
+  grid.nx = nx;
+  grid.ny = ny;
+  return grid;
+}
+
+// Cell size of a `granmix shear` run: DIR/summary.json keys inputs.box.Lx and inputs.box.Ly [d].
+std::pair<double, double> cell_size_of_run(const std::string& directory) {
+  const auto path = std::filesystem::path(directory) / "summary.json";
+  if (!std::filesystem::exists(path))
+    throw std::invalid_argument("--like = '" + directory + "' is invalid: " + path.string() + " does not exist");
+  nlohmann::json summary;
+  try {
+    summary = nlohmann::json::parse(common::read_text_file(path));
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument("--like: " + path.string() + " is not valid JSON (" + e.what() + ")");
+  }
+  const auto read = [&](const char* key) {
+    const auto* node = &summary;
+    for (const char* part : {"inputs", "box", key}) {
+      if (!node->is_object() || !node->contains(part) )
+        throw std::invalid_argument("--like: " + path.string() + " has no key inputs.box." + key);
+      node = &(*node)[part];
+    }
+    if (!node->is_number() || !(node->get<double>() > 0.0))
+      throw std::invalid_argument("--like: " + path.string() + " inputs.box." + key + " is not a positive number");
+    return node->get<double>();
+  };
+  return {read("Lx"), read("Ly")};
+}
+
+std::unique_ptr<closure::DiffusivityLaw> make_law(const MixOptions& o) {
+  const int chosen = (o.closure_file.empty() ? 0 : 1) + (o.bagnold ? 1 : 0) + (o.diffusivity ? 1 : 0);
+  if (chosen != 1)
+    throw std::invalid_argument("diffusivity law: give exactly one of --closure FILE, --bagnold B, --diffusivity D (" +
+                                std::to_string(chosen) + " given)");
+  if (!o.closure_file.empty())
+    return closure::load_closure(o.closure_file, closure::closure_law_choice_from_string(o.closure_law));
+  if (o.bagnold) return std::make_unique<closure::BagnoldDiffusivity>(*o.bagnold);
+  return std::make_unique<closure::ConstantDiffusivity>(*o.diffusivity);
+}
+
+nlohmann::json resolved_inputs(const MixOptions& o, const continuum::MixRunParameters& p,
+                               const closure::DiffusivityLaw& law, double diffusivity,
+                               const std::vector<std::string>& petsc_options, int ranks) {
+  nlohmann::json inputs;
+  inputs["version"] = granmix::version_string;
+  inputs["law"] = law.name();
+  if (!o.closure_file.empty()) inputs["closure_file"] = o.closure_file, inputs["closure_law"] = o.closure_law;
+  inputs["diffusivity"] = diffusivity;
+  inputs["diffusivity_unit"] = "d^2/t_i";
+  inputs["inertial_number"] = p.inertial_number;
+  inputs["cohesion_number"] = p.cohesion_number;
+  inputs["shear_rate"] = p.inertial_number;
+  inputs["shear_rate_unit"] = "1/t_i";
+  inputs["strain"] = p.strain;
+  inputs["end_time"] = p.strain / p.inertial_number;
+  inputs["time_unit"] = "t_i";
+  inputs["grid"] = {{"nx", p.grid.nx}, {"ny", p.grid.ny}, {"width", p.grid.width}, {"height", p.grid.height},
+                    {"length_unit", "d"}, {"cell_size_from", o.like.empty() ? "options/default" : o.like}};
+  inputs["boundary_y"] = continuum::to_string(p.y_boundary);
+  inputs["scheme"] = continuum::to_string(p.reconstruction);
+  inputs["anisotropy_dxx_over_dyy"] = p.anisotropy;
+  inputs["integrator"] = {{"kind", continuum::to_string(p.integrator.kind)},
+                          {"rtol", p.integrator.relative_tolerance},
+                          {"atol", p.integrator.absolute_tolerance},
+                          {"fixed_step", p.integrator.fixed_step},
+                          {"max_steps", p.integrator.max_steps},
+                          {"petsc_options", petsc_options}};
+  inputs["record_every_strain"] = p.record_every_strain;
+  inputs["fields_at_strain"] = p.field_strains;
+  inputs["mpi_ranks"] = ranks;
+  inputs["initial_condition"] = "red (c = 1) for y < L_y/2, blue (c = 0) above";
+  return inputs;
+}
+
+int run_mix(const MixOptions& o, const std::vector<std::string>& petsc_options) {
+  // Everything is validated before PETSc starts or anything is written.
+  continuum::MixRunParameters p;
+  p.grid = parse_grid(o.grid);
+  if (!o.like.empty() && (o.height || o.width))
+    throw std::invalid_argument("--like and --height/--width: give one or the other");
+  if (!o.like.empty()) std::tie(p.grid.width, p.grid.height) = cell_size_of_run(o.like);
+  if (o.height) p.grid.height = *o.height;
+  if (o.width) p.grid.width = *o.width;
+  p.inertial_number = o.inertial_number;
+  p.cohesion_number = o.cohesion_number;
+  p.strain = o.strain;
+  p.record_every_strain = std::min(o.record_every, o.strain);
+  p.field_strains = o.fields_at;
+  p.anisotropy = o.anisotropy;
+  p.y_boundary = continuum::parse_y_boundary(o.boundary);
+  p.reconstruction = continuum::parse_reconstruction(o.scheme);
+  p.integrator.kind = continuum::parse_integrator_kind(o.integrator);
+  p.integrator.relative_tolerance = o.rtol;
+  p.integrator.absolute_tolerance = o.atol;
+  p.integrator.fixed_step = o.fixed_step;
+  p.validate();
+  const auto law = make_law(o);
+  if (o.out.empty()) throw std::invalid_argument("--out is required");
+  const std::filesystem::path out(o.out);
+  common::prepare_output_dir(out, "summary.json", o.force);
+
+  continuum::PetscSession session(petsc_options);
+  const int rank = continuum::PetscSession::rank();
+  ProgressBar progress(rank == 0 && ::isatty(STDERR_FILENO));
+  const auto result = continuum::run_mixing(p, *law, MPI_COMM_WORLD, [&](double strain) {
+    progress.update(strain / p.strain, fmt::format("strain {:.2f}/{:g}", strain, p.strain));
+  });
+  progress.finish();
+  if (rank != 0) return exit_success;
+
+  const auto inputs = resolved_inputs(o, p, *law, result.diffusivity, petsc_options, continuum::PetscSession::size());
+  std::filesystem::create_directories(out);
+  continuum::write_fields(out, p, result);
+  common::write_text_atomically(out / "inputs.json", inputs.dump(2) + "\n");
+  nlohmann::json summary;
+  summary["inputs"] = inputs;
+  summary["mixing"] = {{"strain", result.strain},
+                       {"sigma2", result.sigma2},
+                       {"sigma2_unit", "d^2"},
+                       {"mixing_index", result.mixing_index},
+                       {"definition", "common::fit_mixing_width (periodic two-interface erf, sigma^2) and "
+                                      "M = 1 - var(c)/var(c0) on the x-averaged profile"}};
+  summary["conservation"] = {{"mass_relative_drift", result.mass_relative_drift},
+                             {"c_min", result.c_min},
+                             {"c_max", result.c_max}};
+  const auto& s = result.statistics;
+  summary["performance"] = {{"wall_seconds", result.wall_seconds},
+                            {"steps", s.steps},
+                            {"rhs_evaluations", s.rhs_evaluations},
+                            {"rejected_steps", s.rejected_steps},
+                            {"jacobian_evaluations", s.jacobian_evaluations},
+                            {"nonlinear_iterations", s.nonlinear_iterations},
+                            {"linear_iterations", s.linear_iterations},
+                            {"integrator", result.integrator_description}};
+  common::write_text_atomically(out / "summary.json", summary.dump(2) + "\n");
+  fmt::print("granmix mix: D = {:.6g} d^2/t_i ({}), strain {:g}: sigma^2 = {:.6g} d^2, M = {:.4f}; "
+             "mass drift {:.2e}; {} steps, {:.2f} s -> {}\n",
+             result.diffusivity, law->name(), p.strain, result.sigma2.back(), result.mixing_index.back(),
+             result.mass_relative_drift, s.steps, result.wall_seconds, out.string());
+  return exit_success;
+}
+
+}  // namespace
+
+Subcommand add_mix_command(CLI::App& parent) {
+  auto options = std::make_shared<MixOptions>();
+  auto* app = parent.add_subcommand(
+      "mix",
+      "Continuum mixing model of the sheared cell: dc/dt + u.grad c = div(D grad c), red below L_y/2 at strain 0, "
+      "gamma_dot = I (lengths in d, times in t_i). Unrecognised -options go to PETSc (e.g. -ts_type bdf).");
+  app->allow_extras();
+  app->add_option("--closure", options->closure_file, "closure.json from granmix calibrate (D = d^2 gamma_dot a^2 b / I^0.75)");
+  app->add_option("--closure-law", options->closure_law, "with --closure: paper | free | bagnold")->capture_default_str();
+  app->add_option("--bagnold", options->bagnold, "Bagnold law D = B d^2 gamma_dot (segregation models use 0.042)");
+  app->add_option("--diffusivity", options->diffusivity, "constant D [d^2/t_i]");
+  app->add_option("-I,--inertial-number", options->inertial_number, "inertial number I; gamma_dot = I/t_i")->capture_default_str();
+  app->add_option("-C,--cohesion", options->cohesion_number, "cohesion number C")->capture_default_str();
+  app->add_option("--strain", options->strain, "final strain gamma_dot t")->capture_default_str();
+  app->add_option("--grid", options->grid, "cells NXxNY (1xNY: the x-averaged 1D problem)")->capture_default_str();
+  app->add_option("--integrator", options->integrator, "petsc | cvode | arkode")->capture_default_str();
+  app->add_option("--height", options->height,
+                  "L_y [d] (default 39.897 = 40 sqrt(0.7959/0.80), the 40x40-grain DEM cell)");
+  app->add_option("--width", options->width, "L_x [d] (default 39.897, as --height)");
+  app->add_option("--like", options->like, "take L_x, L_y from a granmix shear run directory (summary.json inputs.box)");
+  app->add_option("--out", options->out, "output directory")->required();
+  app->add_option("--scheme", options->scheme, "advection/remap reconstruction: upwind | minmod | vanleer | mc")
+      ->capture_default_str();
+  app->add_option("--boundary", options->boundary, "y boundary: lees-edwards | walls")->capture_default_str();
+  app->add_option("--rtol", options->rtol, "relative tolerance of the time integrator")->capture_default_str();
+  app->add_option("--atol", options->atol, "absolute tolerance of the time integrator")->capture_default_str();
+  app->add_option("--fixed-step", options->fixed_step, "fixed time step [t_i] instead of error control (not cvode)");
+  app->add_option("--record-every", options->record_every, "record sigma^2 and M every this strain")->capture_default_str();
+  app->add_option("--fields-at", options->fields_at, "also save c at these strains (0 and the end always)")->delimiter(',');
+  app->add_option("--anisotropy", options->anisotropy, "D_xx / D_yy")->capture_default_str();
+  app->add_flag("--force", options->force, "overwrite an existing result in --out");
+  return {app, [options, app]() -> int { return run_mix(*options, app->remaining()); }};
+}
+
+}  // namespace granmix::apps
