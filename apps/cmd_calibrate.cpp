@@ -19,13 +19,14 @@
 #include <optional>
 #include <regex>
 
+#include "apps/child_process.hpp"
 #include "apps/commands.hpp"
 #include "closure/calibration.hpp"
 #include "closure/closure_file.hpp"
 #include "common/output_dir.hpp"
 #include "common/version.hpp"
 
-extern char** environ;
+
 
 namespace granmix::apps {
 
@@ -37,8 +38,6 @@ namespace {
 // Inputs of a finished case must equal the requested ones to this relative precision (they are
 // written with 17 significant digits, so any real difference is far larger).
 constexpr double input_match_tolerance = 1e-12;
-// The python used for figures: Debian's, which has the packaged matplotlib (DESIGN.md §5).
-constexpr const char* figure_python = "/usr/bin/python3";
 
 struct SweepOptions {
   std::vector<double> inertial_numbers, cohesion_numbers;
@@ -148,63 +147,6 @@ std::vector<std::string> shear_arguments(const CaseSpec& c, const SweepOptions& 
   return args;
 }
 
-// Starts `exe args...` with stdout and stderr appended to `log`; the child gets no MPI environment
-// (it is a plain serial run, whatever launched calibrate).
-pid_t spawn(const std::string& exe, const std::vector<std::string>& args, const fs::path& log) {
-  std::vector<std::string> env_strings;
-  for (char** e = environ; *e; ++e) {
-    const std::string entry(*e);
-    if (entry.rfind("OMPI_", 0) == 0 || entry.rfind("PMIX_", 0) == 0 || entry.rfind("PMI_", 0) == 0) continue;
-    env_strings.push_back(entry);
-  }
-  std::vector<char*> argv{const_cast<char*>(exe.c_str())};
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  std::vector<char*> envp;
-  for (auto& e : env_strings) envp.push_back(e.data());
-  envp.push_back(nullptr);
-  const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error("fork failed for case log " + log.string());
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    if (fd >= 0) {
-      ::dup2(fd, STDOUT_FILENO);
-      ::dup2(fd, STDERR_FILENO);
-      ::close(fd);
-    }
-    ::execve(exe.c_str(), argv.data(), envp.data());
-    ::_exit(127);  // exec failed
-  }
-  return pid;
-}
-
-std::string exit_meaning(int code) {
-  switch (code) {
-    case exit_success:
-      return "ok";
-    case exit_bad_input:
-      return "bad input";
-    case exit_breakdown:
-      return "physical breakdown";
-    case 127:
-      return "could not start the shear executable";
-    default:
-      return "error";
-  }
-}
-
-std::string last_line_of(const fs::path& log) {
-  try {
-    const std::string text = common::read_text_file(log);
-    auto end = text.find_last_not_of("\r\n");
-    if (end == std::string::npos) return "";
-    const auto start = text.find_last_of("\r\n", end);
-    return text.substr(start == std::string::npos ? 0 : start + 1,
-                       end - (start == std::string::npos ? 0 : start + 1) + 1);
-  } catch (const std::exception&) {
-    return "";
-  }
-}
 
 struct CaseOutcome {
   int exit_code = 0;  // 0 when complete (run now or before)
@@ -307,19 +249,12 @@ std::map<std::size_t, CaseOutcome> run_cases(const std::vector<CaseSpec>& cases,
 
 fs::path plot_script_path() {
   if (const char* env = std::getenv("GRANMIX_PLOT_SCRIPT")) return env;
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const fs::path installed = exe.parent_path().parent_path() / "share" / "granmix" / "plot_calibration.py";
-    if (fs::exists(installed)) return installed;
-  }
-  return GRANMIX_SOURCE_PLOT_SCRIPT;
+  return shipped_file("plot_calibration.py", GRANMIX_SOURCE_PLOT_SCRIPT);
 }
 
 void make_figures(const fs::path& dir, bool quiet) {
   const fs::path script = plot_script_path();
-  if (!fs::exists(figure_python) ||
-      std::system(fmt::format("{} -c 'import matplotlib' >/dev/null 2>&1", figure_python).c_str()) != 0) {
+  if (!figure_python_available()) {
     fmt::print(
         stderr,
         "calibrate: figures skipped: {} with matplotlib not found (Debian: apt install python3-matplotlib); "

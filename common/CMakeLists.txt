@@ -5,5 +5,6 @@ granmix_add_library(common
   output_dir.cpp
   hdf5_file.cpp
   mixing.cpp
-  mixing_growth.cpp)
+  mixing_growth.cpp
+  mixing_comparison.cpp)
 target_link_libraries(granmix_common PUBLIC granmix_hdf5 nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
