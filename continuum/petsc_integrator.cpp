@@ -84,14 +84,16 @@ class PetscIntegrator final : public TimeIntegrator {
     GRANMIX_PETSC(SNESLineSearchSetType(line_search, SNESLINESEARCHBASIC));
     KSP ksp = nullptr;
     GRANMIX_PETSC(SNESGetKSP(snes, &ksp));
-    // Exact linear solves (LU; MUMPS across ranks): mass conservation to round-off needs them.
+    // Exact linear solves (LU; SuperLU_dist across ranks): mass conservation to round-off needs them.
+    // (MUMPS in PETSc 3.18 gave wrong solves after COO value updates of the same pattern: the 2-rank
+    // test went unstable with it.)
     GRANMIX_PETSC(KSPSetType(ksp, KSPPREONLY));
     PC pc = nullptr;
     GRANMIX_PETSC(KSPGetPC(ksp, &pc));
     GRANMIX_PETSC(PCSetType(pc, PCLU));
     PetscMPIInt ranks = 1;
     MPI_Comm_size(communicator, &ranks);
-    if (ranks > 1) GRANMIX_PETSC(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
+    if (ranks > 1) GRANMIX_PETSC(PCFactorSetMatSolverType(pc, MATSOLVERSUPERLU_DIST));
     GRANMIX_PETSC(TSSetFromOptions(ts_));  // -ts_type, -ts_adapt_*, -snes_*, -ksp_*, -pc_* override
 
     TSType type = nullptr;

@@ -1,3 +1,14 @@
 # Continuum verification suite (DESIGN.md §3). PETSc needs its own main (test_main.cpp).
 granmix_add_test(test_continuum LIBS granmix::continuum granmix::closure
   SOURCES test_main.cpp test_remap.cpp test_exact_solutions.cpp test_manufactured.cpp test_conservation.cpp test_diffusivity_law.cpp)
+
+# 1 vs 2 MPI ranks (as root OpenMPI needs the two ALLOW_RUN_AS_ROOT variables).
+add_executable(test_continuum_mpi test_main.cpp test_mpi_decomposition.cpp)
+target_include_directories(test_continuum_mpi PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(test_continuum_mpi PRIVATE granmix::continuum GTest::gtest)
+foreach(ranks 1 2)
+  add_test(NAME continuum_mpi_${ranks}_ranks
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} $<TARGET_FILE:test_continuum_mpi>)
+  set_tests_properties(continuum_mpi_${ranks}_ranks PROPERTIES TIMEOUT 300
+                       ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+endforeach()
