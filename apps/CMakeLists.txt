@@ -1,5 +1,5 @@
 # granmix CLI: one source file per subcommand (cmd_<sub>.cpp), registered in main.cpp.
-add_executable(granmix main.cpp child_process.cpp cmd_shear.cpp cmd_calibrate.cpp cmd_closure.cpp cmd_mix.cpp)
+add_executable(granmix main.cpp child_process.cpp cmd_shear.cpp cmd_calibrate.cpp cmd_closure.cpp cmd_mix.cpp cmd_compare.cpp)
 target_include_directories(granmix PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(granmix PRIVATE granmix::dem granmix::closure granmix::continuum CLI11::CLI11 fmt::fmt
                       nlohmann_json::nlohmann_json MPI::MPI_CXX)
@@ -7,5 +7,9 @@ target_link_libraries(granmix PRIVATE granmix::dem granmix::closure granmix::con
 target_precompile_headers(granmix PRIVATE <CLI/CLI.hpp>)
 # granmix calibrate draws Figures 2–4 with this script (installed beside the binary's share/ folder).
 target_compile_definitions(granmix PRIVATE GRANMIX_SOURCE_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_calibration.py")
-install(FILES ${PROJECT_SOURCE_DIR}/scripts/plot_calibration.py DESTINATION ${CMAKE_INSTALL_DATADIR}/granmix)
+target_compile_definitions(granmix PRIVATE GRANMIX_SOURCE_COMPARE_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/compare_report.py"
+                                           GRANMIX_SOURCE_REFERENCE_CLOSURE="${PROJECT_SOURCE_DIR}/data/closure_reference.json")
+install(FILES ${PROJECT_SOURCE_DIR}/scripts/plot_calibration.py ${PROJECT_SOURCE_DIR}/scripts/compare_report.py
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/granmix)
+install(FILES ${PROJECT_SOURCE_DIR}/data/closure_reference.json DESTINATION ${CMAKE_INSTALL_DATADIR}/granmix OPTIONAL)
 install(TARGETS granmix)

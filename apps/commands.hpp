@@ -25,5 +25,8 @@ Subcommand add_shear_command(CLI::App& parent);
 Subcommand add_calibrate_command(CLI::App& parent);
 Subcommand add_closure_command(CLI::App& parent);
 Subcommand add_mix_command(CLI::App& parent);
+Subcommand add_compare_command(CLI::App& parent);
+Subcommand add_predict_command(CLI::App& parent);
+Subcommand add_demo_command(CLI::App& parent);
 
 }  // namespace granmix::apps

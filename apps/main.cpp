@@ -22,6 +22,9 @@ int main(int argc, char** argv) {
   commands.push_back(add_calibrate_command(app));
   commands.push_back(add_closure_command(app));
   commands.push_back(add_mix_command(app));
+  commands.push_back(add_compare_command(app));
+  commands.push_back(add_predict_command(app));
+  commands.push_back(add_demo_command(app));
 
   try {
     app.parse(argc, argv);
