@@ -55,7 +55,7 @@ void ShearCellParameters::validate() const {
   require(measure_strain > 0.0 && std::isfinite(measure_strain), "measure_strain", measure_strain, "> 0");
   require(sample_strain > 0.0 && sample_strain <= measure_strain, "sample_strain", sample_strain,
           "(0, measure_strain]");
-  require(checkpoint_strain > 0.0, "checkpoint_strain", checkpoint_strain, "> 0");
+  require(checkpoint_strain > 0.0 && std::isfinite(checkpoint_strain), "checkpoint_strain", checkpoint_strain, "> 0, finite");
   require(threads >= 1 && threads <= 256, "threads", threads, "[1, 256]");
   // The explicit (Euler) update of L_y relaxes σ_yy − P at the rate K/(P τ_p), K the cell's
   // compression modulus, and is stable for dt·K/(P τ_p) < 2. An affine compression of a 2D packing
