@@ -485,7 +485,7 @@ int run_calibrate(CLI::App& app, SweepOptions o) {
             recorded.is_object() ? recorded.value(key, json()).dump() : "?", now[key].dump()));
   }
   const std::string exe = o.shear_executable.empty() ? std::string("/proc/self/exe") : o.shear_executable;
-  if (!o.shear_executable.empty() && ::access(exe.c_str(), X_OK) != 0)
+  if (!o.shear_executable.empty() && (!fs::is_regular_file(exe) || ::access(exe.c_str(), X_OK) != 0))
     throw std::invalid_argument("--shear-executable: '" + exe + "' is not an executable file");
 
   MpiSession mpi;
@@ -546,7 +546,8 @@ Subcommand add_calibrate_command(CLI::App& parent) {
                   "discarded strain per case (default: granmix shear's)");
   app->add_option("--preparation-time", o->preparation_time,
                   "compression time per case [t_i] (default: granmix shear's)");
-  app->add_option("--seed", o->seed, "packing seed of every case (default: granmix shear's)");
+  app->add_option("--seed", o->seed, "packing seed of every case (default: granmix shear's)")
+      ->check(CLI::NonNegativeNumber);  // a negative seed would wrap around in the unsigned seed
   app->add_option("--jobs", o->jobs, "cases run at once (per MPI rank under mpirun)")->default_val(1);
   app->add_option("--threads-per-case", o->threads_per_case, "OpenMP threads of each case")->default_val(1);
   app->add_option("--out", o->out, "sweep directory: DIR/cases/I<I>_C<C>/, DIR/closure.json, DIR/figures/");
