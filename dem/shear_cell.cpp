@@ -297,6 +297,22 @@ void ShearCell::load(const common::Hdf5File& file, const std::string& group) {
   steps_ = counters[0];
   last_contacts_.contacts = static_cast<std::size_t>(counters[2]);
   last_contacts_.max_overlap_pair = static_cast<std::size_t>(counters[3]);
+  // A damaged checkpoint (a flipped bit HDF5 cannot detect) must be refused here, not crash the
+  // neighbour list: grain sizes within the parameters' range, the cell's width as derived, finite
+  // scalars, the Lees–Edwards offset within one period.
+  constexpr double checkpoint_relative_tolerance = 1e-12;
+  auto refuse = [&](const std::string& what) {
+    throw std::runtime_error("checkpoint " + file.path().string() + " is damaged: " + what);
+  };
+  for (double v : scalars)
+    if (!std::isfinite(v)) refuse("a non-finite cell scalar");
+  const double tolerance = checkpoint_relative_tolerance * params_.diameter_max;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!(p.radius[i] >= 0.5 * params_.diameter_min - tolerance && p.radius[i] <= 0.5 * params_.diameter_max + tolerance))
+      refuse("grain " + std::to_string(p.id[i]) + " has radius " + std::to_string(p.radius[i]));
+  if (std::abs(box_.length_x - derived_.length_x) > checkpoint_relative_tolerance * derived_.length_x)
+    refuse("cell width " + std::to_string(box_.length_x) + ", the parameters give " + std::to_string(derived_.length_x));
+  if (!(std::abs(box_.shear_offset) <= box_.length_x) || !(box_.length_y > 0.0)) refuse("cell offset or height");
   neighbor_list_.restore(std::move(pairs), scalars[15], counters[1]);
   force_buffers_.resize(params_.threads, n);
   check_sanity();
