@@ -14,10 +14,10 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <regex>
-#include <toml++/toml.h>
 
 #include "apps/commands.hpp"
 #include "apps/progress.hpp"
+#include "apps/toml_config.hpp"
 #include "common/output_dir.hpp"
 #include "common/version.hpp"
 #include "dem/parameters_json.hpp"
@@ -39,23 +39,13 @@ extern "C" void request_stop(int) { stop_requested.store(true); }
 json read_config(const fs::path& path) {
   if (!fs::exists(path)) throw std::invalid_argument("--config: file '" + path.string() + "' does not exist");
   if (!fs::is_regular_file(path)) throw std::invalid_argument("--config: '" + path.string() + "' is not a file");
-  toml::table table;
+  std::string text;
   try {
-    table = toml::parse_file(path.string());
-  } catch (const toml::parse_error& e) {
-    throw std::invalid_argument(fmt::format("--config: {} line {}: {}", path.string(), e.source().begin.line,
-                                            std::string(e.description())));
+    text = common::read_text_file(path);
+  } catch (const std::runtime_error& e) {
+    throw std::invalid_argument(std::string("--config: ") + e.what());
   }
-  json out = json::object();
-  for (const auto& [key, node] : table) {
-    const std::string name(key.str());
-    if (auto v = node.as_integer()) out[name] = v->get();
-    else if (auto d = node.as_floating_point()) out[name] = d->get();
-    else if (auto s = node.as_string()) out[name] = s->get();
-    else if (auto b = node.as_boolean()) out[name] = b->get();
-    else throw std::invalid_argument("--config: key '" + name + "' must be a number or a string");
-  }
-  return out;
+  return toml_config_to_json(text, path.string());
 }
 
 std::pair<int, int> parse_grains(const std::string& text) {
@@ -314,7 +304,9 @@ Subcommand add_shear_command(CLI::App& parent) {
   app->add_option("--strain", options->strain, "measured strain after the transient")->default_val(defaults.measure_strain);
   app->add_option("--transient-strain", options->transient_strain, "sheared strain discarded before measuring")
       ->default_val(defaults.transient_strain);
-  app->add_option("--seed", options->seed, "random seed of the initial packing")->default_val(defaults.seed);
+  app->add_option("--seed", options->seed, "random seed of the initial packing")
+      ->check(CLI::NonNegativeNumber)  // a negative seed would wrap around in the unsigned seed
+      ->default_val(defaults.seed);
   app->add_option("--threads", options->threads, "OpenMP threads")->default_val(defaults.threads);
   app->add_option("--out", options->out, "output directory");
   app->add_option("--resume", options->resume, "continue the interrupted run in this directory");
