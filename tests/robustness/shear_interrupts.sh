@@ -1,0 +1,113 @@
+#!/usr/bin/env bash
+# granmix shear interrupted and resumed ends with the same summary.json (less `performance` and
+# `files`) as an uninterrupted run, bit for bit (one thread).
+#   bash shear_interrupts.sh GRANMIX sigkill   SIGKILL at >= 10 random points, one aimed at a checkpoint
+#                                              write (checkpoints every 0.02 strain), resume after each
+#   bash shear_interrupts.sh GRANMIX sigint    SIGINT: exit 1, one "checkpoint written ... --resume" line,
+#   bash shear_interrupts.sh GRANMIX sigterm   a checkpoint, no summary; the resumed run completes
+# The kill times come from $RANDOM seeded with GRANMIX_KILL_SEED (default 7), printed for replay.
+set -uo pipefail
+granmix=$(realpath "$1")
+mode=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+kills_required=10
+args=(-I 0.2 --grains 12x12 --strain 2 --transient-strain 0.5 --preparation-time 5 --seed 3
+      --checkpoint-every 0.02 --quiet)
+fail() { echo "FAIL: $*"; exit 1; }
+
+now() { date +%s.%N; }
+# The uninterrupted reference, timed: its length and the time to its first checkpoint (start-up)
+# scale the kill times, so the test adapts to a loaded machine.
+start=$(now)
+"$granmix" shear "${args[@]}" --out "$work/straight" >/dev/null &
+pid=$!
+until [[ -f $work/straight/checkpoint.h5 ]] || ! kill -0 "$pid" 2>/dev/null; do sleep 0.005; done
+startup_s=$(echo "$(now) - $start" | bc)
+wait "$pid" || fail "uninterrupted run failed"
+reference_s=$(echo "$(now) - $start" | bc)
+echo "uninterrupted run: ${reference_s} s, first checkpoint after ${startup_s} s"
+
+finished() { [[ -f $work/run/summary.json ]]; }
+# Continues the run in $work/run in the background: resume from its checkpoint, or start it afresh
+# (with --force) when it was killed before its first checkpoint.
+launch() {
+  if [[ -f $work/run/checkpoint.h5 ]]; then
+    "$granmix" shear --resume "$work/run" --quiet >>"$work/log" 2>&1 &
+  else
+    "$granmix" shear "${args[@]}" --out "$work/run" --force >>"$work/log" 2>&1 &
+  fi
+  pid=$!
+}
+temporaries() { compgen -G "$work/run/checkpoint.h5.tmp.*" | wc -l; }
+
+compare_summaries() {
+  /usr/bin/python3 - "$work/straight/summary.json" "$work/run/summary.json" <<'PY'
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+for s in (a, b):
+    s.pop("performance"); s.pop("files")
+if a != b:
+    for key in a:
+        if a[key] != b.get(key):
+            print("differs:", key)
+    sys.exit(1)
+print("summary.json identical to the uninterrupted run's (performance and files excluded)")
+PY
+}
+
+case $mode in
+sigkill)
+  RANDOM=${GRANMIX_KILL_SEED:-7}
+  echo "kill seed ${GRANMIX_KILL_SEED:-7}"
+  # Each segment runs start-up + a random 0 .. reference/15 before the kill, so the kills spread over
+  # preparation and shearing, and ten segments together cover about a third of the run.
+  startup_ms=$(echo "$startup_s * 1000" | bc | cut -d. -f1)
+  spread_ms=$(echo "$reference_s * 1000 / 15" | bc | cut -d. -f1)
+  ((spread_ms < 20)) && spread_ms=20
+  kills=0 during_write=0 restarts=0 aimed=0
+  # Random kills, then aimed ones until one has landed in a checkpoint write (at most 5 aimed).
+  while ((kills < kills_required || (during_write == 0 && aimed < 5))); do
+    launch
+    if ((kills >= kills_required - 1)); then
+      aimed=$((aimed + 1))
+      # Aimed kill: wait until a checkpoint is being written (its temporary exists), then kill.
+      before=$(temporaries)
+      for _ in $(seq 1 20000); do (($(temporaries) > before)) && break; kill -0 "$pid" 2>/dev/null || break; done
+    else
+      sleep "$(echo "scale=3; ($startup_ms + $RANDOM % $spread_ms) / 1000" | bc)"
+    fi
+    before=$(temporaries)
+    kill -9 "$pid" 2>/dev/null
+    wait "$pid" 2>/dev/null
+    finished && fail "the run finished after $kills kills; make it longer"
+    kills=$((kills + 1))
+    (($(temporaries) > before)) && during_write=$((during_write + 1))
+    [[ -f $work/run/checkpoint.h5 ]] || restarts=$((restarts + 1))
+  done
+  "$granmix" shear --resume "$work/run" --quiet >>"$work/log" 2>&1 || fail "final resume failed: $(tail -1 "$work/log")"
+  echo "$kills SIGKILLs, $during_write during a checkpoint write (a partial checkpoint.h5.tmp left behind)," \
+       "$restarts before the first checkpoint (restarted)"
+  ((during_write >= 1)) || fail "no kill landed in a checkpoint write"
+  ;;
+sigint|sigterm)
+  signal=${mode#sig}
+  signal=${signal^^}
+  launch
+  # Wait until the run is shearing (a checkpoint exists), then ask it to stop.
+  for _ in $(seq 1 2000); do [[ -f $work/run/checkpoint.h5 ]] && break; sleep 0.01; done
+  sleep "$(echo "scale=3; $reference_s * 0.5" | bc)"   # well into the shearing
+  kill -s "$signal" "$pid"
+  wait "$pid"
+  rc=$?
+  finished && fail "the run finished before SIG$signal arrived; make it longer"
+  ((rc == 1)) || fail "SIG$signal: exit code $rc, expected 1"
+  message=$(grep -c "checkpoint written, continue with: granmix shear --resume" "$work/log")
+  ((message == 1)) || fail "SIG$signal: no resume message; log: $(cat "$work/log")"
+  (($(temporaries) == 0)) || fail "SIG$signal left a temporary checkpoint"
+  echo "SIG$signal: exit 1, message: $(tail -1 "$work/log")"
+  "$granmix" shear --resume "$work/run" --quiet >>"$work/log" 2>&1 || fail "resume after SIG$signal failed"
+  ;;
+*) fail "mode must be sigkill, sigint or sigterm" ;;
+esac
+compare_summaries || fail "resumed summary differs"
