@@ -9,6 +9,7 @@ mkdir -p validation/runs
 while read -r name args; do
   [[ -z $name || $name == \#* ]] && continue
   out=validation/runs/$name
+  mkdir -p "$(dirname "$out")"
   if [[ -f $out/summary.json ]]; then echo "skip $name (done)"; continue; fi
   echo "run  $name: granmix shear $args"
   start=$SECONDS
