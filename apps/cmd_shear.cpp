@@ -101,7 +101,11 @@ json summary_json(const dem::ShearRun& run, const fs::path& dir, const dem::Diff
                          {"sigma_yy_over_P_err", rheology.sigma_yy_over_p.error},
                          {"stress_asymmetry", rheology.stress_asymmetry.mean},
                          {"stress_asymmetry_err", rheology.stress_asymmetry.error},
-                         {"samples", rheology.friction.samples}};
+                         {"samples", rheology.friction.samples},
+                         {"velocity_profile", rheology.velocity_profile},
+                         {"local_shear_rate_min", rheology.local_shear_rate_min},
+                         {"local_shear_rate_max", rheology.local_shear_rate_max},
+                         {"homogeneous", rheology.homogeneous}};
   const double wall = run.wall_seconds();
   const auto steps = cell.steps();
   summary["performance"] = {
@@ -286,6 +290,10 @@ int run_shear(CLI::App& app, const ShearOptions& o) {
   fmt::print("  speed           = {:.3g} particle-steps/s ({} steps, {:.1f} s, {} thread{})\n",
              perf["particle_steps_per_second"].get<double>(), perf["steps"].get<long long>(),
              perf["wall_seconds"].get<double>(), params.threads, params.threads > 1 ? "s" : "");
+  if (!r["homogeneous"].get<bool>())
+    fmt::print("  WARNING: the shear is not homogeneous (local shear rate {:.2f}–{:.2f} × γ̇ across the cell, a shear "
+               "band?); the diffusion and mixing analysis assume homogeneous shear\n",
+               r["local_shear_rate_min"].get<double>(), r["local_shear_rate_max"].get<double>());
   fmt::print("  results in {}/ (summary.json, run.h5, run.xmf)\n", dir.string());
   return exit_success;
 }

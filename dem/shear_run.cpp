@@ -1,5 +1,6 @@
 #include "dem/shear_run.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fmt/core.h>
@@ -95,6 +96,12 @@ ShearRun::ShearRun(const ShearCellParameters& params, const std::filesystem::pat
   for_each_column(series_, [&](const char* name, std::vector<double>& column) {
     column = file.read_doubles(std::string("series/") + name);
   });
+  if (file.exists("run/velocity_profile_sum")) {
+    velocity_profile_sum_ = file.read_doubles("run/velocity_profile_sum");
+    velocity_profile_samples_ = file.read_int64("run/velocity_profile_samples").at(0);
+    if (velocity_profile_sum_.size() != static_cast<std::size_t>(velocity_profile_bins))
+      throw std::runtime_error("checkpoint " + checkpoint.string() + ": velocity profile has the wrong size");
+  }
   const std::size_t rows = series_.time.size();
   for_each_column(series_, [&](const char* name, std::vector<double>& column) {
     if (column.size() != rows)
@@ -143,7 +150,24 @@ void ShearRun::enter_next_phase() {
 
 void ShearRun::take_samples() {
   const std::int64_t since_start = cell_.steps() - phase_start_step_;
-  if (since_start % sample_every_steps_ == 0) series_.append(cell_.measure(), phase_);
+  if (since_start % sample_every_steps_ == 0) {
+    series_.append(cell_.measure(), phase_);
+    if (phase_ == RunPhase::measurement) {
+      const auto& p = cell_.particles();
+      const auto& box = cell_.box();
+      std::vector<double> sum(velocity_profile_bins, 0.0), count(velocity_profile_bins, 0.0);
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        const int b = std::min(velocity_profile_bins - 1, static_cast<int>(p.y[i] / box.length_y * velocity_profile_bins));
+        sum[static_cast<std::size_t>(b)] += p.vx[i];
+        count[static_cast<std::size_t>(b)] += 1.0;
+      }
+      for (int b = 0; b < velocity_profile_bins; ++b) {
+        const auto k = static_cast<std::size_t>(b);
+        if (count[k] > 0) velocity_profile_sum_[k] += sum[k] / count[k] / box.velocity_jump();
+      }
+      ++velocity_profile_samples_;
+    }
+  }
   if (phase_ != RunPhase::measurement) return;
   for (auto& observer : observers_)
     if (since_start % observer->sample_every_steps() == 0) observer->sample(cell_);
@@ -213,6 +237,8 @@ void ShearRun::save_checkpoint(const std::filesystem::path& path) const {
     for_each_column(series, [&](const char* name, std::vector<double>& column) {
       file.write(std::string("series/") + name, column);
     });
+    file.write("run/velocity_profile_sum", velocity_profile_sum_);
+    file.write("run/velocity_profile_samples", std::vector<std::int64_t>{velocity_profile_samples_});
     for (const auto& observer : observers_) observer->save(file, "observers/" + observer->name());
   });
 }
@@ -264,8 +290,23 @@ RheologySummary ShearRun::rheology() const {
     ly.push_back(series_.length_y[k]);
   }
   if (friction.empty()) throw std::runtime_error("no measurement samples: the run has not reached measurement");
-  return {common::block_average(friction), common::block_average(phi), common::block_average(z),
-          common::block_average(syy), common::block_average(asym), common::block_average(ly)};
+  RheologySummary r{common::block_average(friction), common::block_average(phi), common::block_average(z),
+                    common::block_average(syy), common::block_average(asym), common::block_average(ly), {}, 0.0, 0.0, true};
+  if (velocity_profile_samples_ > 0) {
+    for (double v : velocity_profile_sum_) r.velocity_profile.push_back(v / static_cast<double>(velocity_profile_samples_));
+    // Local rates between neighbouring bins, and across the periodic boundary (which adds the jump 1).
+    r.local_shear_rate_min = 1e300;
+    r.local_shear_rate_max = -1e300;
+    for (int b = 0; b < velocity_profile_bins; ++b) {
+      const double upper = b + 1 < velocity_profile_bins ? r.velocity_profile[static_cast<std::size_t>(b + 1)]
+                                                         : r.velocity_profile.front() + 1.0;
+      const double rate = (upper - r.velocity_profile[static_cast<std::size_t>(b)]) * velocity_profile_bins;
+      r.local_shear_rate_min = std::min(r.local_shear_rate_min, rate);
+      r.local_shear_rate_max = std::max(r.local_shear_rate_max, rate);
+    }
+    r.homogeneous = r.local_shear_rate_min >= homogeneous_shear_rate_min && r.local_shear_rate_max <= homogeneous_shear_rate_max;
+  }
+  return r;
 }
 
 void write_grains_xdmf(const std::filesystem::path& xdmf_path, const std::string& h5_name, std::size_t grains,

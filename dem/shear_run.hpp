@@ -34,7 +34,19 @@ struct RheologySummary {
   common::MeanWithError sigma_yy_over_p;    // ⟨σ_yy⟩/P
   common::MeanWithError stress_asymmetry;   // (σ_xy − σ_yx)/P, zero on average
   common::MeanWithError length_y;           // [d]
+  // Mean x-velocity profile over the measurement in velocity_profile_bins bins of y/L_y, in units of
+  // γ̇L_y (homogeneous shear: y/L_y − ½), and the local shear rate between neighbouring bins relative
+  // to γ̇. A shear band shows as local rates far from 1; the diffusion analysis assumes homogeneity.
+  std::vector<double> velocity_profile;
+  double local_shear_rate_min = 0.0, local_shear_rate_max = 0.0;
+  bool homogeneous = true;
 };
+
+// Bins of the mean velocity profile, and the band of local shear rates (relative to γ̇) accepted as
+// homogeneous: outside it part of the cell shears at less than half or more than twice the mean.
+inline constexpr int velocity_profile_bins = 8;
+inline constexpr double homogeneous_shear_rate_min = 0.5;
+inline constexpr double homogeneous_shear_rate_max = 2.0;
 
 // Progress of a run, for a progress bar: strain done / total in the sheared phases.
 struct RunProgress {
@@ -88,6 +100,9 @@ class ShearRun {
   std::int64_t sample_every_steps_ = 1;
   std::int64_t checkpoint_every_steps_ = 1;
   TimeSeries series_;
+  // Σ over measurement samples of the bin-mean v_x/(γ̇L_y), and the sample count.
+  std::vector<double> velocity_profile_sum_ = std::vector<double>(velocity_profile_bins, 0.0);
+  std::int64_t velocity_profile_samples_ = 0;
   std::vector<std::unique_ptr<Observer>> observers_;
   std::filesystem::path resumed_from_;  // empty for a fresh run
   double wall_seconds_ = 0.0;  // accumulated over all processes that ran this run

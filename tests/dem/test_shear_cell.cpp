@@ -143,6 +143,9 @@ TEST(ShearCell, SmallShearedCellReachesDenseSteadyFlow) {
   EXPECT_LT(rheology.friction.mean, 0.6);
   EXPECT_GT(rheology.packing_fraction.mean, 0.72);
   EXPECT_LT(rheology.packing_fraction.mean, 0.84);
+  // The measured mean velocity profile shears homogeneously (no band): local rates within [0.5, 2] γ̇.
+  EXPECT_TRUE(rheology.homogeneous) << rheology.local_shear_rate_min << " .. " << rheology.local_shear_rate_max;
+  ASSERT_EQ(rheology.velocity_profile.size(), static_cast<std::size_t>(velocity_profile_bins));
 
   // Mean velocity profile: bin v_x by height, fit the slope; it must be γ̇ within 15% (a 16-grain-high
   // cell over 4 strains carries ≈5% noise in the slope).
