@@ -119,7 +119,7 @@ int compare_runs(const fs::path& dem_dir, const fs::path& continuum_dir, const f
 
 struct PredictOptions {
   double inertial_number = 0.05, cohesion_number = 2.0, strain = 20.0, transient_strain = 5.0;
-  std::string grains = "40x40", closure, out, grid = "1x256", integrator = "petsc";
+  std::string grains = "40x40", closure, out, grid = "1x256", integrator = "petsc", closure_law = "free";
   std::uint64_t seed = 1;
   int threads = 1;
   bool force = false, quiet = false, calibrate = false, no_figures = false;
@@ -135,6 +135,10 @@ void add_predict_options(CLI::App* app, PredictOptions& o) {
   app->add_option("--threads", o.threads, "DEM OpenMP threads")->capture_default_str();
   app->add_option("--grid", o.grid, "continuum grid NXxNY")->capture_default_str();
   app->add_option("--integrator", o.integrator, "continuum integrator: petsc | cvode | arkode")->capture_default_str();
+  app->add_option("--closure-law", o.closure_law,
+                  "which law of the closure file: free (fitted exponents a, b: this DEM's own scaling) | paper "
+                  "(exponents 0.5, 0.75) | bagnold (fitted b)")
+      ->capture_default_str();
   app->add_flag("--force", o.force, "rerun every step (default: reuse the finished DEM/continuum runs in --out)");
   app->add_flag("--quiet", o.quiet, "less output");
   app->add_flag("--no-figures", o.no_figures, "skip figures and report");
@@ -182,7 +186,7 @@ int predict(const PredictOptions& o, const fs::path& closure) {
     args.insert(args.end(), {"--out", dir.string()});
     return args;
   };
-  run_step("continuum (closure)", with({"--closure", fs::absolute(closure).string()}, continuum), continuum,
+  run_step("continuum (closure)", with({"--closure", fs::absolute(closure).string(), "--closure-law", o.closure_law}, continuum), continuum,
            "summary.json", o.quiet);
   run_step("continuum (Bagnold b = 0.042)", with({"--bagnold", "0.042"}, bagnold), bagnold, "summary.json", o.quiet);
   return compare_runs(dem, continuum, bagnold, closure, out, true, !o.no_figures, o.quiet);

@@ -17,3 +17,19 @@ for C in 0 10; do
 done
 "$granmix" calibrate --inertial-numbers 0.02,0.05,0.1,0.2,0.5 --cohesion-numbers 0,2,5,10 \
   --grains 40x40 --strain 20 --jobs 2 --out "$sweep"
+
+# The shipped closure leaves out cases whose shear is not homogeneous: at C = 10, I = 0.02 the 40x40
+# cell forms a shear band (local shear rate 0.04–3.3 γ̇ across the cell in its final state), outside
+# the homogeneous flow the law describes (the paper reports bands above C = 10). Refit without it.
+homogeneous=${sweep}-homogeneous
+rm -rf "$homogeneous" && mkdir -p "$homogeneous/cases"
+for case in "$sweep"/cases/*; do
+  [[ $(basename "$case") == I0.02_C10 ]] && continue
+  cp -r "$case" "$homogeneous/cases/"
+done
+cp "$sweep/sweep.json" "$homogeneous/"
+# exit 1 = fitted, with the left-out case reported missing
+"$granmix" calibrate --fit-only "$homogeneous" || [[ $? -eq 1 ]]
+mkdir -p data/closure_reference_figures
+cp "$homogeneous/closure.json" data/closure_reference.json
+cp "$homogeneous"/figures/*.png data/closure_reference_figures/
