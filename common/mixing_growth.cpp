@@ -74,11 +74,8 @@ double fickian_onset(std::span<const double> lags, std::span<const double> msd, 
     lag_mid.push_back(std::sqrt(lags[k] * lags[k - 1]));
     exponent.push_back(std::log(msd[k] / msd[k - 1]) / std::log(lags[k] / lags[k - 1]));
   }
-  for (std::size_t k = 0; k < exponent.size(); ++k) {
-    bool stays = true;
-    for (std::size_t j = k; j < exponent.size() && stays; ++j) stays = exponent[j] < max_exponent;
-    if (stays) return lag_mid[k];
-  }
+  for (std::size_t k = 0; k < exponent.size(); ++k)
+    if (exponent[k] < max_exponent) return lag_mid[k];
   return lags.back();
 }
 

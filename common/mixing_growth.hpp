@@ -24,9 +24,11 @@ inline constexpr int growth_error_subwindows = 5;
 MixingGrowthFit fit_mixing_growth(std::span<const double> time, std::span<const double> sigma2,
                                   double window_start, double window_end);
 
-// Where Fickian (linear-in-time) spreading begins: the first lag τ after which the local exponent
-// d ln Δ / d ln τ of a mean-square displacement stays below `max_exponent` (1.1 by default;
-// ballistic motion gives 2, diffusion 1). Returns the last lag if it never does.
+// Where Fickian (linear-in-time) spreading begins: the first lag τ at which the local exponent
+// d ln Δ / d ln τ of a mean-square displacement drops below `max_exponent` (1.1 by default;
+// ballistic motion gives 2, diffusion 1). The crossover is monotonic; the exponent's later noise at
+// long lags (few independent origins) is not allowed to move the onset. Returns the last lag if the
+// exponent never drops below the threshold.
 double fickian_onset(std::span<const double> lags, std::span<const double> msd, double max_exponent = 1.1);
 
 }  // namespace granmix::common

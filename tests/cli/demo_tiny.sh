@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# A tiny end-to-end demo (144 grains, 4 strains): DEM, two continuum runs, comparison, figures and
+# report.html — every file the report promises is produced.
+set -euo pipefail
+granmix=$1
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+"$granmix" demo --grains 12x12 -I 0.2 -C 2 --strain 4 --transient-strain 0.5 --out "$work/demo" >"$work/log" 2>&1 || {
+  cat "$work/log"; exit 1; }
+missing=0
+for f in summary.json report.html figures/profiles.png figures/sigma2.png figures/grains.png figures/profile_error.png \
+         dem/summary.json dem/run.h5 continuum/fields.h5 continuum/summary.json continuum-bagnold/fields.h5; do
+  [[ -s $work/demo/$f ]] || { echo "missing: $f"; missing=1; }
+done
+grep -q "report at" "$work/log" || { echo "demo did not say where the report is"; missing=1; }
+/usr/bin/python3 - "$work/demo/summary.json" <<'PY' || missing=1
+import json, math, sys
+s = json.load(open(sys.argv[1]))
+for key in ("D_mix_dem", "D_mix_continuum", "relative_error", "bagnold_relative_error", "fickian_from_strain"):
+    assert math.isfinite(s[key]), key
+assert s["D_mix_dem"] > 0 and s["D_mix_continuum"] > 0
+print("demo summary: D_mix DEM %.3f, continuum %.3f, relative error %+.0f%%" %
+      (s["D_mix_dem"], s["D_mix_continuum"], 100 * s["relative_error"]))
+PY
+exit $missing
