@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# The main job on built-in defaults: installs what is missing, builds, and runs a default
-# `granmix shear` cell (40x40 grains, I = 0.1, C = 0, 5 + 20 strains), printing its headline numbers.
+# The main job on built-in defaults: installs what is missing, builds, and runs `granmix demo`: the
+# shipped reference closure predicts red/blue mixing at I = 0.05, C = 2 with the continuum model,
+# a direct 40x40 DEM run checks it, and results/report.html shows the comparison (a few minutes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup-deps.sh
 bash scripts/build.sh granmix
-./build/apps/granmix shear --out results/shear-default --force
+./build/apps/granmix demo --out results
