@@ -12,6 +12,7 @@
 
 #include "apps/commands.hpp"
 #include "apps/progress.hpp"
+#include "closure/calibrated_law.hpp"
 #include "closure/closure_file.hpp"
 #include "closure/diffusivity_law.hpp"
 #include "common/output_dir.hpp"
@@ -128,6 +129,31 @@ nlohmann::json resolved_inputs(const MixOptions& o, const continuum::MixRunParam
   return inputs;
 }
 
+// A calibrated closure is a statement about the (I, C) range and the DEM cell it came from (in 2D, Ψ
+// and D grow with the cell size): say so when it is used outside them. Cell heights within this
+// fraction of the calibrated L_y range count as the same cell.
+constexpr double calibration_cell_tolerance = 0.1;
+
+std::vector<std::string> closure_warnings(const closure::DiffusivityLaw& law, const continuum::MixRunParameters& p) {
+  std::vector<std::string> warnings;
+  const auto* calibrated = dynamic_cast<const closure::CalibratedDiffusivity*>(&law);
+  if (!calibrated) return warnings;
+  closure::LocalFlowState state;
+  state.shear_rate = p.inertial_number;
+  state.cohesion_number = p.cohesion_number;
+  const auto& range = calibrated->calibration_range();
+  if (!calibrated->inside_calibrated_range(state))
+    warnings.push_back(fmt::format("I = {}, C = {} lies outside the calibrated range I in [{}, {}], C in [{}, {}]; "
+                                   "D is extrapolated", p.inertial_number, p.cohesion_number, range.inertial_min,
+                                   range.inertial_max, range.cohesion_min, range.cohesion_max));
+  const auto& cell = calibrated->calibration_cell();
+  if (p.grid.height < (1 - calibration_cell_tolerance) * cell.length_y_min ||
+      p.grid.height > (1 + calibration_cell_tolerance) * cell.length_y_max)
+    warnings.push_back(fmt::format("the closure was calibrated in a {} cell; this cell is L_y = {:.4g} d. In 2D the "
+                                   "measured Psi and D grow with the cell size", cell.describe(), p.grid.height));
+  return warnings;
+}
+
 int run_mix(const MixOptions& o, const std::vector<std::string>& petsc_options) {
   // Everything is validated before PETSc starts or anything is written.
   continuum::MixRunParameters p;
@@ -151,6 +177,7 @@ int run_mix(const MixOptions& o, const std::vector<std::string>& petsc_options) 
   p.integrator.fixed_step = o.fixed_step;
   p.validate();
   const auto law = make_law(o);
+  const auto warnings = closure_warnings(*law, p);
   if (o.out.empty()) throw std::invalid_argument("--out is required");
   const std::filesystem::path out(o.out);
   common::prepare_output_dir(out, "summary.json", o.force);
@@ -163,6 +190,7 @@ int run_mix(const MixOptions& o, const std::vector<std::string>& petsc_options) 
   });
   progress.finish();
   if (rank != 0) return exit_success;
+  for (const auto& w : warnings) fmt::print(stderr, "granmix mix: warning: {}\n", w);
 
   const auto inputs = resolved_inputs(o, p, *law, result.diffusivity, petsc_options, continuum::PetscSession::size());
   std::filesystem::create_directories(out);
@@ -170,6 +198,7 @@ int run_mix(const MixOptions& o, const std::vector<std::string>& petsc_options) 
   common::write_text_atomically(out / "inputs.json", inputs.dump(2) + "\n");
   nlohmann::json summary;
   summary["inputs"] = inputs;
+  summary["warnings"] = warnings;
   summary["mixing"] = {{"strain", result.strain},
                        {"sigma2", result.sigma2},
                        {"sigma2_unit", "d^2"},
