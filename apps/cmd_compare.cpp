@@ -53,6 +53,11 @@ json comparison_json(const common::MixingComparison& c, const common::DemMixing&
   out["D_mix_dem_err"] = c.D_mix_dem_err;
   out["D_mix_continuum"] = c.D_mix_continuum;
   out["D_law"] = c.D_law;
+  if (c.D_einstein_dem > 0) {
+    out["D_einstein_dem"] = c.D_einstein_dem;
+    out["D_einstein_dem_err"] = c.D_einstein_dem_err;
+    out["relative_error_vs_einstein"] = c.relative_error_vs_einstein;
+  }
   out["relative_error"] = c.relative_error;
   out["bagnold_b"] = c.bagnold_b;
   out["bagnold_relative_error"] = c.bagnold_relative_error;
@@ -106,6 +111,9 @@ int compare_runs(const fs::path& dem_dir, const fs::path& continuum_dir, const f
     fmt::print("  D_mix/(γ̇d²): DEM {:.4f} ± {:.4f}, continuum {:.4f}  → relative error {:+.1f}%\n",
                comparison.D_mix_dem, comparison.D_mix_dem_err, comparison.D_mix_continuum,
                100 * comparison.relative_error);
+    if (comparison.D_einstein_dem > 0)
+      fmt::print("  DEM Einstein D from the MSD of all grains {:.4f} ± {:.4f}  → continuum relative error {:+.1f}%\n",
+                 comparison.D_einstein_dem, comparison.D_einstein_dem_err, 100 * comparison.relative_error_vs_einstein);
     fmt::print("  Bagnold b = {:.3f}: relative error {:+.1f}%", comparison.bagnold_b, 100 * comparison.bagnold_relative_error);
     if (comparison.bagnold_fitted_b > 0)
       fmt::print("; fitted b = {:.3f}: {:+.1f}%", comparison.bagnold_fitted_b, 100 * comparison.bagnold_fitted_relative_error);

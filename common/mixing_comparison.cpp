@@ -64,6 +64,10 @@ DemMixing load_dem_mixing(const fs::path& dir) {
     dem.grains_x = p.at("grains_x").get<int>();
     dem.grains_y = p.at("grains_y").get<int>();
     dem.record.height = summary.at("inputs").at("box").at("Ly").get<double>();
+    if (summary.contains("diffusion")) {
+      dem.D_einstein = summary["diffusion"].at("D_einstein").get<double>();
+      dem.D_einstein_err = summary["diffusion"].at("D_einstein_err").get<double>();
+    }
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument("--dem: " + (dir / "summary.json").string() + " is not a granmix shear summary: " + e.what());
   }
@@ -133,6 +137,11 @@ MixingComparison compare_mixing(const DemMixing& dem, const ContinuumMixing& con
   out.D_mix_dem_err = dem_fit.diffusivity_err / g;
   out.D_mix_continuum = continuum_fit.diffusivity / g;
   out.relative_error = out.D_mix_continuum / out.D_mix_dem - 1.0;
+  if (dem.D_einstein > 0) {
+    out.D_einstein_dem = dem.D_einstein;
+    out.D_einstein_dem_err = dem.D_einstein_err;
+    out.relative_error_vs_einstein = out.D_mix_continuum / dem.D_einstein - 1.0;
+  }
   out.D_law = continuum.diffusivity / g;
   out.bagnold_relative_error = out.bagnold_b / out.D_mix_dem - 1.0;
   if (fitted_bagnold_b > 0) {

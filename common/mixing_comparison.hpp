@@ -24,6 +24,9 @@ struct DemMixing {
   double inertial_number = 0.0, cohesion_number = 0.0;
   int grains_x = 0, grains_y = 0;
   std::vector<double> msd_lag, msd;  // [t_i], [d²]
+  // The run's Einstein diffusivity from the MSD of all grains [γ̇d²] (0 if the summary has none):
+  // a far less noisy measure of the same D than one red/blue interface's σ²(t).
+  double D_einstein = 0.0, D_einstein_err = 0.0;
 };
 
 struct ContinuumMixing {
@@ -45,6 +48,8 @@ struct MixingComparison {
   double D_mix_dem = 0.0, D_mix_dem_err = 0.0;  // [γ̇d²]
   double D_mix_continuum = 0.0;                 // [γ̇d²]
   double relative_error = 0.0;                  // D_mix_continuum / D_mix_dem − 1
+  double D_einstein_dem = 0.0, D_einstein_dem_err = 0.0;  // [γ̇d²], from the DEM's MSD
+  double relative_error_vs_einstein = 0.0;                // D_mix_continuum / D_einstein_dem − 1
   double D_law = 0.0;                           // [γ̇d²] the law's D for the continuum run
   // Bagnold closures D = b d²γ̇ in the homogeneous cell (σ² = σ0² + 2Dt exactly).
   double bagnold_b = 0.042, bagnold_relative_error = 0.0;

@@ -164,6 +164,12 @@ if comparison:
         ("D_mix DEM / (γ̇d²)", f"{comparison['D_mix_dem']:.4f} ± {comparison['D_mix_dem_err']:.4f}"),
         ("D_mix continuum (closure) / (γ̇d²)", f"{comparison['D_mix_continuum']:.4f}"),
         ("relative error, closure", pct(comparison["relative_error"])),
+    ]
+    if "D_einstein_dem" in comparison:
+        table += [("DEM Einstein D from the MSD of all grains / (γ̇d²)",
+                   f"{comparison['D_einstein_dem']:.4f} ± {comparison['D_einstein_dem_err']:.4f}"),
+                  ("relative error of the closure against it", pct(comparison["relative_error_vs_einstein"]))]
+    table += [
         ("relative error, Bagnold b = 0.042", pct(comparison["bagnold_relative_error"])),
     ]
     if "bagnold_fitted_b" in comparison:
