@@ -240,6 +240,7 @@ Subcommand add_demo_command(CLI::App& parent) {
       "demo", "The main job on built-in defaults: the shipped reference closure predicts red/blue mixing at I = 0.05, "
               "C = 2, checked against a direct 40x40 DEM run; writes report.html");
   auto o = std::make_shared<PredictOptions>();
+  o->seed = 2;  // an independent DEM packing: the reference calibration used seed 1 at this (I, C)
   add_predict_options(app, *o);
   o->out = "results";
   app->add_option("--out", o->out, "output directory")->capture_default_str();
