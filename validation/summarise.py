@@ -136,6 +136,17 @@ if paper:
         ax[2].errorbar(I, get("D_einstein"), get("D_einstein_err"), fmt=marker, color=line[0].get_color(), label=f"Einstein C={C}")
         ax[2].errorbar(I, get("D_green_kubo"), get("D_green_kubo_err"), fmt=marker, mfc="none", color=line[0].get_color(), label=f"δv²Ψ C={C}")
         ax[2].plot(x, alpha(C) ** 2 * beta(C) * x ** -0.75, "--", color=line[0].get_color(), label="paper eq 10")
+    # LAMMPS, same model (total-force friction cap), C = 0: seed means of bench/peers/lammps/results.
+    lmp_root = "bench/peers/lammps/results"
+    for I in (0.02, 0.1):
+        vals = [json.load(open(p)) for p in glob.glob(os.path.join(lmp_root, f"C0_I{I}_40x40_seed*", "analysis.json"))]
+        if not vals:
+            continue
+        mean = lambda k: sum(v[k] for v in vals) / len(vals)
+        label = "LAMMPS C=0" if I == 0.02 else None
+        ax[0].plot(I, mean("delta_v"), "kx", ms=9, mew=2, label=label)
+        ax[1].plot(I, mean("psi"), "kx", ms=9, mew=2, label=label)
+        ax[2].plot(I, mean("D_einstein"), "kx", ms=9, mew=2, label=label)
     for a, lab in zip(ax, ("δv/(γ̇d)", "Ψ/t_i", "D/(γ̇d²)")):
         a.set_xscale("log"); a.set_yscale("log"); a.set_xlabel("I"); a.set_ylabel(lab); a.legend(fontsize=7)
     fig.tight_layout(); fig.savefig(os.path.join(fig_dir, "paper_comparison.png"), dpi=120)
