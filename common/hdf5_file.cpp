@@ -2,7 +2,9 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
 #include <stdexcept>
+#include <vector>
 
 namespace granmix::common {
 
@@ -25,6 +27,9 @@ class Handle {
   herr_t (*close_)(hid_t);
 };
 
+// Chunks of at most this many values (8 MB of doubles), well below HDF5's 4 GB chunk limit.
+constexpr hsize_t max_chunk_values = hsize_t{1} << 20;
+
 [[noreturn]] void fail(const std::filesystem::path& path, const std::string& what) {
   throw std::runtime_error("HDF5 file " + path.string() + ": " + what);
 }
@@ -42,11 +47,22 @@ void write_dataset(hid_t file, const std::filesystem::path& path, const std::str
                      "dataspace for " + name),
                H5Sclose);
   if (H5Lexists(file, name.c_str(), H5P_DEFAULT) > 0) H5Ldelete(file, name.c_str(), H5P_DEFAULT);
-  Handle set(check(H5Dcreate2(file, name.c_str(), type, space.get(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT),
-                   path, "cannot create dataset " + name),
-             H5Dclose);
   bool empty = false;
   for (hsize_t d : dims) empty = empty || d == 0;
+  // Every non-empty dataset is chunked with a Fletcher-32 checksum, so a damaged file (a bit flip, a
+  // truncated chunk) fails to read with an error instead of handing back garbage.
+  Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  if (!empty) {
+    std::vector<hsize_t> chunk(dims.begin(), dims.end());
+    hsize_t row_values = 1;
+    for (std::size_t k = 1; k < chunk.size(); ++k) row_values *= chunk[k];
+    chunk[0] = std::max<hsize_t>(1, std::min<hsize_t>(chunk[0], max_chunk_values / std::max<hsize_t>(row_values, 1)));
+    H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data());
+    H5Pset_fletcher32(dcpl.get());
+  }
+  Handle set(check(H5Dcreate2(file, name.c_str(), type, space.get(), lcpl.get(), dcpl.get(), H5P_DEFAULT),
+                   path, "cannot create dataset " + name),
+             H5Dclose);
   if (!empty && H5Dwrite(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
     fail(path, "cannot write dataset " + name);
 }
@@ -97,7 +113,10 @@ T read_attribute(hid_t file, const std::filesystem::path& path, const std::strin
 Hdf5File::Hdf5File(const std::filesystem::path& path, Mode mode) : path_(path) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // we report errors ourselves, in one line
   if (mode == Mode::create_truncate) {
-    file_id_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    // The 1.8+ file format checksums its metadata, so damaged headers are detected on open/read.
+    Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST);
+    file_id_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get());
     if (file_id_ < 0) fail(path, "cannot create");
   } else {
     if (!std::filesystem::is_regular_file(path)) fail(path, "does not exist or is not a file");

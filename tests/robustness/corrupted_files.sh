@@ -3,8 +3,8 @@
 # an interrupted run whose checkpoint.h5 is truncated (0 bytes, 10%, 50%, all but the last byte) or
 # whose inputs.json is truncated or lacks its parameters must exit with a small non-zero code, one
 # line on stderr naming the file, and no summary.json. Random single-byte flips of checkpoint.h5
-# must not crash (no signal, no sanitizer abort); the ones the reader cannot detect (HDF5 keeps no
-# checksum of raw data) are counted and printed, see docs/robustness.md.
+# must not crash (no signal, no sanitizer abort); datasets carry Fletcher-32 checksums and the
+# metadata the 1.8-format checksums; flips in unused bytes go unnoticed and are counted and printed, see docs/robustness.md.
 #   bash corrupted_files.sh GRANMIX
 set -uo pipefail
 granmix=$(realpath "$1")
