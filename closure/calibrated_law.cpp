@@ -1,5 +1,7 @@
 #include "closure/calibrated_law.hpp"
 
+#include "common/number_format.hpp"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -8,12 +10,7 @@ namespace granmix::closure {
 
 namespace {
 
-std::string number(double value) {
-  std::ostringstream out;
-  out.precision(10);
-  out << value;
-  return out.str();
-}
+std::string number(double value) { return common::format_number(value, 10); }
 
 void require_finite(const std::string& key, double value) {
   if (!std::isfinite(value))

@@ -1,5 +1,7 @@
 #include "closure/calibration.hpp"
 
+#include "common/number_format.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -11,12 +13,7 @@ namespace granmix::closure {
 
 namespace {
 
-std::string number(double value) {
-  std::ostringstream out;
-  out.precision(10);
-  out << value;
-  return out.str();
-}
+std::string number(double value) { return common::format_number(value, 10); }
 
 void require_positive_measurement(const CaseMeasurement& c, const char* key, double value) {
   if (!std::isfinite(value) || !(value > 0.0))

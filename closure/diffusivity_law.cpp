@@ -1,5 +1,7 @@
 #include "closure/diffusivity_law.hpp"
 
+#include "common/number_format.hpp"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -7,12 +9,7 @@
 namespace granmix::closure {
 
 namespace {
-std::string number(double value) {
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
-}
+std::string number(double value) { return common::format_number(value, 17); }
 void require_positive(const char* key, double value) {
   if (!(value > 0.0) || !std::isfinite(value))
     throw std::invalid_argument(std::string(key) + " = " + number(value) + " is invalid; valid range: > 0");

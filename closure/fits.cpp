@@ -1,5 +1,7 @@
 #include "closure/fits.hpp"
 
+#include "common/number_format.hpp"
+
 #include <Eigen/Dense>
 #include <cmath>
 #include <limits>
@@ -11,12 +13,7 @@ namespace granmix::closure {
 
 namespace {
 
-std::string number(double value) {
-  std::ostringstream out;
-  out.precision(10);
-  out << value;
-  return out.str();
-}
+std::string number(double value) { return common::format_number(value, 10); }
 
 std::string point_name(const char* what, std::size_t index, const Observation& p) {
   return std::string(what) + ": point " + std::to_string(index) + " (x = " + number(p.x) +

@@ -1,5 +1,7 @@
 #include "continuum/mixing_run.hpp"
 
+#include "common/number_format.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -14,12 +16,7 @@
 namespace granmix::continuum {
 
 namespace {
-std::string number(double value) {
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
-}
+std::string number(double value) { return common::format_number(value, 17); }
 // var(c0) of the half-red initial step: c is 1 on half the cells and 0 on the other half.
 constexpr double half_red_initial_variance = 0.25;
 // Strains closer than this fraction of a record interval are the same record time.

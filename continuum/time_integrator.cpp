@@ -1,5 +1,7 @@
 #include "continuum/time_integrator.hpp"
 
+#include "common/number_format.hpp"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -9,12 +11,7 @@
 namespace granmix::continuum {
 
 namespace {
-std::string number(double value) {
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
-}
+std::string number(double value) { return common::format_number(value, 17); }
 }  // namespace
 
 IntegratorKind parse_integrator_kind(const std::string& name) {

@@ -1,5 +1,7 @@
 #include "continuum/transport_problem.hpp"
 
+#include "common/number_format.hpp"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -7,12 +9,7 @@
 namespace granmix::continuum {
 
 namespace {
-std::string number(double value) {
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
-}
+std::string number(double value) { return common::format_number(value, 17); }
 // Fewer cells than this along y cannot hold the two-face diffusion stencil on each MPI rank.
 constexpr int min_cells_y = 2;
 }  // namespace
