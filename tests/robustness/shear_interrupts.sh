@@ -17,15 +17,17 @@ args=(-I 0.2 --grains 12x12 --strain 2 --transient-strain 0.5 --preparation-time
 fail() { echo "FAIL: $*"; exit 1; }
 
 now() { date +%s.%N; }
+# Arithmetic on decimals with awk (part of every Debian base system; bc is not).
+calc() { awk "BEGIN { printf \"%.3f\", $* }"; }
 # The uninterrupted reference, timed: its length and the time to its first checkpoint (start-up)
 # scale the kill times, so the test adapts to a loaded machine.
 start=$(now)
 "$granmix" shear "${args[@]}" --out "$work/straight" >/dev/null &
 pid=$!
 until [[ -f $work/straight/checkpoint.h5 ]] || ! kill -0 "$pid" 2>/dev/null; do sleep 0.005; done
-startup_s=$(echo "$(now) - $start" | bc)
+startup_s=$(calc "$(now) - $start")
 wait "$pid" || fail "uninterrupted run failed"
-reference_s=$(echo "$(now) - $start" | bc)
+reference_s=$(calc "$(now) - $start")
 echo "uninterrupted run: ${reference_s} s, first checkpoint after ${startup_s} s"
 
 finished() { [[ -f $work/run/summary.json ]]; }
@@ -62,8 +64,8 @@ sigkill)
   echo "kill seed ${GRANMIX_KILL_SEED:-7}"
   # Each segment runs start-up + a random 0 .. reference/15 before the kill, so the kills spread over
   # preparation and shearing, and ten segments together cover about a third of the run.
-  startup_ms=$(echo "$startup_s * 1000" | bc | cut -d. -f1)
-  spread_ms=$(echo "$reference_s * 1000 / 15" | bc | cut -d. -f1)
+  startup_ms=$(calc "$startup_s * 1000" | cut -d. -f1)
+  spread_ms=$(calc "$reference_s * 1000 / 15" | cut -d. -f1)
   ((spread_ms < 20)) && spread_ms=20
   kills=0 during_write=0 restarts=0 aimed=0
   # Random kills, then aimed ones until one has landed in a checkpoint write (at most 5 aimed).
@@ -75,7 +77,7 @@ sigkill)
       before=$(temporaries)
       for _ in $(seq 1 20000); do (($(temporaries) > before)) && break; kill -0 "$pid" 2>/dev/null || break; done
     else
-      sleep "$(echo "scale=3; ($startup_ms + $RANDOM % $spread_ms) / 1000" | bc)"
+      sleep "$(calc "($startup_ms + $RANDOM % $spread_ms) / 1000")"
     fi
     before=$(temporaries)
     kill -9 "$pid" 2>/dev/null
@@ -96,7 +98,7 @@ sigint|sigterm)
   launch
   # Wait until the run is shearing (a checkpoint exists), then ask it to stop.
   for _ in $(seq 1 2000); do [[ -f $work/run/checkpoint.h5 ]] && break; sleep 0.01; done
-  sleep "$(echo "scale=3; $reference_s * 0.5" | bc)"   # well into the shearing
+  sleep "$(calc "$reference_s * 0.5")"   # well into the shearing
   kill -s "$signal" "$pid"
   wait "$pid"
   rc=$?
