@@ -60,7 +60,10 @@ namespace detail {
 template <class Law>
 void pair_range(const Law& law, const Particles& p, const LeesEdwardsBox& box, PairList& pairs, double dt,
                 std::size_t begin, std::size_t end, double* force_x, double* force_y, double* torque,
-                ContactSums& sums) {
+                ContactSums& result) {
+  // Sums accumulate in a local (registers), not in `result`: the threads' results sit side by side in
+  // memory, and updating them per contact would make the cores fight over one cache line.
+  ContactSums sums;
   const double velocity_jump = box.velocity_jump();
   const auto image = box.with_inverses();
   const std::uint32_t* first = pairs.first.data();
@@ -109,6 +112,7 @@ void pair_range(const Law& law, const Particles& p, const LeesEdwardsBox& box, P
       sums.max_overlap_pair = k;
     }
   }
+  result.add(sums);
 }
 
 }  // namespace detail

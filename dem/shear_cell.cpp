@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/core.h>
+#include <omp.h>
 
 #include "common/hdf5_file.hpp"
 #include "dem/breakdown.hpp"
@@ -11,6 +12,8 @@
 namespace granmix::dem {
 
 namespace {
+double combine_max(double a, double b) { return std::max(a, b); }
+double combine_sum(double a, double b) { return a + b; }
 // Imposed normal stress in the unit system (P = 1); named so no bare 1.0 stands for it.
 constexpr double imposed_pressure = 1.0;
 // Overlap beyond which the Hookean contact model is no longer meaningful (DESIGN.md §4) [d].
@@ -67,6 +70,25 @@ void ShearCell::compute_forces() {
                                           force_buffers_);
 }
 
+// Runs block(begin, end) → double over [0, n) on the cell's threads (one fixed block per thread) and
+// combines the block results in block order, so a given thread count is bit-reproducible; with one
+// thread it is a plain loop.
+template <typename Block, typename Combine>
+double ShearCell::for_grain_blocks(std::size_t n, const Block& block, const Combine& combine) const {
+  const int threads = params_.threads;
+  if (threads <= 1) return block(0, n);
+  std::vector<double> results(static_cast<std::size_t>(threads), 0.0);
+#pragma omp parallel num_threads(threads)
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const auto count = static_cast<std::size_t>(threads);
+    results[t] = block(n * t / count, n * (t + 1) / count);
+  }
+  double combined = results.front();
+  for (std::size_t t = 1; t < results.size(); ++t) combined = combine(combined, results[t]);
+  return combined;
+}
+
 void ShearCell::step() {
   const double dt = derived_.time_step;
   const double half_dt = 0.5 * dt;
@@ -84,40 +106,51 @@ void ShearCell::step() {
   box_.advance_offset(dt);
   box_.length_y *= scale;
 
-  double max_drift_sq = max_drift_sq_;
-  for (std::size_t i = 0; i < n; ++i) {
-    p.vx[i] += half_dt * p.fx[i] * p.inv_mass[i];
-    p.vy[i] += half_dt * p.fy[i] * p.inv_mass[i];
-    p.omega[i] += half_dt * p.torque[i] * p.inv_inertia[i];
-    const double dx = p.vx[i] * dt;
-    const double dy = p.vy[i] * dt;
-    // The mean flow at the step's mid-height (midpoint rule: exact for straight motion).
-    const double nonaffine_dx = (p.vx[i] - shear_rate * (p.y[i] + 0.5 * dy - mid_height)) * dt;
-    const double y_moved = p.y[i] + dy;
-    const double remap_dy = (scale - 1.0) * y_moved;
-    p.x[i] += dx;
-    p.y[i] = y_moved + remap_dy;
-    p.x_unwrapped[i] += dx;
-    p.y_unwrapped[i] += dy + remap_dy;
-    p.x_nonaffine[i] += nonaffine_dx;
-    drift_x_[i] += nonaffine_dx;
-    drift_y_[i] += dy;
-    max_drift_sq = std::max(max_drift_sq, drift_x_[i] * drift_x_[i] + drift_y_[i] * drift_y_[i]);
-    box_.wrap(p.x[i], p.y[i], p.vx[i]);
-  }
+  const auto& box = box_;
+  // First half kick and drift, grain by grain; with several threads each takes a fixed block of
+  // grains, and the per-block maxima are combined in block order (deterministic).
+  auto kick_and_drift = [&](std::size_t begin, std::size_t end) {
+    double max_drift = 0.0;
+    for (std::size_t i = begin; i < end; ++i) {
+      p.vx[i] += half_dt * p.fx[i] * p.inv_mass[i];
+      p.vy[i] += half_dt * p.fy[i] * p.inv_mass[i];
+      p.omega[i] += half_dt * p.torque[i] * p.inv_inertia[i];
+      const double dx = p.vx[i] * dt;
+      const double dy = p.vy[i] * dt;
+      // The mean flow at the step's mid-height (midpoint rule: exact for straight motion).
+      const double nonaffine_dx = (p.vx[i] - shear_rate * (p.y[i] + 0.5 * dy - mid_height)) * dt;
+      const double y_moved = p.y[i] + dy;
+      const double remap_dy = (scale - 1.0) * y_moved;
+      p.x[i] += dx;
+      p.y[i] = y_moved + remap_dy;
+      p.x_unwrapped[i] += dx;
+      p.y_unwrapped[i] += dy + remap_dy;
+      p.x_nonaffine[i] += nonaffine_dx;
+      drift_x_[i] += nonaffine_dx;
+      drift_y_[i] += dy;
+      max_drift = std::max(max_drift, drift_x_[i] * drift_x_[i] + drift_y_[i] * drift_y_[i]);
+      box.wrap(p.x[i], p.y[i], p.vx[i]);
+    }
+    return max_drift;
+  };
+  double max_drift_sq = std::max(max_drift_sq_, for_grain_blocks(n, kick_and_drift, combine_max));
   max_drift_sq_ = max_drift_sq;
   strain_since_build_ += std::abs(shear_rate) * dt;
   if (list_needs_rebuild()) rebuild_list();
 
   compute_forces();
 
-  double kinetic_virial_yy = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    p.vx[i] += half_dt * p.fx[i] * p.inv_mass[i];
-    p.vy[i] += half_dt * p.fy[i] * p.inv_mass[i];
-    p.omega[i] += half_dt * p.torque[i] * p.inv_inertia[i];
-    kinetic_virial_yy += p.vy[i] * p.vy[i] / p.inv_mass[i];
-  }
+  auto final_kick = [&](std::size_t begin, std::size_t end) {
+    double virial = 0.0;
+    for (std::size_t i = begin; i < end; ++i) {
+      p.vx[i] += half_dt * p.fx[i] * p.inv_mass[i];
+      p.vy[i] += half_dt * p.fy[i] * p.inv_mass[i];
+      p.omega[i] += half_dt * p.torque[i] * p.inv_inertia[i];
+      virial += p.vy[i] * p.vy[i] / p.inv_mass[i];
+    }
+    return virial;
+  };
+  const double kinetic_virial_yy = for_grain_blocks(n, final_kick, combine_sum);
   kinetic_virial_yy_ = kinetic_virial_yy;
   time_ += dt;
   ++steps_;

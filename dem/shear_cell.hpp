@@ -85,6 +85,8 @@ class ShearCell {
 
  private:
   void compute_forces();
+  template <typename Block, typename Combine>
+  double for_grain_blocks(std::size_t n, const Block& block, const Combine& combine) const;
   bool list_needs_rebuild() const;
   void rebuild_list();
 
