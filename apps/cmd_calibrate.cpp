@@ -21,6 +21,7 @@
 
 #include "apps/child_process.hpp"
 #include "apps/commands.hpp"
+#include "apps/grains_option.hpp"
 #include "closure/calibration.hpp"
 #include "closure/closure_file.hpp"
 #include "common/output_dir.hpp"
@@ -84,14 +85,6 @@ std::vector<CaseSpec> case_list(const SweepOptions& o, const fs::path& dir) {
       cases.push_back({name, i, c, dir / "cases" / name});
     }
   return cases;
-}
-
-std::pair<int, int> parse_grains(const std::string& text) {
-  static const std::regex pattern(R"((\d{1,6})x(\d{1,6}))");
-  std::smatch match;
-  if (!std::regex_match(text, match, pattern))
-    throw std::invalid_argument("--grains = '" + text + "' is malformed; expected NXxNY, e.g. 40x40");
-  return {std::stoi(match[1]), std::stoi(match[2])};
 }
 
 bool close(double a, double b) {

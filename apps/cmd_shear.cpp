@@ -16,6 +16,7 @@
 #include <regex>
 
 #include "apps/commands.hpp"
+#include "apps/grains_option.hpp"
 #include "apps/progress.hpp"
 #include "apps/toml_config.hpp"
 #include "common/output_dir.hpp"
@@ -46,14 +47,6 @@ json read_config(const fs::path& path) {
     throw std::invalid_argument(std::string("--config: ") + e.what());
   }
   return toml_config_to_json(text, path.string());
-}
-
-std::pair<int, int> parse_grains(const std::string& text) {
-  static const std::regex pattern(R"((\d{1,6})x(\d{1,6}))");
-  std::smatch match;
-  if (!std::regex_match(text, match, pattern))
-    throw std::invalid_argument("--grains = '" + text + "' is malformed; expected NXxNY, e.g. 40x40, each >= 4");
-  return {std::stoi(match[1]), std::stoi(match[2])};
 }
 
 json diffusion_json(const dem::DiffusionSummary& d) {
