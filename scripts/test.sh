@@ -15,5 +15,17 @@ ninja -C build/examples
 ./build/examples/04_embed_closure/04_embed_closure data/closure_reference.json
 ./build/examples/02_continuum_mixing data/closure_reference.json 0.05 2 | tail -n 3
 
+echo "== DEM, common and closure unit tests under AddressSanitizer + UndefinedBehaviorSanitizer =="
+# (The continuum tests are left out: PETSc/OpenMPI are not built with the sanitizers and report
+# their own allocations as leaks.)
+if [[ ! -f build-asan/build.ninja ]]; then
+  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRANMIX_SANITIZE=ON \
+    -DGRANMIX_BUILD_BENCH=OFF >build/asan-configure.log
+fi
+ninja -C build-asan test_dem test_common test_closure
+for t in dem/test_dem common/test_common closure/test_closure; do
+  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 "build-asan/tests/$t" --gtest_brief=1
+done
+
 echo "== unit suite =="
 ctest --test-dir build --output-on-failure -j2
