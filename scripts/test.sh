@@ -27,5 +27,8 @@ for t in dem/test_dem common/test_common closure/test_closure; do
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 "build-asan/tests/$t" --gtest_brief=1
 done
 
+echo "== fuzzing the config and closure-file parsers (libFuzzer, 20 s each) =="
+bash scripts/fuzz.sh 20
+
 echo "== unit suite =="
 ctest --test-dir build --output-on-failure -j2
