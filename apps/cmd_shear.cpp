@@ -195,7 +195,9 @@ int run_shear(CLI::App& app, const ShearOptions& o) {
     } catch (const json::exception& e) {
       throw std::invalid_argument("--resume: " + (dir / "inputs.json").string() + " is not valid JSON: " + e.what());
     }
-    params = dem::parameters_from_json(inputs.at("parameters"));
+    if (!inputs.is_object() || !inputs.contains("parameters"))
+      throw std::invalid_argument("--resume: " + (dir / "inputs.json").string() + " has no 'parameters' block");
+    params = dem::parameters_from_json(inputs["parameters"]);
     if (app.count("--threads")) params.threads = o.threads;
   } else {
     if (!o.config.empty()) params = dem::parameters_from_json(read_config(o.config), params);
