@@ -227,24 +227,31 @@ CellMeasures ShearCell::measure() const {
   return m;
 }
 
+// The per-grain arrays of the dynamic state under their checkpoint names: one list for save and load.
+template <typename Cell, typename F>
+void ShearCell::for_each_grain_array(Cell& cell, F&& f) {
+  auto& p = cell.particles_;
+  f("x", p.x);
+  f("y", p.y);
+  f("vx", p.vx);
+  f("vy", p.vy);
+  f("omega", p.omega);
+  f("radius", p.radius);
+  f("fx", p.fx);
+  f("fy", p.fy);
+  f("torque", p.torque);
+  f("x_unwrapped", p.x_unwrapped);
+  f("y_unwrapped", p.y_unwrapped);
+  f("x_nonaffine", p.x_nonaffine);
+  f("drift_x", cell.drift_x_);
+  f("drift_y", cell.drift_y_);
+}
+
 void ShearCell::save(common::Hdf5File& file, const std::string& group) const {
   const auto& p = particles_;
   auto put = [&](const char* name, const std::vector<double>& v) { file.write(group + "/" + name, v); };
   file.write(group + "/id", p.id);
-  put("x", p.x);
-  put("y", p.y);
-  put("vx", p.vx);
-  put("vy", p.vy);
-  put("omega", p.omega);
-  put("radius", p.radius);
-  put("fx", p.fx);
-  put("fy", p.fy);
-  put("torque", p.torque);
-  put("x_unwrapped", p.x_unwrapped);
-  put("y_unwrapped", p.y_unwrapped);
-  put("x_nonaffine", p.x_nonaffine);
-  put("drift_x", drift_x_);
-  put("drift_y", drift_y_);
+  for_each_grain_array(*this, put);
   const auto& pairs = neighbor_list_.pairs();
   file.write(group + "/pairs/first", std::vector<std::int64_t>(pairs.first.begin(), pairs.first.end()));
   file.write(group + "/pairs/second", std::vector<std::int64_t>(pairs.second.begin(), pairs.second.end()));
@@ -276,20 +283,7 @@ void ShearCell::load(const common::Hdf5File& file, const std::string& group) {
                              " grains, the parameters give " + std::to_string(derived_.grain_count));
   p.resize(n);
   p.id = ids;
-  get("x", p.x, n);
-  get("y", p.y, n);
-  get("vx", p.vx, n);
-  get("vy", p.vy, n);
-  get("omega", p.omega, n);
-  get("radius", p.radius, n);
-  get("fx", p.fx, n);
-  get("fy", p.fy, n);
-  get("torque", p.torque, n);
-  get("x_unwrapped", p.x_unwrapped, n);
-  get("y_unwrapped", p.y_unwrapped, n);
-  get("x_nonaffine", p.x_nonaffine, n);
-  get("drift_x", drift_x_, n);
-  get("drift_y", drift_y_, n);
+  for_each_grain_array(*this, [&](const char* name, std::vector<double>& v) { get(name, v, n); });
   for (std::size_t i = 0; i < n; ++i) {
     p.inv_mass[i] = 1.0 / disc_mass(p.radius[i]);
     p.inv_inertia[i] = 1.0 / disc_inertia(p.radius[i]);

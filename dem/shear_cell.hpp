@@ -85,6 +85,8 @@ class ShearCell {
 
  private:
   void compute_forces();
+  template <typename Cell, typename F>
+  static void for_each_grain_array(Cell& cell, F&& f);
   template <typename Block, typename Combine>
   double for_grain_blocks(std::size_t n, const Block& block, const Combine& combine) const;
   bool list_needs_rebuild() const;
