@@ -62,20 +62,28 @@ case $mode in
 sigkill)
   RANDOM=${GRANMIX_KILL_SEED:-7}
   echo "kill seed ${GRANMIX_KILL_SEED:-7}"
-  # Each segment runs start-up + a random 0 .. reference/15 before the kill, so the kills spread over
-  # preparation and shearing, and ten segments together cover about a third of the run.
+  # Each segment runs start-up + a random 0 .. reference/30 before the kill, so the kills spread over
+  # preparation and shearing, and ten segments together cover about a sixth of the run.
   startup_ms=$(calc "$startup_s * 1000" | cut -d. -f1)
-  spread_ms=$(calc "$reference_s * 1000 / 15" | cut -d. -f1)
+  spread_ms=$(calc "$reference_s * 1000 / 30" | cut -d. -f1)
   ((spread_ms < 20)) && spread_ms=20
   kills=0 during_write=0 restarts=0 aimed=0
-  # Random kills, then aimed ones until one has landed in a checkpoint write (at most 5 aimed).
-  while ((kills < kills_required || (during_write == 0 && aimed < 5))); do
+  # Random kills, then aimed ones until one has landed in a checkpoint write (at most 60 aimed: a write
+  # of this small cell takes about a millisecond, so an aimed kill often arrives just after it).
+  while ((kills < kills_required || (during_write == 0 && aimed < 60))); do
     launch
     if ((kills >= kills_required - 1)); then
       aimed=$((aimed + 1))
-      # Aimed kill: wait until a checkpoint is being written (its temporary exists), then kill.
-      before=$(temporaries)
-      for _ in $(seq 1 20000); do (($(temporaries) > before)) && break; kill -0 "$pid" 2>/dev/null || break; done
+      # Aimed kill: wait until a checkpoint is being written (a new temporary exists), then kill. The
+      # poll uses only shell builtins (compgen, kill -0), no forks, so it reacts within microseconds.
+      shopt -s nullglob
+      existing=("$work"/run/checkpoint.h5.tmp.*)
+      for _ in $(seq 1 200000); do
+        current=("$work"/run/checkpoint.h5.tmp.*)
+        ((${#current[@]} > ${#existing[@]})) && break
+        kill -0 "$pid" 2>/dev/null || break
+      done
+      shopt -u nullglob
     else
       sleep "$(calc "($startup_ms + $RANDOM % $spread_ms) / 1000")"
     fi
