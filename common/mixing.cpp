@@ -12,29 +12,23 @@ namespace granmix::common {
 
 namespace {
 
-// Antiderivative of erf: ∫ erf(z) dz = z erf(z) + exp(−z²)/√π.
-double erf_antiderivative(double z) { return z * std::erf(z) + std::exp(-z * z) / std::sqrt(std::numbers::pi); }
-
-// Mean of ½ erf((y − y0)/s) over [a, b]; s = 0 gives the step ½ sign(y − y0).
-double bin_mean_half_erf(double a, double b, double y0, double s) {
-  if (s <= 0.0) {
-    const double above = std::clamp(b - std::max(a, y0), 0.0, b - a);
-    return 0.5 * (2.0 * above - (b - a)) / (b - a);
-  }
-  return 0.5 * s * (erf_antiderivative((b - y0) / s) - erf_antiderivative((a - y0) / s)) / (b - a);
-}
-
 // Periodic images needed so that the omitted terms are below double precision: erf saturates to
 // round-off 8 widths from its centre.
 constexpr double erf_saturation_widths = 8.0;
+// |z| beyond which erf(z) = ±1 and exp(−z²) = 0 in double precision (erfc(6) ≈ 2e-17): the edge terms
+// are then exact without calling erf or exp.
+constexpr double erf_saturated_argument = 6.0;
 
 // Levenberg–Marquardt controls. The damping starts small (Gauss–Newton near the optimum) and is
 // multiplied/divided by 10 on rejected/accepted steps, the textbook schedule (Nocedal & Wright §10.3).
 constexpr int max_iterations = 200;
 constexpr double initial_damping = 1e-3;
 constexpr double damping_factor = 10.0;
+constexpr double max_damping = 1e12;
 constexpr double step_tolerance = 1e-12;       // relative parameter change that counts as converged
-constexpr double derivative_step = 1e-7;       // central-difference step, relative to parameter scale
+// With no downhill step left, the fit counts as converged when the Gauss–Newton step would lower the
+// cost by less than this fraction (round-off of a cost summed over ~100 bins is ~1e-14 of it).
+constexpr double predicted_decrease_tolerance = 1e-10;
 // Starting widths, fractions of the height: sharp, intermediate and wide profiles; the best fit wins,
 // which keeps the fit from stalling on the flat branch at large σ.
 constexpr std::array<double, 4> starting_width_fractions = {0.005, 0.03, 0.1, 0.25};
@@ -42,13 +36,67 @@ constexpr std::array<double, 4> starting_width_fractions = {0.005, 0.03, 0.1, 0.
 // exp(−2π² 0.5²) < 1e-2): the width is no longer measurable, and the fit stops growing it there.
 constexpr double max_width_fraction = 0.5;
 
-struct Model {
-  std::size_t bins;
-  double height;
-  std::vector<double> evaluate(const std::array<double, 3>& p) const {
-    return periodic_erf_profile(bins, height, std::exp(p[0]), p[1], p[2]);
-  }
+// The model c_k(log σ, y_lo, y_hi) over the bins and its derivatives with respect to the three
+// parameters. With s = √2σ and z = (e − y0)/s at a bin edge e, the bin mean of ½ erf((y − y0)/s) over
+// [a, b] is ½ s [F(z_b) − F(z_a)]/(b − a) with F(z) = z erf z + exp(−z²)/√π (F' = erf), so
+//   ∂/∂y0 = ½ [erf z_a − erf z_b]/(b − a),   ∂/∂s = ½ [exp(−z_b²) − exp(−z_a²)]/(√π (b − a)),
+// and ∂s/∂ log σ = s. Each edge is shared by two bins, so erf and exp are evaluated once per edge.
+struct ModelValues {
+  std::vector<double> value, d_log_sigma, d_lower, d_upper;
 };
+
+void evaluate_model(std::size_t bins, double height, double sigma, double lower_interface,
+                    double upper_interface, ModelValues& out, bool derivatives) {
+  out.value.assign(bins, 0.0);
+  if (derivatives) {
+    out.d_log_sigma.assign(bins, 0.0);
+    out.d_lower.assign(bins, 0.0);
+    out.d_upper.assign(bins, 0.0);
+  }
+  const double bin = height / static_cast<double>(bins);
+  if (sigma <= 0.0) {  // the sharp step: the part of each bin above y0 counts +½, below −½
+    for (std::size_t k = 0; k < bins; ++k) {
+      const double a = bin * static_cast<double>(k), b = a + bin;
+      auto step_mean = [&](double y0) {
+        const double above = std::clamp(b - std::max(a, y0), 0.0, b - a);
+        return 0.5 * (2.0 * above - (b - a)) / (b - a);
+      };
+      for (int n = -2; n <= 2; ++n)
+        out.value[k] += step_mean(lower_interface + n * height) - step_mean(upper_interface + n * height);
+    }
+    return;
+  }
+  const double s = std::sqrt(2.0) * sigma;
+  const double inverse_sqrt_pi = 1.0 / std::sqrt(std::numbers::pi);
+  const int images = 2 + static_cast<int>(std::ceil(erf_saturation_widths * sigma / height));
+  // Per edge: F(z), erf z and exp(−z²) of one interface image; bin k spans edges k and k + 1.
+  std::vector<double> F(bins + 1), erf_z(bins + 1), gauss(bins + 1);
+  for (int interface = 0; interface < 2; ++interface) {
+    const double sign = interface == 0 ? 1.0 : -1.0;  // c = ½erf(·−y_lo) − ½erf(·−y_hi)
+    const double y_interface = interface == 0 ? lower_interface : upper_interface;
+    std::vector<double>* d_position = interface == 0 ? &out.d_lower : &out.d_upper;
+    for (int n = -images; n <= images; ++n) {
+      const double y0 = y_interface + n * height;
+      for (std::size_t e = 0; e <= bins; ++e) {
+        const double z = (bin * static_cast<double>(e) - y0) / s;
+        if (std::abs(z) >= erf_saturated_argument) {
+          erf_z[e] = std::copysign(1.0, z);
+          gauss[e] = 0.0;
+        } else {
+          erf_z[e] = std::erf(z);
+          gauss[e] = std::exp(-z * z);
+        }
+        F[e] = z * erf_z[e] + gauss[e] * inverse_sqrt_pi;
+      }
+      for (std::size_t k = 0; k < bins; ++k) {
+        out.value[k] += sign * 0.5 * s * (F[k + 1] - F[k]) / bin;
+        if (!derivatives) continue;
+        (*d_position)[k] += sign * 0.5 * (erf_z[k] - erf_z[k + 1]) / bin;
+        out.d_log_sigma[k] += sign * 0.5 * s * (gauss[k + 1] - gauss[k]) * inverse_sqrt_pi / bin;
+      }
+    }
+  }
+}
 
 double sum_of_squares(const std::vector<double>& model, std::span<const double> data) {
   double sum = 0.0;
@@ -79,37 +127,29 @@ bool solve3(std::array<std::array<double, 3>, 3> a, std::array<double, 3> b, std
   return true;
 }
 
-MixingWidthFit fit_from(const Model& model, std::span<const double> data, std::array<double, 3> p) {
-  const double log_sigma_max = std::log(max_width_fraction * model.height);
-  std::vector<double> current = model.evaluate(p);
-  double cost = sum_of_squares(current, data);
+MixingWidthFit fit_from(std::span<const double> data, double height, std::array<double, 3> p) {
+  const std::size_t bins = data.size();
+  const double log_sigma_max = std::log(max_width_fraction * height);
+  ModelValues current, trial_values;
+  evaluate_model(bins, height, std::exp(p[0]), p[1], p[2], current, true);
+  double cost = sum_of_squares(current.value, data);
   double damping = initial_damping;
   MixingWidthFit fit;
-  const std::array<double, 3> scale = {1.0, model.height, model.height};
+  const std::array<double, 3> scale = {1.0, height, height};
   for (int iteration = 1; iteration <= max_iterations; ++iteration) {
     fit.iterations = iteration;
-    // Central-difference Jacobian of the model.
-    std::array<std::vector<double>, 3> jacobian;
-    for (int q = 0; q < 3; ++q) {
-      const double h = derivative_step * scale[q];
-      auto plus = p, minus = p;
-      plus[q] += h;
-      minus[q] -= h;
-      const auto model_plus = model.evaluate(plus);
-      const auto model_minus = model.evaluate(minus);
-      jacobian[q].resize(data.size());
-      for (std::size_t k = 0; k < data.size(); ++k) jacobian[q][k] = (model_plus[k] - model_minus[k]) / (2 * h);
-    }
+    const std::array<const std::vector<double>*, 3> jacobian = {&current.d_log_sigma, &current.d_lower,
+                                                                &current.d_upper};
     std::array<std::array<double, 3>, 3> normal{};
     std::array<double, 3> gradient{};
     for (int q = 0; q < 3; ++q) {
-      for (std::size_t k = 0; k < data.size(); ++k) gradient[q] -= jacobian[q][k] * (current[k] - data[k]);
+      for (std::size_t k = 0; k < bins; ++k) gradient[q] -= (*jacobian[q])[k] * (current.value[k] - data[k]);
       for (int r = 0; r < 3; ++r)
-        for (std::size_t k = 0; k < data.size(); ++k) normal[q][r] += jacobian[q][k] * jacobian[r][k];
+        for (std::size_t k = 0; k < bins; ++k) normal[q][r] += (*jacobian[q])[k] * (*jacobian[r])[k];
     }
     bool accepted = false;
     std::array<double, 3> step{};
-    while (!accepted && damping < 1e12) {
+    while (!accepted && damping < max_damping) {
       auto damped = normal;
       for (int q = 0; q < 3; ++q) damped[q][q] += damping * std::max(normal[q][q], 1e-300);
       if (!solve3(damped, gradient, step)) {
@@ -119,14 +159,14 @@ MixingWidthFit fit_from(const Model& model, std::span<const double> data, std::a
       auto trial = p;
       for (int q = 0; q < 3; ++q) trial[q] += step[q];
       trial[0] = std::min(trial[0], log_sigma_max);
-      const auto trial_model = model.evaluate(trial);
-      const double trial_cost = sum_of_squares(trial_model, data);
+      evaluate_model(bins, height, std::exp(trial[0]), trial[1], trial[2], trial_values, false);
+      const double trial_cost = sum_of_squares(trial_values.value, data);
       if (trial_cost <= cost) {
         accepted = true;
         p = trial;
-        current = trial_model;
         const bool small_change = cost - trial_cost <= std::numeric_limits<double>::epsilon() * cost;
         cost = trial_cost;
+        evaluate_model(bins, height, std::exp(p[0]), p[1], p[2], current, true);
         damping = std::max(damping / damping_factor, 1e-12);
         double relative_step = 0.0;
         for (int q = 0; q < 3; ++q) relative_step = std::max(relative_step, std::abs(step[q]) / scale[q]);
@@ -135,16 +175,22 @@ MixingWidthFit fit_from(const Model& model, std::span<const double> data, std::a
         damping *= damping_factor;
       }
     }
-    if (!accepted || fit.converged) {
-      fit.converged = fit.converged || !accepted;  // no downhill step left: a (local) minimum
-      break;
+    if (!accepted) {
+      // No downhill step at any damping: a minimum to round-off if the undamped Gauss–Newton step
+      // promises (almost) nothing, otherwise the fit is stuck.
+      std::array<double, 3> gauss_newton{};
+      const bool solved = solve3(normal, gradient, gauss_newton);
+      double predicted = 0.0;
+      for (int q = 0; q < 3; ++q) predicted += gauss_newton[q] * gradient[q];
+      fit.converged = solved && predicted <= predicted_decrease_tolerance * cost;
     }
+    if (!accepted || fit.converged) break;
   }
   const double sigma = std::exp(p[0]);
   fit.sigma2 = sigma * sigma;
   fit.lower_interface = p[1];
   fit.upper_interface = p[2];
-  fit.rms_residual = std::sqrt(cost / static_cast<double>(data.size()));
+  fit.rms_residual = std::sqrt(cost / static_cast<double>(bins));
   return fit;
 }
 
@@ -152,21 +198,9 @@ MixingWidthFit fit_from(const Model& model, std::span<const double> data, std::a
 
 std::vector<double> periodic_erf_profile(std::size_t bins, double height, double sigma, double lower_interface,
                                          double upper_interface) {
-  const double s = std::sqrt(2.0) * sigma;
-  const int images = 2 + static_cast<int>(std::ceil(erf_saturation_widths * sigma / height));
-  const double bin = height / static_cast<double>(bins);
-  std::vector<double> profile(bins, 0.0);
-  for (std::size_t k = 0; k < bins; ++k) {
-    const double a = bin * static_cast<double>(k);
-    const double b = a + bin;
-    double value = 0.0;
-    for (int n = -images; n <= images; ++n) {
-      const double shift = n * height;
-      value += bin_mean_half_erf(a, b, lower_interface + shift, s) - bin_mean_half_erf(a, b, upper_interface + shift, s);
-    }
-    profile[k] = value;
-  }
-  return profile;
+  ModelValues values;
+  evaluate_model(bins, height, sigma, lower_interface, upper_interface, values, false);
+  return values.value;
 }
 
 MixingWidthFit fit_mixing_width(std::span<const double> red_fraction, double height) {
@@ -179,11 +213,10 @@ MixingWidthFit fit_mixing_width(std::span<const double> red_fraction, double hei
     if (!(value >= -profile_value_slack && value <= 1.0 + profile_value_slack))
       throw std::invalid_argument("mixing profile value " + std::to_string(value) +
                                   " is invalid; valid range: [0, 1]");
-  const Model model{red_fraction.size(), height};
   MixingWidthFit best;
   best.rms_residual = std::numeric_limits<double>::infinity();
   for (double fraction : starting_width_fractions) {
-    const auto fit = fit_from(model, red_fraction, {std::log(fraction * height), 0.0, 0.5 * height});
+    const auto fit = fit_from(red_fraction, height, {std::log(fraction * height), 0.0, 0.5 * height});
     if (fit.rms_residual < best.rms_residual) best = fit;
   }
   return best;

@@ -19,7 +19,9 @@ struct MixingWidthFit {
   double upper_interface = 0.0;  // y_hi [length]
   double rms_residual = 0.0;     // RMS of (model − profile) over the bins [-]
   int iterations = 0;            // Levenberg–Marquardt iterations of the best start
-  bool converged = false;        // relative step and residual change below tolerance
+  // The last step changed the parameters or the cost by less than the tolerance, or no downhill step
+  // was left and the Gauss–Newton step promised no decrease: a minimum, not a stalled or capped fit.
+  bool converged = false;
 };
 
 // Bin averages of the periodic two-interface erf model over `bins` bins of [0, height).

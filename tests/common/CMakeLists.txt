@@ -1,1 +1,2 @@
-granmix_add_test(test_common LIBS granmix::common GTest::gtest_main SOURCES test_statistics.cpp test_hdf5_file.cpp test_mixing_growth.cpp test_mixing_comparison.cpp)
+granmix_add_test(test_common LIBS granmix::common GTest::gtest_main SOURCES test_statistics.cpp test_hdf5_file.cpp test_mixing_growth.cpp test_mixing_comparison.cpp
+  test_mixing.cpp)

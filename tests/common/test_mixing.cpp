@@ -31,7 +31,9 @@ TEST(MixingWidth, RecoversSigmaSquaredFromExactProfiles) {
 TEST(MixingWidth, RecoversSigmaSquaredFromNoisyShiftedProfiles) {
   const double height = 40.0;
   std::mt19937 engine(7);
-  std::normal_distribution<double> noise(0.0, 0.02);
+  // Uniform noise of standard deviation 0.02 (half-width 0.02·√3); what a least-squares fit feels of
+  // noise is its variance.
+  std::uniform_real_distribution<double> noise(-0.02 * std::sqrt(3.0), 0.02 * std::sqrt(3.0));
   for (double sigma : {1.5, 4.0, 8.0}) {
     // Interfaces displaced from their initial places, as a barostat or a drift would.
     auto profile = periodic_erf_profile(80, height, sigma, 0.7, 0.5 * height - 0.4);
