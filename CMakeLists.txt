@@ -19,6 +19,10 @@ option(GRANMIX_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitize
 option(GRANMIX_FUZZ "Build the libFuzzer targets in fuzz/ (clang; instruments everything)" OFF)
 
 add_compile_options(-Wall -Wextra)
+# granmix never reads errno after a maths call nor traps on floating-point exceptions. Without these
+# GCC guards every sqrt with a branch to the errno-setting library call and will not vectorise floor(),
+# which keeps the pair loop and the integrator from vectorising. Neither changes a computed value.
+add_compile_options(-fno-math-errno -fno-trapping-math)
 if(GRANMIX_NATIVE AND NOT GRANMIX_SANITIZE)
   add_compile_options(-march=native)
 endif()

@@ -31,11 +31,12 @@ double resident_bytes() {
 }
 
 // Steady sheared 100x100 cell at I = 0.1: compressed for 30 t_i, then sheared for 1 strain.
-std::unique_ptr<ShearCell> steady_cell(int threads) {
+std::unique_ptr<ShearCell> steady_cell(int threads, double skin) {
   ShearCellParameters params;
   params.grains_x = params.grains_y = 100;
   params.inertial_number = 0.1;
   params.threads = threads;
+  params.skin = skin;
   auto cell = std::make_unique<ShearCell>(params);
   cell->run(static_cast<std::int64_t>(params.preparation_time / cell->time_step()));
   cell->start_shearing();
@@ -43,11 +44,15 @@ std::unique_ptr<ShearCell> steady_cell(int threads) {
   return cell;
 }
 
+// Arguments: threads, Verlet skin in hundredths of d (the default skin is ShearCellParameters{}.skin).
 void BM_SteadyShear100x100(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
-  static std::map<int, std::unique_ptr<ShearCell>> cells;
-  if (!cells.count(threads)) cells[threads] = steady_cell(threads);
-  auto& cell = *cells[threads];
+  const double skin = static_cast<double>(state.range(1)) / 100.0;
+  // Google Benchmark calls this several times (to size the iteration count); prepare each cell once.
+  static std::map<std::pair<int, std::int64_t>, std::unique_ptr<ShearCell>> cells;
+  const auto key = std::pair{threads, state.range(1)};
+  if (!cells.count(key)) cells[key] = steady_cell(threads, skin);
+  auto& cell = *cells[key];
   constexpr std::int64_t steps_per_iteration = 1000;
   for (auto _ : state) cell.run(steps_per_iteration);
   const double particle_steps = static_cast<double>(state.iterations()) * steps_per_iteration *
@@ -56,8 +61,24 @@ void BM_SteadyShear100x100(benchmark::State& state) {
   state.counters["pairs_per_grain"] = static_cast<double>(cell.neighbor_list().pairs().size()) /
                                       static_cast<double>(cell.particles().size());
   state.counters["coordination"] = cell.measure().coordination;
+  const auto& pairs = cell.neighbor_list().pairs();
+  state.counters["crossing_pair_fraction"] =
+      static_cast<double>(pairs.segment_end(pairs.blocks()) - pairs.segment_begin(pairs.blocks())) /
+      static_cast<double>(pairs.size());
+  state.counters["steps_per_list_build"] =
+      static_cast<double>(cell.steps()) / static_cast<double>(cell.neighbor_list().builds());
 }
-BENCHMARK(BM_SteadyShear100x100)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5.0);
+const auto default_skin_centi_d = static_cast<std::int64_t>(std::lround(100 * ShearCellParameters{}.skin));
+BENCHMARK(BM_SteadyShear100x100)
+    ->ArgNames({"threads", "skin_centi_d"})
+    ->Args({1, default_skin_centi_d})
+    ->Args({2, default_skin_centi_d})
+    ->Args({1, 10})
+    ->Args({1, 15})
+    ->Args({1, 30})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(5.0);
 
 // Scaling: an N-grain square cell compressed for a fixed 4000 steps (fast barostat), then sheared;
 // reports the wall time per step and per grain-step.

@@ -48,25 +48,31 @@ struct LeesEdwardsBox {
   double streaming_velocity(double y) const { return shear_rate * (y - 0.5 * length_y); }
 
   // Bring a grain back into [0, L_x) × [0, L_y); a grain leaving through the top re-enters at the
-  // bottom with x shifted by −Δx and v_x by −γ̇L_y (and the reverse through the bottom).
+  // bottom with x shifted by −Δx and v_x by −γ̇L_y (and the reverse through the bottom). Written with
+  // selects instead of branches, and on values rather than references, so the integrator's grain
+  // loops vectorise.
+  struct WrappedGrain {
+    double x, y, vx;
+  };
+  WrappedGrain wrapped(double x, double y, double vx) const {
+    // A grain moves far less than L_y per step: it crossed at most one image, up (+1) or down (−1).
+    const double crossed = (y >= length_y ? 1.0 : 0.0) - (y < 0.0 ? 1.0 : 0.0);
+    y -= crossed * length_y;
+    x -= crossed * shear_offset;
+    vx -= crossed * velocity_jump();
+    // The shift Δx ∈ [0, L_x) can carry x by up to one period. floor() can round x/L_x to exactly 1 for
+    // x just below L_x (leaving x just below 0), and x + L_x can round to L_x for x just below 0: the two
+    // selects bring both back into [0, L_x).
+    x -= std::floor(x / length_x) * length_x;
+    x = x < 0.0 ? x + length_x : x;
+    x = x >= length_x ? x - length_x : x;
+    return {x, y, vx};
+  }
   void wrap(double& x, double& y, double& vx) const {
-    if (y >= length_y) {
-      y -= length_y;
-      x -= shear_offset;
-      vx -= velocity_jump();
-    } else if (y < 0.0) {
-      y += length_y;
-      x += shear_offset;
-      vx += velocity_jump();
-    }
-    // A grain moves far less than L_x per step, so at most one period is added or removed; the
-    // general floor() is kept for the shift Δx ∈ [0, L_x) applied above.
-    if (x < 0.0) x += length_x;
-    if (x >= length_x) x -= length_x;
-    if (x < 0.0 || x >= length_x) {
-      x -= std::floor(x / length_x) * length_x;
-      if (x >= length_x) x -= length_x;  // floor can round x/L_x to exactly 1 for x just below 0
-    }
+    const auto w = wrapped(x, y, vx);
+    x = w.x;
+    y = w.y;
+    vx = w.vx;
     assert(y >= 0.0 && y < length_y);
   }
 

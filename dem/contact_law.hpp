@@ -59,19 +59,19 @@ inline double normal_force(const LinearSpringDashpot& law, const ContactKinemati
 
 // Updates the tangential stretch ξ [d] over dt and returns the contact force. When the trial spring
 // force exceeds the Coulomb bound the contact slides, and ξ is reset so that the spring carries exactly
-// the sliding force (Cundall & Strack 1979).
+// the sliding force (Cundall & Strack 1979). Written with selects, not branches, so that the pair loop
+// evaluates it for many contacts at once (SIMD).
 inline ContactForce contact_force(const LinearSpringDashpot& law, const ContactKinematics& contact,
                                   double& tangential_stretch, double dt) {
   const double f_normal = normal_force(law, contact);
   const double f_cap =
       law.friction_cap == FrictionCap::elastic ? law.normal_stiffness * contact.overlap : f_normal;
   const double max_friction = law.friction * std::max(f_cap, 0.0);
-  tangential_stretch += contact.tangential_velocity * dt;
-  double f_tangential = -law.tangential_stiffness * tangential_stretch;
-  if (std::abs(f_tangential) > max_friction) {
-    f_tangential = std::copysign(max_friction, f_tangential);
-    tangential_stretch = -f_tangential / law.tangential_stiffness;
-  }
+  const double stretch = tangential_stretch + contact.tangential_velocity * dt;
+  const double f_trial = -law.tangential_stiffness * stretch;
+  const bool slides = std::abs(f_trial) > max_friction;
+  const double f_tangential = slides ? std::copysign(max_friction, f_trial) : f_trial;
+  tangential_stretch = slides ? -f_tangential / law.tangential_stiffness : stretch;
   return {f_normal, f_tangential};
 }
 

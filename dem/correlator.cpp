@@ -44,10 +44,14 @@ void MultipleTauCorrelator::push(int level, const double* values, int block) {
   for (int j = level == 0 ? 0 : points_ / 2; j < filled_[l]; ++j) {
     const auto slot = static_cast<std::size_t>((head_[l] - j + points_) % points_);
     const double* older = level_buffer + slot * channels_;
+    // Sums over all channels: vectorised (the order of the additions is fixed by the code, so a run
+    // is still bit-reproducible).
     double sum = 0.0;
     if (kind_ == CorrelationKind::product) {
+#pragma omp simd reduction(+ : sum)
       for (std::size_t c = 0; c < channels_; ++c) sum += older[c] * values[c];
     } else {
+#pragma omp simd reduction(+ : sum)
       for (std::size_t c = 0; c < channels_; ++c) {
         const double difference = values[c] - older[c];
         sum += difference * difference;

@@ -63,7 +63,7 @@ void DiffusionObserver::ensure_correlators(std::size_t grains) {
   msd_x_ = make(CorrelationKind::squared_difference);
   vacf_y_ = make(CorrelationKind::product);
   vacf_x_ = make(CorrelationKind::product);
-  scratch_.resize(grains);
+  scratch_.resize(4 * grains);  // y_unwrapped, x_nonaffine, v_y, u_x in id order
 }
 
 void DiffusionObserver::start(const ShearCell& cell) {
@@ -81,19 +81,28 @@ void DiffusionObserver::sample(const ShearCell& cell) {
   const int block = static_cast<int>(std::min<std::int64_t>(
       settings_.error_blocks - 1, samples_ * settings_.error_blocks / settings_.expected_samples));
   ++samples_;
-  msd_y_->add(p.y_unwrapped, block);
-  msd_x_->add(p.x_nonaffine, block);
-  vacf_y_->add(p.vy, block);
+  // The correlators' channels are grains by id (storage slots change when the cell re-sorts them).
+  double* y_unwrapped = scratch_.data();
+  double* x_nonaffine = y_unwrapped + n;
+  double* vy = x_nonaffine + n;
+  double* ux = vy + n;
   double sum_uy = 0, sum_uy2 = 0, sum_ux = 0, sum_ux2 = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double ux = p.vx[i] - cell.box().streaming_velocity(p.y[i]);
-    scratch_[i] = ux;
-    sum_ux += ux;
-    sum_ux2 += ux * ux;
-    sum_uy += p.vy[i];
-    sum_uy2 += p.vy[i] * p.vy[i];
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto id = static_cast<std::size_t>(p.id[k]);
+    const double u = p.vx[k] - cell.box().streaming_velocity(p.y[k]);
+    y_unwrapped[id] = p.y_unwrapped[k];
+    x_nonaffine[id] = p.x_nonaffine[k];
+    vy[id] = p.vy[k];
+    ux[id] = u;
+    sum_ux += u;
+    sum_ux2 += u * u;
+    sum_uy += p.vy[k];
+    sum_uy2 += p.vy[k] * p.vy[k];
   }
-  vacf_x_->add(scratch_, block);
+  msd_y_->add({y_unwrapped, n}, block);
+  msd_x_->add({x_nonaffine, n}, block);
+  vacf_y_->add({vy, n}, block);
+  vacf_x_->add({ux, n}, block);
   double* sums = velocity_sums_.data() + 4 * static_cast<std::size_t>(block);
   sums[0] += sum_uy;
   sums[1] += sum_uy2;

@@ -66,8 +66,8 @@ void MixingObserver::sample(const ShearCell& cell) {
   const bool half_way = series_.snapshot_strain.size() == 1 && strain >= settings_.snapshot_strain;
   if (first || half_way) {
     series_.snapshot_strain.push_back(strain);
-    series_.snapshot_x.push_back(p.x);
-    series_.snapshot_y.push_back(p.y);
+    series_.snapshot_x.push_back(in_id_order(p, p.x));
+    series_.snapshot_y.push_back(in_id_order(p, p.y));
   }
 }
 

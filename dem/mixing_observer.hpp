@@ -29,7 +29,7 @@ struct MixingSeries {
   std::vector<double> profiles;         // strain-major, bins per row
   std::vector<double> length_y;         // L_y at each profile [d]
   int bins = 0;
-  // Grain positions [d] at the colouring and once more later (x then y per grain, by storage index).
+  // Grain positions [d] at the colouring and once more later (x then y, by grain id).
   std::vector<double> snapshot_strain;
   std::vector<std::vector<double>> snapshot_x, snapshot_y;
 };

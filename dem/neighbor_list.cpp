@@ -9,10 +9,11 @@ namespace granmix::dem {
 
 namespace {
 
-// Pair key: ids are < 2^32 (validated grain counts are far below), smaller id in the high half.
-std::uint64_t pair_key(std::int64_t id_a, std::int64_t id_b) {
-  const auto lo = static_cast<std::uint64_t>(std::min(id_a, id_b));
-  const auto hi = static_cast<std::uint64_t>(std::max(id_a, id_b));
+// Pair key: slots are < 2^32 (validated grain counts are far below), smaller slot in the high half,
+// so sorted keys walk the first grain in storage order.
+std::uint64_t pair_key(std::uint32_t slot_a, std::uint32_t slot_b) {
+  const auto lo = static_cast<std::uint64_t>(std::min(slot_a, slot_b));
+  const auto hi = static_cast<std::uint64_t>(std::max(slot_a, slot_b));
   return (lo << 32) | hi;
 }
 
@@ -29,7 +30,6 @@ void NeighborList::build(const Particles& particles, const LeesEdwardsBox& box) 
 
 void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSearch search) {
   const std::size_t n = p.size();
-  assert(std::all_of(p.id.begin(), p.id.end(), [&](std::int64_t id) { return p.id[static_cast<std::size_t>(id)] == id; }));
   const double max_radius = n ? *std::max_element(p.radius.begin(), p.radius.end()) : 0.0;
   list_range_ = 2.0 * max_radius + skin_;
   if (box.length_x < 2.0 * list_range_ || box.length_y < 2.0 * list_range_)
@@ -37,15 +37,18 @@ void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSear
                                 " d is too small for the pair range " + std::to_string(list_range_) +
                                 " d (a grain would meet two images of another); use more grains");
 
-  // Keys of the current list (also right after a checkpoint restore), to carry its history over.
-  old_keys_.resize(pairs_.size());
+  // The pairs of the current list that carry history (also right after a checkpoint restore), by key;
+  // pairs out of contact hold zero stretch and need not be carried.
+  old_contacts_.clear();
   for (std::size_t k = 0; k < pairs_.size(); ++k)
-    old_keys_[k] = pair_key(p.id[pairs_.first[k]], p.id[pairs_.second[k]]);
+    if (pairs_.tangential_stretch[k] != 0.0)
+      old_contacts_.emplace_back(pair_key(pairs_.first[k], pairs_.second[k]), pairs_.tangential_stretch[k]);
+  std::sort(old_contacts_.begin(), old_contacts_.end());
   keys_.clear();
   auto consider = [&](std::uint32_t a, std::uint32_t b) {
     const auto s = box.min_image(p.x[b] - p.x[a], p.y[b] - p.y[a]);
     const double range = p.radius[a] + p.radius[b] + skin_;
-    if (s.dx * s.dx + s.dy * s.dy < range * range) keys_.push_back(pair_key(p.id[a], p.id[b]));
+    if (s.dx * s.dx + s.dy * s.dy < range * range) keys_.push_back(pair_key(a, b));
   };
 
   const int cells_x = static_cast<int>(box.length_x / list_range_);
@@ -110,14 +113,61 @@ void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSear
   fresh.tangential_stretch.assign(keys_.size(), 0.0);
   std::size_t old = 0;
   for (std::size_t k = 0; k < keys_.size(); ++k) {
-    // Storage index equals id (grains are never reordered), so the key decodes to indices.
     fresh.first[k] = static_cast<std::uint32_t>(keys_[k] >> 32);
     fresh.second[k] = static_cast<std::uint32_t>(keys_[k] & 0xffffffffu);
-    while (old < old_keys_.size() && old_keys_[old] < keys_[k]) ++old;
-    if (old < old_keys_.size() && old_keys_[old] == keys_[k]) fresh.tangential_stretch[k] = pairs_.tangential_stretch[old];
+    while (old < old_contacts_.size() && old_contacts_[old].first < keys_[k]) ++old;
+    if (old < old_contacts_.size() && old_contacts_[old].first == keys_[k])
+      fresh.tangential_stretch[k] = old_contacts_[old].second;
   }
   pairs_ = std::move(fresh);
+  group_by_blocks(n);
   ++builds_;
+}
+
+void NeighborList::group_by_blocks(std::size_t grains) {
+  const auto blocks = static_cast<std::size_t>(blocks_);
+  auto block_of = [&](std::uint32_t slot) {
+    std::size_t b = 0;
+    while (b + 1 < blocks && slot >= grain_block_start(grains, blocks_, static_cast<int>(b + 1))) ++b;
+    return b;
+  };
+  // Stable counting sort of the pairs by segment: block b when both grains are in it, else crossing.
+  const std::size_t count = pairs_.size();
+  std::vector<std::uint32_t> segment(count);
+  std::vector<std::size_t> start(blocks + 2, 0);
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t a = block_of(pairs_.first[k]), b = block_of(pairs_.second[k]);
+    segment[k] = static_cast<std::uint32_t>(a == b ? a : blocks);
+    ++start[segment[k] + 1];
+  }
+  for (std::size_t g = 0; g + 1 < start.size(); ++g) start[g + 1] += start[g];
+  PairList grouped;
+  grouped.first.resize(count);
+  grouped.second.resize(count);
+  grouped.tangential_stretch.resize(count);
+  grouped.segment_start = start;
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t to = start[segment[k]]++;
+    grouped.first[to] = pairs_.first[k];
+    grouped.second[to] = pairs_.second[k];
+    grouped.tangential_stretch[to] = pairs_.tangential_stretch[k];
+  }
+  pairs_ = std::move(grouped);
+}
+
+void NeighborList::restore(PairList pairs, double list_range, std::int64_t builds, std::size_t grains) {
+  pairs_ = std::move(pairs);
+  list_range_ = list_range;
+  builds_ = builds;
+  group_by_blocks(grains);
+}
+
+void NeighborList::renumber(const std::vector<std::uint32_t>& new_slot_of_old) {
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    const std::uint32_t a = new_slot_of_old[pairs_.first[k]], b = new_slot_of_old[pairs_.second[k]];
+    pairs_.first[k] = std::min(a, b);
+    pairs_.second[k] = std::max(a, b);
+  }
 }
 
 }  // namespace granmix::dem

@@ -47,6 +47,7 @@ void ShearCellParameters::validate() const {
   require(steps_per_contact_time >= 5.0 && steps_per_contact_time <= 1000.0, "steps_per_contact_time",
           steps_per_contact_time, "[5, 1000]");
   require(skin > 0.0 && skin <= 1.0, "skin", skin, "(0, 1] d");
+  require(reorder_interval >= 0, "reorder_interval", reorder_interval, ">= 0 (0: never)");
   require(barostat_time > 0.0 && std::isfinite(barostat_time), "barostat_time", barostat_time, "> 0 t_i");
   require(initial_packing_fraction >= 0.05 && initial_packing_fraction <= 0.5, "initial_packing_fraction",
           initial_packing_fraction, "[0.05, 0.5]");

@@ -26,6 +26,7 @@ struct ShearCellParameters {
   // Numerics.
   double steps_per_contact_time = 25;  // dt = t_c(0.8d pair)/n; see docs/dem-validation.md (time-step study)
   double skin = 0.2;                   // Verlet skin [d]
+  int reorder_interval = 1;            // grains re-sorted along space every this many list builds (0: never)
   double barostat_time = 10.0;         // τ_p [t_i] in L̇_y/L_y = (σ_yy − P)/(P τ_p)
   // Preparation and run lengths.
   double initial_packing_fraction = 0.45;  // random loose placement before compression

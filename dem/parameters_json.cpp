@@ -35,6 +35,8 @@ const std::vector<Key>& keys() {
       {"friction_cap", &P::friction_cap, "normal load capping friction: elastic (k_n δ) or total (f_n)"},
       {"steps_per_contact_time", &P::steps_per_contact_time, "dt = t_c(smallest pair)/n"},
       {"skin", &P::skin, "Verlet skin [d]"},
+      {"reorder_interval", &P::reorder_interval,
+       "list builds between spatial re-sorts of the grains (0: never)"},
       {"barostat_time", &P::barostat_time, "τ_p [t_i]"},
       {"initial_packing_fraction", &P::initial_packing_fraction, "loose random packing before compression"},
       {"preparation_time", &P::preparation_time, "compression at zero shear [t_i]"},

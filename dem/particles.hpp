@@ -1,7 +1,8 @@
 #pragma once
 // Grain state as a structure of arrays (DESIGN.md §4). Grains are discs in the x–y plane, treated as
 // cylinders of depth d: mass m = ρπd_i²d/4, moment of inertia m d_i²/8 (units d = ρ = P = 1).
-// Index i is the storage slot; id[i] is the grain's stable identity, used to key contact history.
+// Index i is the storage slot, which changes when the cell reorders grains along space (shear_cell.hpp);
+// id[i] is the grain's stable identity, by which measurements and outputs follow a grain.
 #include <cstddef>
 #include <cstdint>
 #include <numbers>
@@ -25,14 +26,45 @@ struct Particles {
 
   std::size_t size() const { return id.size(); }
 
-  void resize(std::size_t n) {
+  // Every per-grain array of doubles, once: resize and permute go through this list.
+  template <typename F>
+  void for_each_array(F&& f) {
     for (auto* v : {&x, &y, &vx, &vy, &omega, &radius, &inv_mass, &inv_inertia, &fx, &fy, &torque,
                     &x_unwrapped, &y_unwrapped, &x_nonaffine})
-      v->assign(n, 0.0);
+      f(*v);
+  }
+
+  void resize(std::size_t n) {
+    for_each_array([n](std::vector<double>& v) { v.assign(n, 0.0); });
     id.resize(n);
     for (std::size_t i = 0; i < n; ++i) id[i] = static_cast<std::int64_t>(i);
   }
+
+  // Moves grains to new storage slots: slot k receives the grain that was in slot order[k] (`order`
+  // is a permutation of 0..n−1). Ids travel with the grains. `scratch` is reused between calls.
+  void permute(const std::vector<std::uint32_t>& order, std::vector<double>& scratch) {
+    const std::size_t n = size();
+    scratch.resize(n);
+    for_each_array([&](std::vector<double>& v) {
+      for (std::size_t k = 0; k < n; ++k) scratch[k] = v[order[k]];
+      v.swap(scratch);
+    });
+    std::vector<std::int64_t> moved_ids(n);
+    for (std::size_t k = 0; k < n; ++k) moved_ids[k] = id[order[k]];
+    id.swap(moved_ids);
+  }
 };
+
+// A per-slot array rearranged into id order (element id holds the value of grain id), into `by_id`.
+inline void to_id_order(const Particles& p, const std::vector<double>& by_slot, std::vector<double>& by_id) {
+  by_id.resize(p.size());
+  for (std::size_t k = 0; k < p.size(); ++k) by_id[static_cast<std::size_t>(p.id[k])] = by_slot[k];
+}
+inline std::vector<double> in_id_order(const Particles& p, const std::vector<double>& by_slot) {
+  std::vector<double> by_id;
+  to_id_order(p, by_slot, by_id);
+  return by_id;
+}
 
 // Mass and inertia of a disc-cylinder of radius r, depth d = 1 and density ρ = 1.
 inline double disc_mass(double radius) { return std::numbers::pi * radius * radius; }

@@ -1,9 +1,11 @@
 #include "dem/shear_cell.hpp"
 
-#include <algorithm>
-#include <cmath>
 #include <fmt/core.h>
 #include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <type_traits>
 
 #include "common/hdf5_file.hpp"
 #include "dem/breakdown.hpp"
@@ -24,7 +26,10 @@ ShearCell::ShearCell(const ShearCellParameters& params)
     : ShearCell(params, {}, {}) {}
 
 ShearCell::ShearCell(const ShearCellParameters& params, Particles particles, LeesEdwardsBox box)
-    : params_(params), derived_(derive(params)), law_(make_contact_law(params)), neighbor_list_(params.skin) {
+    : params_(params),
+      derived_(derive(params)),
+      law_(make_contact_law(params)),
+      neighbor_list_(params.skin, params.threads) {
   params_.validate();
   if (particles.size() == 0) {
     auto packing = random_loose_packing(params_);
@@ -35,7 +40,7 @@ ShearCell::ShearCell(const ShearCellParameters& params, Particles particles, Lee
     box_ = box;
   }
   for (double r : particles_.radius) grain_area_ += std::numbers::pi * r * r;
-  force_buffers_.resize(params_.threads, particles_.size());
+  pair_scratch_.resize(params_.threads);
   drift_x_.assign(particles_.size(), 0.0);
   drift_y_.assign(particles_.size(), 0.0);
   rebuild_list();
@@ -56,7 +61,40 @@ bool ShearCell::list_needs_rebuild() const {
   return 2.0 * std::sqrt(max_drift_sq_) + affine > neighbor_list_.skin();
 }
 
+void ShearCell::reorder_grains() {
+  // Counting sort by cell of the list range, row-major; stable, so a cell keeps its grains' order and
+  // the same state always gives the same order (bit-reproducible restarts).
+  auto& p = particles_;
+  const std::size_t n = p.size();
+  const double range = neighbor_list_.list_range() > 0.0 ? neighbor_list_.list_range() : 1.0;
+  const int cells_x = std::max(1, static_cast<int>(box_.length_x / range));
+  const int cells_y = std::max(1, static_cast<int>(box_.length_y / range));
+  const double per_x = cells_x / box_.length_x, per_y = cells_y / box_.length_y;
+  const auto cell_count = static_cast<std::size_t>(cells_x) * static_cast<std::size_t>(cells_y);
+  cell_of_slot_.resize(n);
+  std::vector<std::uint32_t> start(cell_count + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int cx = std::min(static_cast<int>(p.x[i] * per_x), cells_x - 1);
+    const int cy = std::min(static_cast<int>(p.y[i] * per_y), cells_y - 1);
+    cell_of_slot_[i] = static_cast<std::uint32_t>(cy * cells_x + cx);
+    ++start[cell_of_slot_[i] + 1];
+  }
+  for (std::size_t c = 0; c < cell_count; ++c) start[c + 1] += start[c];
+  auto& order = reorder_scratch_;  // order[new slot] = old slot
+  order.resize(n);
+  std::vector<std::uint32_t> new_slot_of_old(n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const std::uint32_t slot = start[cell_of_slot_[i]]++;
+    order[slot] = i;
+    new_slot_of_old[i] = slot;
+  }
+  p.permute(order, permute_scratch_);
+  neighbor_list_.renumber(new_slot_of_old);
+  builds_since_reorder_ = 0;
+}
+
 void ShearCell::rebuild_list() {
+  if (params_.reorder_interval > 0 && ++builds_since_reorder_ >= params_.reorder_interval) reorder_grains();
   neighbor_list_.build(particles_, box_);
   std::fill(drift_x_.begin(), drift_x_.end(), 0.0);
   std::fill(drift_y_.begin(), drift_y_.end(), 0.0);
@@ -67,8 +105,89 @@ void ShearCell::rebuild_list() {
 
 void ShearCell::compute_forces() {
   last_contacts_ = compute_contact_forces(law_, particles_, box_, neighbor_list_.pairs(), derived_.time_step,
-                                          force_buffers_);
+                                          pair_scratch_);
 }
+
+namespace {
+
+struct HalfStep {
+  double half_dt, dt;  // [t_i]
+  double shear_rate;   // γ̇ [1/t_i]
+  double mid_height;   // L_y/2 before the barostat's change [d]
+  double scale;        // L_y(new)/L_y(old) of the barostat
+};
+
+// v += F/m dt/2, ω += τ/I dt/2, r += v dt (remapped by the barostat, wrapped through the box) for
+// grains [begin, end); returns their largest squared drift since the list was built. Branch-free (the
+// wrap uses selects) and written on plain pointers, so the compiler vectorises it; a function of its
+// own, so every caller runs the same vectorised code.
+double first_half_step(Particles& p, double* drift_x, double* drift_y, const LeesEdwardsBox& box,
+                       std::size_t begin, std::size_t end, const HalfStep& c) {
+  double* x = p.x.data();
+  double* y = p.y.data();
+  double* vx = p.vx.data();
+  double* vy = p.vy.data();
+  double* omega = p.omega.data();
+  double* x_unwrapped = p.x_unwrapped.data();
+  double* y_unwrapped = p.y_unwrapped.data();
+  double* x_nonaffine = p.x_nonaffine.data();
+  const double* fx = p.fx.data();
+  const double* fy = p.fy.data();
+  const double* torque = p.torque.data();
+  const double* inv_mass = p.inv_mass.data();
+  const double* inv_inertia = p.inv_inertia.data();
+  const double half_dt = c.half_dt, dt = c.dt, shear_rate = c.shear_rate, mid_height = c.mid_height;
+  const double remap = c.scale - 1.0;
+  const LeesEdwardsBox cell_box = box;
+  double max_drift = 0.0;
+#pragma omp simd reduction(max : max_drift)
+  for (std::size_t i = begin; i < end; ++i) {
+    vx[i] += half_dt * fx[i] * inv_mass[i];
+    vy[i] += half_dt * fy[i] * inv_mass[i];
+    omega[i] += half_dt * torque[i] * inv_inertia[i];
+    const double dx = vx[i] * dt;
+    const double dy = vy[i] * dt;
+    // The mean flow at the step's mid-height (midpoint rule: exact for straight motion).
+    const double nonaffine_dx = (vx[i] - shear_rate * (y[i] + 0.5 * dy - mid_height)) * dt;
+    const double y_moved = y[i] + dy;
+    const double remap_dy = remap * y_moved;
+    x_unwrapped[i] += dx;
+    y_unwrapped[i] += dy + remap_dy;
+    x_nonaffine[i] += nonaffine_dx;
+    drift_x[i] += nonaffine_dx;
+    drift_y[i] += dy;
+    max_drift = std::max(max_drift, drift_x[i] * drift_x[i] + drift_y[i] * drift_y[i]);
+    const auto wrapped = cell_box.wrapped(x[i] + dx, y_moved + remap_dy, vx[i]);
+    x[i] = wrapped.x;
+    y[i] = wrapped.y;
+    vx[i] = wrapped.vx;
+  }
+  return max_drift;
+}
+
+// v += F/m dt/2, ω += τ/I dt/2 for grains [begin, end); returns their Σ m v_y² [Pd³] (the barostat's
+// kinetic part of σ_yy). Vectorised like first_half_step.
+double second_half_kick(Particles& p, double half_dt, std::size_t begin, std::size_t end) {
+  double* vx = p.vx.data();
+  double* vy = p.vy.data();
+  double* omega = p.omega.data();
+  const double* fx = p.fx.data();
+  const double* fy = p.fy.data();
+  const double* torque = p.torque.data();
+  const double* inv_mass = p.inv_mass.data();
+  const double* inv_inertia = p.inv_inertia.data();
+  double virial = 0.0;
+#pragma omp simd reduction(+ : virial)
+  for (std::size_t i = begin; i < end; ++i) {
+    vx[i] += half_dt * fx[i] * inv_mass[i];
+    vy[i] += half_dt * fy[i] * inv_mass[i];
+    omega[i] += half_dt * torque[i] * inv_inertia[i];
+    virial += vy[i] * vy[i] / inv_mass[i];
+  }
+  return virial;
+}
+
+}  // namespace
 
 // Runs block(begin, end) → double over [0, n) on the cell's threads (one fixed block per thread) and
 // combines the block results in block order, so a given thread count is bit-reproducible; with one
@@ -80,9 +199,9 @@ double ShearCell::for_grain_blocks(std::size_t n, const Block& block, const Comb
   std::vector<double> results(static_cast<std::size_t>(threads), 0.0);
 #pragma omp parallel num_threads(threads)
   {
-    const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    const auto count = static_cast<std::size_t>(threads);
-    results[t] = block(n * t / count, n * (t + 1) / count);
+    const int t = omp_get_thread_num();
+    results[static_cast<std::size_t>(t)] =
+        block(grain_block_start(n, threads, t), grain_block_start(n, threads, t + 1));
   }
   double combined = results.front();
   for (std::size_t t = 1; t < results.size(); ++t) combined = combine(combined, results[t]);
@@ -106,32 +225,12 @@ void ShearCell::step() {
   box_.advance_offset(dt);
   box_.length_y *= scale;
 
-  const auto& box = box_;
   // First half kick and drift, grain by grain; with several threads each takes a fixed block of
   // grains, and the per-block maxima are combined in block order (deterministic).
+  const LeesEdwardsBox box = box_;
   auto kick_and_drift = [&](std::size_t begin, std::size_t end) {
-    double max_drift = 0.0;
-    for (std::size_t i = begin; i < end; ++i) {
-      p.vx[i] += half_dt * p.fx[i] * p.inv_mass[i];
-      p.vy[i] += half_dt * p.fy[i] * p.inv_mass[i];
-      p.omega[i] += half_dt * p.torque[i] * p.inv_inertia[i];
-      const double dx = p.vx[i] * dt;
-      const double dy = p.vy[i] * dt;
-      // The mean flow at the step's mid-height (midpoint rule: exact for straight motion).
-      const double nonaffine_dx = (p.vx[i] - shear_rate * (p.y[i] + 0.5 * dy - mid_height)) * dt;
-      const double y_moved = p.y[i] + dy;
-      const double remap_dy = (scale - 1.0) * y_moved;
-      p.x[i] += dx;
-      p.y[i] = y_moved + remap_dy;
-      p.x_unwrapped[i] += dx;
-      p.y_unwrapped[i] += dy + remap_dy;
-      p.x_nonaffine[i] += nonaffine_dx;
-      drift_x_[i] += nonaffine_dx;
-      drift_y_[i] += dy;
-      max_drift = std::max(max_drift, drift_x_[i] * drift_x_[i] + drift_y_[i] * drift_y_[i]);
-      box.wrap(p.x[i], p.y[i], p.vx[i]);
-    }
-    return max_drift;
+    return first_half_step(p, drift_x_.data(), drift_y_.data(), box, begin, end,
+                           {half_dt, dt, shear_rate, mid_height, scale});
   };
   double max_drift_sq = std::max(max_drift_sq_, for_grain_blocks(n, kick_and_drift, combine_max));
   max_drift_sq_ = max_drift_sq;
@@ -141,14 +240,7 @@ void ShearCell::step() {
   compute_forces();
 
   auto final_kick = [&](std::size_t begin, std::size_t end) {
-    double virial = 0.0;
-    for (std::size_t i = begin; i < end; ++i) {
-      p.vx[i] += half_dt * p.fx[i] * p.inv_mass[i];
-      p.vy[i] += half_dt * p.fy[i] * p.inv_mass[i];
-      p.omega[i] += half_dt * p.torque[i] * p.inv_inertia[i];
-      virial += p.vy[i] * p.vy[i] / p.inv_mass[i];
-    }
-    return virial;
+    return second_half_kick(p, half_dt, begin, end);
   };
   const double kinetic_virial_yy = for_grain_blocks(n, final_kick, combine_sum);
   kinetic_virial_yy_ = kinetic_virial_yy;
@@ -247,6 +339,34 @@ void ShearCell::for_each_grain_array(Cell& cell, F&& f) {
   f("drift_y", cell.drift_y_);
 }
 
+// The scalar dynamic state under its checkpoint names: one table for save and load.
+template <typename Cell, typename F>
+void ShearCell::for_each_state_value(Cell& cell, F&& f) {
+  f("length_x", cell.box_.length_x);
+  f("length_y", cell.box_.length_y);
+  f("shear_rate", cell.box_.shear_rate);
+  f("shear_offset", cell.box_.shear_offset);
+  f("time", cell.time_);
+  f("strain", cell.strain_);
+  f("steps", cell.steps_);
+  f("kinetic_virial_yy", cell.kinetic_virial_yy_);
+  f("contact_virial_xx", cell.last_contacts_.virial_xx);
+  f("contact_virial_xy", cell.last_contacts_.virial_xy);
+  f("contact_virial_yx", cell.last_contacts_.virial_yx);
+  f("contact_virial_yy", cell.last_contacts_.virial_yy);
+  f("max_overlap", cell.last_contacts_.max_overlap);
+  f("max_overlap_pair", cell.last_contacts_.max_overlap_pair);
+  f("contacts", cell.last_contacts_.contacts);
+  f("strain_since_build", cell.strain_since_build_);
+  f("length_y_at_build", cell.length_y_at_build_);
+  f("max_drift_sq", cell.max_drift_sq_);
+  f("builds_since_reorder", cell.builds_since_reorder_);
+  f("barostat_on", cell.barostat_on_);
+  // Summed when the cell was made; saved rather than summed again in the (re-sorted) storage order,
+  // whose different round-off would change φ in its last digit after a restart.
+  f("grain_area", cell.grain_area_);
+}
+
 void ShearCell::save(common::Hdf5File& file, const std::string& group) const {
   const auto& p = particles_;
   auto put = [&](const char* name, const std::vector<double>& v) { file.write(group + "/" + name, v); };
@@ -256,16 +376,15 @@ void ShearCell::save(common::Hdf5File& file, const std::string& group) const {
   file.write(group + "/pairs/first", std::vector<std::int64_t>(pairs.first.begin(), pairs.first.end()));
   file.write(group + "/pairs/second", std::vector<std::int64_t>(pairs.second.begin(), pairs.second.end()));
   file.write(group + "/pairs/tangential_stretch", pairs.tangential_stretch);
-  const std::vector<double> scalars{box_.length_x, box_.length_y, box_.shear_rate, box_.shear_offset, time_, strain_,
-                                    kinetic_virial_yy_, last_contacts_.virial_xx, last_contacts_.virial_xy,
-                                    last_contacts_.virial_yx, last_contacts_.virial_yy, last_contacts_.max_overlap,
-                                    strain_since_build_, length_y_at_build_, max_drift_sq_,
-                                    neighbor_list_.list_range(), barostat_on_ ? 1.0 : 0.0};
-  put("scalars", scalars);
-  const std::vector<std::int64_t> counters{steps_, neighbor_list_.builds(),
-                                           static_cast<std::int64_t>(last_contacts_.contacts),
-                                           static_cast<std::int64_t>(last_contacts_.max_overlap_pair)};
-  file.write(group + "/counters", counters);
+  for_each_state_value(*this, [&](const char* name, const auto& value) {
+    using T = std::remove_cvref_t<decltype(value)>;
+    if constexpr (std::is_same_v<T, double>)
+      file.set_attribute(group, name, value);
+    else
+      file.set_attribute(group, name, static_cast<std::int64_t>(value));
+  });
+  file.set_attribute(group, "list_range", neighbor_list_.list_range());
+  file.set_attribute(group, "list_builds", neighbor_list_.builds());
 }
 
 void ShearCell::load(const common::Hdf5File& file, const std::string& group) {
@@ -281,6 +400,14 @@ void ShearCell::load(const common::Hdf5File& file, const std::string& group) {
   if (n != static_cast<std::size_t>(derived_.grain_count))
     throw std::runtime_error("checkpoint " + file.path().string() + " holds " + std::to_string(n) +
                              " grains, the parameters give " + std::to_string(derived_.grain_count));
+  // Observers and outputs index by id, so the ids must be exactly 0..n−1 in some order.
+  std::vector<bool> seen(n, false);
+  for (const std::int64_t id : ids) {
+    if (id < 0 || static_cast<std::size_t>(id) >= n || seen[static_cast<std::size_t>(id)])
+      throw std::runtime_error("checkpoint " + file.path().string() + " is damaged: grain ids are not 0.." +
+                               std::to_string(n - 1));
+    seen[static_cast<std::size_t>(id)] = true;
+  }
   p.resize(n);
   p.id = ids;
   for_each_grain_array(*this, [&](const char* name, std::vector<double>& v) { get(name, v, n); });
@@ -288,8 +415,6 @@ void ShearCell::load(const common::Hdf5File& file, const std::string& group) {
     p.inv_mass[i] = 1.0 / disc_mass(p.radius[i]);
     p.inv_inertia[i] = 1.0 / disc_inertia(p.radius[i]);
   }
-  grain_area_ = 0.0;
-  for (double r : p.radius) grain_area_ += std::numbers::pi * r * r;
   PairList pairs;
   const auto first = file.read_int64(group + "/pairs/first");
   const auto second = file.read_int64(group + "/pairs/second");
@@ -301,29 +426,24 @@ void ShearCell::load(const common::Hdf5File& file, const std::string& group) {
     pairs.first.push_back(static_cast<std::uint32_t>(first[k]));
     pairs.second.push_back(static_cast<std::uint32_t>(second[k]));
   }
-  std::vector<double> scalars;
-  get("scalars", scalars, 17);
-  std::vector<std::int64_t> counters = file.read_int64(group + "/counters");
-  if (counters.size() != 4) throw std::runtime_error("checkpoint " + file.path().string() + ": bad counters");
-  box_.length_x = scalars[0];
-  box_.length_y = scalars[1];
-  box_.shear_rate = scalars[2];
-  box_.shear_offset = scalars[3];
-  time_ = scalars[4];
-  strain_ = scalars[5];
-  kinetic_virial_yy_ = scalars[6];
-  last_contacts_.virial_xx = scalars[7];
-  last_contacts_.virial_xy = scalars[8];
-  last_contacts_.virial_yx = scalars[9];
-  last_contacts_.virial_yy = scalars[10];
-  last_contacts_.max_overlap = scalars[11];
-  strain_since_build_ = scalars[12];
-  length_y_at_build_ = scalars[13];
-  max_drift_sq_ = scalars[14];
-  barostat_on_ = scalars[16] != 0.0;
-  steps_ = counters[0];
-  last_contacts_.contacts = static_cast<std::size_t>(counters[2]);
-  last_contacts_.max_overlap_pair = static_cast<std::size_t>(counters[3]);
+  bool all_finite = true;
+  for_each_state_value(*this, [&](const char* name, auto& value) {
+    using T = std::remove_cvref_t<decltype(value)>;
+    if constexpr (std::is_same_v<T, double>) {
+      value = file.read_double_attribute(group, name);
+      all_finite = all_finite && std::isfinite(value);
+    } else if constexpr (std::is_same_v<T, bool>) {
+      value = file.read_int64_attribute(group, name) != 0;
+    } else {
+      const std::int64_t stored = file.read_int64_attribute(group, name);
+      if (stored < 0)
+        throw std::runtime_error("checkpoint " + file.path().string() + " is damaged: " + name + " = " +
+                                 std::to_string(stored));
+      value = static_cast<T>(stored);
+    }
+  });
+  const double list_range = file.read_double_attribute(group, "list_range");
+  all_finite = all_finite && std::isfinite(list_range);
   // A damaged checkpoint (a flipped bit HDF5 cannot detect) must be refused here, not crash the
   // neighbour list: grain sizes within the parameters' range, the cell's width as derived, finite
   // scalars, the Lees–Edwards offset within one period.
@@ -331,8 +451,8 @@ void ShearCell::load(const common::Hdf5File& file, const std::string& group) {
   auto refuse = [&](const std::string& what) {
     throw std::runtime_error("checkpoint " + file.path().string() + " is damaged: " + what);
   };
-  for (double v : scalars)
-    if (!std::isfinite(v)) refuse("a non-finite cell scalar");
+  if (!all_finite) refuse("a non-finite cell scalar");
+  if (last_contacts_.max_overlap_pair >= std::max<std::size_t>(pairs.size(), 1)) refuse("max_overlap_pair");
   const double tolerance = checkpoint_relative_tolerance * params_.diameter_max;
   for (std::size_t i = 0; i < n; ++i)
     if (!(p.radius[i] >= 0.5 * params_.diameter_min - tolerance && p.radius[i] <= 0.5 * params_.diameter_max + tolerance))
@@ -340,8 +460,8 @@ void ShearCell::load(const common::Hdf5File& file, const std::string& group) {
   if (std::abs(box_.length_x - derived_.length_x) > checkpoint_relative_tolerance * derived_.length_x)
     refuse("cell width " + std::to_string(box_.length_x) + ", the parameters give " + std::to_string(derived_.length_x));
   if (!(std::abs(box_.shear_offset) <= box_.length_x) || !(box_.length_y > 0.0)) refuse("cell offset or height");
-  neighbor_list_.restore(std::move(pairs), scalars[15], counters[1]);
-  force_buffers_.resize(params_.threads, n);
+  neighbor_list_.restore(std::move(pairs), list_range, file.read_int64_attribute(group, "list_builds"), n);
+  pair_scratch_.resize(params_.threads);
   check_sanity();
 }
 

@@ -5,6 +5,8 @@
 // One step (dt):  v += F/m dt/2, ω += τ/I dt/2;  r += v dt (wrapped through the box);  Δx += γ̇L_y dt;
 //                 barostat: L_y ← L_y (1 + dt (σ_yy − P)/(P τ_p)) with y remapped affinely;
 //                 rebuild the list if needed;  F, τ from the contact law;  v += F/m dt/2, ω += τ/I dt/2.
+// At list rebuilds the grains are re-sorted into cell order (row-major cells of the list range), so a
+// grain's neighbours sit near it in memory; measurements follow grains by id, never by storage slot.
 #include <cstdint>
 #include <string>
 
@@ -87,10 +89,13 @@ class ShearCell {
   void compute_forces();
   template <typename Cell, typename F>
   static void for_each_grain_array(Cell& cell, F&& f);
+  template <typename Cell, typename F>
+  static void for_each_state_value(Cell& cell, F&& f);
   template <typename Block, typename Combine>
   double for_grain_blocks(std::size_t n, const Block& block, const Combine& combine) const;
   bool list_needs_rebuild() const;
   void rebuild_list();
+  void reorder_grains();
 
   ShearCellParameters params_;
   DerivedQuantities derived_;
@@ -98,7 +103,7 @@ class ShearCell {
   Particles particles_;
   LeesEdwardsBox box_;
   NeighborList neighbor_list_;
-  ForceBuffers force_buffers_;
+  PairLoopScratch pair_scratch_;
   ContactSums last_contacts_;
   double kinetic_virial_yy_ = 0.0;  // Σ m v_y² after the last step [Pd³]
   bool barostat_on_ = true;
@@ -111,6 +116,9 @@ class ShearCell {
   double strain_since_build_ = 0.0;
   double length_y_at_build_ = 0.0;
   double max_drift_sq_ = 0.0;
+  std::int64_t builds_since_reorder_ = 0;
+  std::vector<std::uint32_t> reorder_scratch_, cell_of_slot_;
+  std::vector<double> permute_scratch_;
 };
 
 }  // namespace granmix::dem

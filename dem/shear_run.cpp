@@ -250,24 +250,30 @@ void ShearRun::write_results(const std::filesystem::path& path) const {
     for_each_column(series, [&](const char* name, std::vector<double>& column) {
       file.write(std::string("timeseries/") + name, column);
     });
+    // Grains in id order (final/id is then 0..N−1), the order mixing/red and the snapshots use.
     const auto& p = cell_.particles();
-    file.write("final/id", p.id);
-    std::vector<double> xyz(3 * p.size()), velocity(3 * p.size()), diameter(p.size());
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      xyz[3 * i] = p.x[i];
-      xyz[3 * i + 1] = p.y[i];
+    const std::size_t n = p.size();
+    std::vector<std::int64_t> ids(n);
+    for (std::size_t i = 0; i < n; ++i) ids[i] = static_cast<std::int64_t>(i);
+    file.write("final/id", ids);
+    const auto x = in_id_order(p, p.x), y = in_id_order(p, p.y), vx = in_id_order(p, p.vx),
+               vy = in_id_order(p, p.vy);
+    std::vector<double> xyz(3 * n), velocity(3 * n), diameter = in_id_order(p, p.radius);
+    for (std::size_t i = 0; i < n; ++i) {
+      xyz[3 * i] = x[i];
+      xyz[3 * i + 1] = y[i];
       xyz[3 * i + 2] = 0.0;
-      velocity[3 * i] = p.vx[i];
-      velocity[3 * i + 1] = p.vy[i];
+      velocity[3 * i] = vx[i];
+      velocity[3 * i + 1] = vy[i];
       velocity[3 * i + 2] = 0.0;
-      diameter[i] = 2.0 * p.radius[i];
+      diameter[i] *= 2.0;
     }
-    file.write_2d("final/position", xyz, p.size(), 3);
-    file.write_2d("final/velocity", velocity, p.size(), 3);
+    file.write_2d("final/position", xyz, n, 3);
+    file.write_2d("final/velocity", velocity, n, 3);
     file.write("final/diameter", diameter);
-    file.write("final/omega", p.omega);
-    file.write("final/x_unwrapped", p.x_unwrapped);
-    file.write("final/y_unwrapped", p.y_unwrapped);
+    file.write("final/omega", in_id_order(p, p.omega));
+    file.write("final/x_unwrapped", in_id_order(p, p.x_unwrapped));
+    file.write("final/y_unwrapped", in_id_order(p, p.y_unwrapped));
     const auto& box = cell_.box();
     file.set_attribute("final", "length_x", box.length_x);
     file.set_attribute("final", "length_y", box.length_y);

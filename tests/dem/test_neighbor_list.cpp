@@ -1,6 +1,8 @@
 // The cell list must find exactly the brute-force pairs, across the sheared boundary, for any offset.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <map>
 #include <random>
 #include <set>
 
@@ -85,4 +87,84 @@ TEST(NeighborList, RefusesCellSmallerThanTwoPairRanges) {
   NeighborList list(0.2);
   auto particles = make_particles({{0.5, 0.5, 0, 0, 0, 0.6}});
   EXPECT_THROW(list.build(particles, make_box(2.0, 2.0)), std::invalid_argument);
+}
+
+// Grouped for B threads, the list holds the same pairs as ungrouped; segment b only pairs inside grain
+// block b, the last segment only pairs across blocks, each segment sorted.
+TEST(NeighborList, GroupsPairsByGrainBlock) {
+  ShearCellParameters params;
+  params.grains_x = 24;
+  params.grains_y = 20;
+  auto packing = random_loose_packing(params);
+  packing.box.shear_offset = 0.37 * packing.box.length_x;
+  const std::size_t n = packing.particles.size();
+  NeighborList single(params.skin);
+  single.build(packing.particles, packing.box);
+  const auto all = pairs_of(single);
+  for (int blocks : {2, 3}) {
+    NeighborList grouped(params.skin, blocks);
+    grouped.build(packing.particles, packing.box);
+    const auto& pairs = grouped.pairs();
+    ASSERT_EQ(pairs.blocks(), blocks);
+    auto found = pairs_of(grouped);
+    std::sort(found.begin(), found.end());
+    EXPECT_EQ(found, all) << blocks << " blocks";
+    auto block_of = [&](std::uint32_t slot) {
+      int b = 0;
+      while (b + 1 < blocks && slot >= grain_block_start(n, blocks, b + 1)) ++b;
+      return b;
+    };
+    std::size_t crossing = 0;
+    for (int s = 0; s <= blocks; ++s) {
+      for (std::size_t k = pairs.segment_begin(s); k < pairs.segment_end(s); ++k) {
+        const int a = block_of(pairs.first[k]), b = block_of(pairs.second[k]);
+        if (s < blocks) {
+          EXPECT_EQ(a, s);
+          EXPECT_EQ(b, s);
+        } else {
+          EXPECT_NE(a, b);
+          ++crossing;
+        }
+        if (k > pairs.segment_begin(s)) {
+          EXPECT_LT(std::pair(pairs.first[k - 1], pairs.second[k - 1]),
+                    std::pair(pairs.first[k], pairs.second[k]));
+        }
+      }
+    }
+    EXPECT_GT(crossing, 0u);  // the blocks touch, and the sheared boundary joins the first and the last
+  }
+}
+
+// Grains moved to other slots keep their contact history: renumber() follows them, so a rebuild on
+// the permuted grains finds each pair's stretch again.
+TEST(NeighborList, HistoryFollowsGrainsToNewSlots) {
+  ShearCellParameters params;
+  params.grains_x = 10;
+  params.grains_y = 10;
+  auto packing = random_loose_packing(params);
+  auto& p = packing.particles;
+  NeighborList list(params.skin);
+  list.build(p, packing.box);
+  ASSERT_GT(list.pairs().size(), 0u);
+  std::map<std::pair<std::int64_t, std::int64_t>, double> stretch_by_ids;
+  for (std::size_t k = 0; k < list.pairs().size(); ++k) {
+    list.pairs().tangential_stretch[k] = 1.0 + static_cast<double>(k);
+    stretch_by_ids[{p.id[list.pairs().first[k]], p.id[list.pairs().second[k]]}] =
+        1.0 + static_cast<double>(k);
+  }
+  // Reverse the storage order.
+  std::vector<std::uint32_t> order(p.size()), new_slot_of_old(p.size());
+  for (std::uint32_t k = 0; k < p.size(); ++k) order[k] = static_cast<std::uint32_t>(p.size() - 1 - k);
+  for (std::uint32_t k = 0; k < p.size(); ++k) new_slot_of_old[order[k]] = k;
+  std::vector<double> scratch;
+  p.permute(order, scratch);
+  list.renumber(new_slot_of_old);
+  list.build(p, packing.box);
+  ASSERT_EQ(list.pairs().size(), stretch_by_ids.size());
+  for (std::size_t k = 0; k < list.pairs().size(); ++k) {
+    auto a = p.id[list.pairs().first[k]], b = p.id[list.pairs().second[k]];
+    const auto it = stretch_by_ids.find({std::min(a, b), std::max(a, b)});
+    ASSERT_NE(it, stretch_by_ids.end());
+    EXPECT_EQ(list.pairs().tangential_stretch[k], it->second);
+  }
 }

@@ -95,6 +95,74 @@ TEST(ShearCell, SameSeedAndThreadsGiveIdenticalTrajectories) {
   }
 }
 
+namespace {
+
+// Largest |difference| of a per-grain quantity between two cells, matching grains by id.
+double largest_difference_by_id(const ShearCell& a, const ShearCell& b,
+                                const std::vector<double> Particles::*field) {
+  const auto va = in_id_order(a.particles(), a.particles().*field);
+  const auto vb = in_id_order(b.particles(), b.particles().*field);
+  double largest = 0.0;
+  for (std::size_t i = 0; i < va.size(); ++i) largest = std::max(largest, std::abs(va[i] - vb[i]));
+  return largest;
+}
+
+// Two cells that differ only in the order of floating-point sums drift apart by round-off amplified
+// by the chaos of the packing. After 3000 steps of compression and 1000 of shear (16x16 grains), seeds
+// 1–5 gave at most 6.7e-12 d (re-sorting) and 5.7e-12 d (3 threads); a change of the physics moves
+// grains by ~1e-4 d per step. 1e-9 d leaves a factor 150 for the amplification to vary.
+constexpr double reordered_sum_tolerance = 1e-9;
+
+// Compresses and then shears a cell for the round-off comparisons.
+void compress_and_shear(ShearCell& cell) {
+  cell.run(3000);
+  cell.start_shearing();
+  cell.run(1000);
+}
+
+}  // namespace
+
+// Re-sorting the grains in memory moves storage slots only: a cell that re-sorts at every list build
+// follows the same trajectory, grain by grain, as one that never does.
+TEST(ShearCell, SpatialReorderingChangesOnlyTheStorageOrder) {
+  auto params = small_cell(16);
+  params.skin = 0.02;  // many list builds (each one re-sorts) within the short comparison
+  params.reorder_interval = 0;
+  ShearCell fixed_order(params);
+  params.reorder_interval = 1;
+  ShearCell reordered(params);
+  compress_and_shear(fixed_order);
+  compress_and_shear(reordered);
+  ASSERT_GT(reordered.neighbor_list().builds(), 20);
+  std::size_t moved = 0;
+  for (std::size_t k = 0; k < reordered.particles().size(); ++k)
+    moved += reordered.particles().id[k] != static_cast<std::int64_t>(k);
+  EXPECT_GT(moved, 0u) << "no grain changed slot: the test does not exercise the re-sort";
+  EXPECT_LT(largest_difference_by_id(fixed_order, reordered, &Particles::x_unwrapped),
+            reordered_sum_tolerance);
+  EXPECT_LT(largest_difference_by_id(fixed_order, reordered, &Particles::y_unwrapped),
+            reordered_sum_tolerance);
+  EXPECT_LT(largest_difference_by_id(fixed_order, reordered, &Particles::omega), reordered_sum_tolerance);
+}
+
+// Threads own grain blocks and the pairs across blocks are added afterwards: the same forces summed
+// in another order, so 1, 2 and 3 threads follow the same trajectory to round-off.
+TEST(ShearCell, ThreadCountsAgreeToRoundOff) {
+  auto params = small_cell(16);
+  ShearCell one(params);
+  compress_and_shear(one);
+  for (int threads : {2, 3}) {
+    params.threads = threads;
+    ShearCell several(params);
+    compress_and_shear(several);
+    EXPECT_LT(largest_difference_by_id(one, several, &Particles::x_unwrapped), reordered_sum_tolerance)
+        << threads;
+    EXPECT_LT(largest_difference_by_id(one, several, &Particles::y_unwrapped), reordered_sum_tolerance)
+        << threads;
+    EXPECT_LT(std::abs(one.box().length_y - several.box().length_y), reordered_sum_tolerance) << threads;
+  }
+}
+
 // A checkpoint taken mid-run and restored into a fresh cell continues bit for bit.
 TEST(ShearCell, CheckpointRestartIsBitIdentical) {
   const auto path = std::filesystem::temp_directory_path() / "granmix_test_checkpoint.h5";
