@@ -164,6 +164,24 @@ void check_resources(const dem::ShearCellParameters& params, const fs::path& dir
                                             dir.string(), disk / 1e9, static_cast<double>(space.available) / 1e9));
 }
 
+// A run killed while writing leaves NAME.tmp.PID behind (common::write_file_atomically); only one
+// process writes a run directory, so on resume every such file is a dead writer's and is removed.
+void remove_partial_files(const fs::path& dir, bool quiet) {
+  int removed = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    const auto tmp = name.rfind(".tmp.");
+    if (!entry.is_regular_file() || tmp == std::string::npos) continue;
+    const std::string pid = name.substr(tmp + 5);
+    if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::error_code ignored;
+    if (fs::remove(entry.path(), ignored)) ++removed;
+  }
+  if (removed > 0 && !quiet)
+    fmt::print("granmix shear: removed {} partial file{} left by an interrupted write\n", removed,
+               removed > 1 ? "s" : "");
+}
+
 struct ShearOptions {
   double inertial_number = 0, cohesion_number = 0, strain = 0, transient_strain = 0, checkpoint_every = 0;
   double barostat_time = 0, steps_per_contact_time = 0, stiffness_ratio = 0, skin = 0, preparation_time = 0;
@@ -186,7 +204,12 @@ int run_shear(CLI::App& app, const ShearOptions& o) {
                              "--skin", "--preparation-time", "--checkpoint-every"})
       if (app.count(flag)) throw std::invalid_argument(std::string(flag) + " cannot change a resumed run; it keeps its inputs.json");
     if (!fs::is_directory(dir)) throw std::invalid_argument("--resume: '" + dir.string() + "' is not a directory");
-    if (fs::exists(dir / "summary.json")) throw std::invalid_argument("--resume: '" + dir.string() + "' is already finished (summary.json exists)");
+    if (fs::exists(dir / "summary.json")) {
+      // A batch that resumes all its runs meets finished ones: nothing to do is a success.
+      fmt::print("granmix shear: {} is already finished (summary.json exists); nothing to resume\n",
+                 dir.string());
+      return exit_success;
+    }
     if (!fs::exists(dir / "inputs.json") || !fs::exists(dir / "checkpoint.h5"))
       throw std::invalid_argument("--resume: '" + dir.string() + "' has no inputs.json + checkpoint.h5 to resume from");
     json inputs;
@@ -227,6 +250,7 @@ int run_shear(CLI::App& app, const ShearOptions& o) {
                                   "' is not empty; use --force to overwrite, or --resume to continue an interrupted run");
   }
   // All input is valid: from here on the directory is written.
+  if (resuming) remove_partial_files(dir, o.quiet);
   auto run = resuming ? std::make_unique<dem::ShearRun>(params, dir / "checkpoint.h5") : std::make_unique<dem::ShearRun>(params);
   if (!resuming) {
     if (o.force && fs::is_directory(dir))

@@ -12,7 +12,7 @@ mode=$2
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 kills_required=10
-args=(-I 0.2 --grains 12x12 --strain 2 --transient-strain 0.5 --preparation-time 5 --seed 3
+args=(-I 0.2 --grains 12x12 --strain 4 --transient-strain 0.5 --preparation-time 5 --seed 3
       --checkpoint-every 0.02 --quiet)
 fail() { echo "FAIL: $*"; exit 1; }
 
@@ -42,6 +42,9 @@ launch() {
   pid=$!
 }
 temporaries() { compgen -G "$work/run/checkpoint.h5.tmp.*" | wc -l; }
+# The partial checkpoint a process killed while writing leaves behind (write_file_atomically names
+# it after the writer's pid; a resume removes such files).
+partial_of() { [[ -f $work/run/checkpoint.h5.tmp.$1 ]]; }
 
 compare_summaries() {
   /usr/bin/python3 - "$work/straight/summary.json" "$work/run/summary.json" <<'PY'
@@ -62,9 +65,10 @@ case $mode in
 sigkill)
   RANDOM=${GRANMIX_KILL_SEED:-7}
   echo "kill seed ${GRANMIX_KILL_SEED:-7}"
-  # Each segment runs start-up + a random 0 .. reference/30 before the kill, so the kills spread over
-  # preparation and shearing, and ten segments together cover about a sixth of the run.
+  # Each segment runs start-up (or a resume's load) + a random 0 .. reference/30 before the kill, so the
+  # kills spread over preparation and shearing, and ten segments together cover about a sixth of the run.
   startup_ms=$(calc "$startup_s * 1000" | cut -d. -f1)
+  resume_startup_ms=30  # process start and checkpoint load of this small cell
   spread_ms=$(calc "$reference_s * 1000 / 30" | cut -d. -f1)
   ((spread_ms < 20)) && spread_ms=20
   kills=0 during_write=0 restarts=0 aimed=0
@@ -74,28 +78,29 @@ sigkill)
     launch
     if ((kills >= kills_required - 1)); then
       aimed=$((aimed + 1))
-      # Aimed kill: wait until a checkpoint is being written (a new temporary exists), then kill. The
-      # poll uses only shell builtins (compgen, kill -0), no forks, so it reacts within microseconds.
-      shopt -s nullglob
-      existing=("$work"/run/checkpoint.h5.tmp.*)
+      # Aimed kill: wait until this process is writing a checkpoint (its temporary exists), then kill.
+      # The poll uses only shell builtins (test, kill -0), no forks, so it reacts within microseconds.
       for _ in $(seq 1 200000); do
-        current=("$work"/run/checkpoint.h5.tmp.*)
-        ((${#current[@]} > ${#existing[@]})) && break
+        partial_of "$pid" && break
         kill -0 "$pid" 2>/dev/null || break
       done
-      shopt -u nullglob
     else
-      sleep "$(calc "($startup_ms + $RANDOM % $spread_ms) / 1000")"
+      # A fresh start first prepares the packing (start-up); a resume is shearing within milliseconds.
+      base_ms=$startup_ms
+      [[ -f $work/run/checkpoint.h5 ]] && base_ms=$resume_startup_ms
+      sleep "$(calc "($base_ms + $RANDOM % $spread_ms) / 1000")"
     fi
-    before=$(temporaries)
     kill -9 "$pid" 2>/dev/null
     wait "$pid" 2>/dev/null
     finished && fail "the run finished after $kills kills; make it longer"
     kills=$((kills + 1))
-    (($(temporaries) > before)) && during_write=$((during_write + 1))
+    partial_of "$pid" && during_write=$((during_write + 1))
     [[ -f $work/run/checkpoint.h5 ]] || restarts=$((restarts + 1))
   done
   "$granmix" shear --resume "$work/run" --quiet >>"$work/log" 2>&1 || fail "final resume failed: $(tail -1 "$work/log")"
+  (($(temporaries) == 0)) || fail "the resumed run left $(temporaries) partial checkpoint(s) behind"
+  out=$("$granmix" shear --resume "$work/run" 2>&1) || fail "resuming the finished run failed: $out"
+  [[ $out == *"already finished"* ]] || fail "resuming the finished run did not say so: $out"
   echo "$kills SIGKILLs, $during_write during a checkpoint write (a partial checkpoint.h5.tmp left behind)," \
        "$restarts before the first checkpoint (restarted)"
   ((during_write >= 1)) || fail "no kill landed in a checkpoint write"
