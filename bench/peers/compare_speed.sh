@@ -1,0 +1,92 @@
+#!/usr/bin/env bash
+# granmix against LAMMPS on the same model, in one run of one script (issue 14): the 100x100 cell at
+# I = 0.1 in steady shear, one core each, at granmix's time step t_c/25.
+#
+#   bench/peers/compare_speed.sh [ROUNDS=3] [WORKDIR=/tmp/granmix-speed] [GRANMIX_BUILD=build]
+#
+# 1. LAMMPS tuned as its experts would: the Verlet skin swept over 0.2–1.0 d (`neighbor SKIN bin`,
+#    `neigh_modify delay 0 every 1 check yes`, one MPI rank, OMP_NUM_THREADS=1), and the fastest kept.
+# 2. ROUNDS rounds, each running in turn: LAMMPS at that skin (20000 timed steps of steady shear), the
+#    whole `granmix shear` run (preparation 30 t_i, 1 + 4 strains, every observer, all output files;
+#    timed from process start to exit) and the granmix engine alone (bench_dem, 1 and 2 threads).
+# Prints the medians and the ratios, and writes WORKDIR/speed.md and WORKDIR/speed.json.
+# LAMMPS is the Debian package (`apt-get install lammps`; installed here if missing).
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/../.." && pwd)
+rounds=${1:-3}
+work=${2:-/tmp/granmix-speed}
+build=${3:-$root/build}
+granmix=$build/apps/granmix
+bench=$build/bench/bench_dem
+for f in "$granmix" "$bench"; do [[ -x $f ]] || { echo "compare_speed: $f missing (bash scripts/build.sh)" >&2; exit 2; }; done
+if ! command -v lmp >/dev/null; then
+  echo "compare_speed: installing the Debian lammps package"
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends lammps >/dev/null
+fi
+mkdir -p "$work"
+nx=100; ny=100; grains=$((nx * ny)); inertial=0.1; lammps_steps=20000
+
+# LAMMPS particle-steps/s of the timed loop: N·steps / "Loop time" (wall) of the last run.
+lammps_run() {  # lammps_run SKIN STEPS DIR
+  local skin=$1 steps=$2 dir=$3
+  mkdir -p "$dir"
+  OMP_NUM_THREADS=1 lmp -in "$here/lammps/shear2d.in" -log "$dir/log.lammps" -screen none \
+    -var nx $nx -var ny $ny -var I $inertial -var seed 1 -var prep 10 -var transient 0.2 -var chunk 0.2 \
+    -var steps "$steps" -var dumpstrain 0 -var series 0 -var skin "$skin" -var out "$dir"
+  grep "^Loop time" "$dir/log.lammps" | tail -1 | awk -v n=$grains '{printf "%.4g", n*$9/$4}'
+}
+
+echo "== LAMMPS skin sweep ($(lmp -h | grep -m1 -o 'LAMMPS ([^)]*)'), 10000 timed steps each) =="
+best_skin=""; best_rate=0
+declare -A sweep
+for skin in 0.2 0.3 0.4 0.5 0.6 0.8 1.0; do
+  rate=$(lammps_run "$skin" 10000 "$work/lammps-skin$skin")
+  sweep[$skin]=$rate
+  echo "skin $skin d: $rate particle-steps/s"
+  if awk -v a="$rate" -v b="$best_rate" 'BEGIN {exit !(a > b)}'; then best_rate=$rate; best_skin=$skin; fi
+done
+echo "fastest LAMMPS skin: $best_skin d"
+
+median() { tr ' ' '\n' | grep . | sort -g | awk '{a[NR]=$1} END {printf "%.4g", (NR%2 ? a[(NR+1)/2] : 0.5*(a[NR/2]+a[NR/2+1]))}'; }
+lammps_rates=""; whole_rates=""; engine1=""; engine2=""
+# Steps of the whole granmix run, from its own summary (preparation + transient + measurement).
+for r in $(seq 1 "$rounds"); do
+  echo "== round $r of $rounds =="
+  rate=$(lammps_run "$best_skin" $lammps_steps "$work/lammps-r$r"); lammps_rates="$lammps_rates $rate"
+  echo "LAMMPS (skin $best_skin): $rate"
+  start=$(date +%s.%N)
+  "$granmix" shear -I $inertial -C 0 --grains ${nx}x${ny} --transient-strain 1 --strain 4 --seed $r \
+    --out "$work/granmix-r$r" --force --quiet >"$work/granmix-r$r.log"
+  end=$(date +%s.%N)
+  steps=$(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['performance']['steps'])" "$work/granmix-r$r/summary.json")
+  rate=$(awk -v s="$steps" -v n=$grains -v a="$start" -v b="$end" 'BEGIN {printf "%.4g", s*n/(b-a)}')
+  whole_rates="$whole_rates $rate"
+  echo "granmix whole run ($steps steps, process wall time): $rate"
+  for t in 1 2; do
+    rate=$("$bench" --benchmark_filter="SteadyShear100x100/threads:$t/skin_centi_d:20/" --benchmark_min_time=3 2>&1 |
+      grep -o 'particle_steps_per_second=[0-9.]*M' | tail -1 | tr -dc '0-9.' | awk '{printf "%.4g", $1*1e6}')
+    if [[ $t == 1 ]]; then engine1="$engine1 $rate"; else engine2="$engine2 $rate"; fi
+    echo "granmix engine, $t thread(s): $rate"
+  done
+done
+
+lm=$(echo "$lammps_rates" | median); wm=$(echo "$whole_rates" | median)
+e1=$(echo "$engine1" | median); e2=$(echo "$engine2" | median)
+ratio() { awk -v a="$1" -v b="$2" 'BEGIN {printf "%.2f", a/b}'; }
+{
+  echo "| code | settings | particle-steps/s, median of $rounds | ratio to LAMMPS |"
+  echo "|---|---|---|---|"
+  echo "| LAMMPS $(lmp -h | grep -m1 -o '([^)]*)') | skin $best_skin d (fastest of the sweep), t_c/25, 1 rank, 1 thread, timed loop only | $lm | 1 |"
+  echo "| granmix \`shear\`, whole run | skin 0.2 d, t_c/25, 1 thread, preparation + 1 + 4 strains, every observer and file | $wm | $(ratio "$wm" "$lm") |"
+  echo "| granmix engine (bench_dem) | 1 thread | $e1 | $(ratio "$e1" "$lm") |"
+  echo "| granmix engine (bench_dem) | 2 threads ($(ratio "$e2" "$e1")x one) | $e2 | $(ratio "$e2" "$lm") |"
+  echo
+  echo "LAMMPS skin sweep (10000 steps each):$(for s in 0.2 0.3 0.4 0.5 0.6 0.8 1.0; do printf ' %s d: %s;' $s "${sweep[$s]}"; done)"
+  echo "Per round: LAMMPS$lammps_rates; granmix whole run$whole_rates; engine 1 thread$engine1; engine 2 threads$engine2."
+} | tee "$work/speed.md"
+/usr/bin/python3 - "$work/speed.json" <<PY
+import json, sys
+json.dump({"lammps_skin": $best_skin, "lammps": "$lm", "granmix_whole_run": "$wm", "granmix_engine_1_thread": "$e1",
+           "granmix_engine_2_threads": "$e2", "rounds": $rounds}, open(sys.argv[1], "w"), indent=2)
+PY
