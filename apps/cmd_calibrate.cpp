@@ -24,6 +24,7 @@
 #include "apps/grains_option.hpp"
 #include "closure/calibration.hpp"
 #include "closure/closure_file.hpp"
+#include "closure/paper_law.hpp"
 #include "common/output_dir.hpp"
 #include "common/version.hpp"
 
@@ -319,7 +320,9 @@ int fit_and_report(const std::vector<CaseSpec>& cases, const SweepOptions& o, co
              with_error(cal.psi_shared.exponent, cal.psi_shared.exponent_err), interval(b.psi_exponent, n));
   fmt::print("  Bagnold D = b d² γ̇: b = {} (reduced χ² = {:.3g}: how far a constant is from the data)\n",
              with_error(cal.bagnold.value, cal.bagnold.value_err), cal.bagnold.quality.reduced_chi_square());
-  fmt::print("  paper: alpha0 0.3, alpha1 0.04, beta0 0.22, beta1 0.019, exponents 0.5 and 0.75\n");
+  fmt::print("  paper: alpha0 {}, alpha1 {}, beta0 {}, beta1 {}, exponents {} and {}\n",
+             closure::paper::alpha0, closure::paper::alpha1, closure::paper::beta0, closure::paper::beta1,
+             closure::paper::delta_v_exponent, closure::paper::psi_exponent);
   fmt::print("  closure written to {}\n", (dir / "closure.json").string());
   std::fflush(stdout);
   if (!o.no_figures) make_figures(dir, o.quiet);

@@ -51,6 +51,7 @@ json comparison_json(const common::MixingComparison& c, const common::DemMixing&
                    {"version", version_string}};
   out["D_mix_dem"] = c.D_mix_dem;
   out["D_mix_dem_err"] = c.D_mix_dem_err;
+  out["dem_colourings"] = c.dem_colourings;
   out["D_mix_continuum"] = c.D_mix_continuum;
   out["D_law"] = c.D_law;
   if (c.D_einstein_dem > 0) {
@@ -72,8 +73,10 @@ json comparison_json(const common::MixingComparison& c, const common::DemMixing&
                              {"mean_after_fickian", c.profile_l2_error_fickian}};
   out["ballistic_start"] = {{"dem_sigma2_intercept", c.dem_sigma2_intercept},
                             {"delay_strain", c.ballistic_delay_strain}};
-  out["units"] = "D in gamma_dot d^2; relative errors as fractions (continuum or Bagnold D / D_mix_dem - 1); "
-                 "strain since the red/blue colouring; sigma2 in d^2";
+  out["units"] =
+      "D in gamma_dot d^2; relative errors as fractions (continuum or Bagnold D / D_mix_dem - 1); "
+      "strain since the red/blue colouring; sigma2 in d^2; D_mix_dem: mean over dem_colourings "
+      "independent colourings, D_mix_dem_err its standard error";
   return out;
 }
 
@@ -108,9 +111,11 @@ int compare_runs(const fs::path& dem_dir, const fs::path& continuum_dir, const f
                dem.cohesion_number, fmt::format("{}x{}", dem.grains_x, dem.grains_y), continuum.law);
     fmt::print("  Fickian mixing from strain {:.2f}; D_mix fitted over strain {:.2f}–{:.2f}\n",
                comparison.fickian_from_strain, comparison.window_start_strain, comparison.window_end_strain);
-    fmt::print("  D_mix/(γ̇d²): DEM {:.4f} ± {:.4f}, continuum {:.4f}  → relative error {:+.1f}%\n",
-               comparison.D_mix_dem, comparison.D_mix_dem_err, comparison.D_mix_continuum,
-               100 * comparison.relative_error);
+    fmt::print(
+        "  D_mix/(γ̇d²): DEM {:.4f} ± {:.4f} ({} colouring{}), continuum {:.4f}  → relative error {:+.1f}%\n",
+        comparison.D_mix_dem, comparison.D_mix_dem_err, comparison.dem_colourings,
+        comparison.dem_colourings > 1 ? "s" : "", comparison.D_mix_continuum,
+        100 * comparison.relative_error);
     if (comparison.D_einstein_dem > 0)
       fmt::print("  DEM Einstein D from the MSD of all grains {:.4f} ± {:.4f}  → continuum relative error {:+.1f}%\n",
                  comparison.D_einstein_dem, comparison.D_einstein_dem_err, 100 * comparison.relative_error_vs_einstein);

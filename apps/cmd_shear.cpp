@@ -1,9 +1,9 @@
 // granmix shear: one Lees–Edwards plane-shear DEM run (DESIGN.md §1) from defaults, a TOML config and
 // flags (in that order of precedence), with progress, checkpoints, resume and documented outputs.
-#include <CLI/CLI.hpp>
 #include <fmt/core.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -21,9 +21,11 @@
 #include "apps/toml_config.hpp"
 #include "common/output_dir.hpp"
 #include "common/version.hpp"
-#include "dem/parameters_json.hpp"
 #include "dem/diffusion_observer.hpp"
+#include "dem/local_diffusion_observer.hpp"
 #include "dem/mixing_observer.hpp"
+#include "dem/parameters_json.hpp"
+#include "dem/profile_observer.hpp"
 #include "dem/shear_run.hpp"
 
 namespace granmix::apps {
@@ -70,13 +72,67 @@ json diffusion_json(const dem::DiffusionSummary& d) {
   return out;
 }
 
-json mixing_json(const dem::MixingSeries& m) {
-  return json{{"strain", m.strain}, {"sigma2", m.sigma2}, {"mixing_index", m.mixing_index}, {"bins", m.bins},
-              {"units", "sigma2 in d^2; strain since the colouring at the start of measurement"}};
+json mixing_json(const dem::MixingObserver& m) {
+  const auto a = m.averages();
+  const auto& s = m.settings();
+  return json{{"strain", a.strain},
+              {"sigma2", a.sigma2},
+              {"sigma2_err", a.sigma2_err},
+              {"mixing_index", a.mixing_index},
+              {"bins", s.bins},
+              {"colourings", m.finished_colourings()},
+              {"unconverged_fits", m.unconverged_fits()},
+              {"stripes", s.stripes},
+              {"stripe_width", s.stripe_width},
+              {"units",
+               "averages over back-to-back colourings at equal strain since colouring (strain); sigma2 in "
+               "d^2, sigma2_err its standard error over the colourings; stripe results in run.h5 /stripes"}};
+}
+
+json local_diffusion_json(const dem::LocalDiffusionSummary& s) {
+  return json{{"y_over_height", s.y_over_height},
+              {"diffusivity", s.diffusivity},
+              {"diffusivity_err", s.diffusivity_err},
+              {"fit_start", s.fit_start},
+              {"fit_end", s.fit_end},
+              {"grains_per_origin", s.grains_per_origin},
+              {"origins", s.origins},
+              {"units",
+               "bins of the starting height y0/L_y; diffusivity D(y0) in d^2/t_i (not divided by a shear "
+               "rate: the local rate varies); fit window in t_i; curves in run.h5 /local_diffusion"}};
+}
+
+json profile_json(const dem::ProfileSummary& s) {
+  auto profile = [](const dem::Profile& p) { return json{{"mean", p.mean}, {"err", p.error}}; };
+  return json{{"y_over_height", s.y_over_height},
+              {"packing_fraction", profile(s.packing_fraction)},
+              {"velocity_x", profile(s.velocity_x)},
+              {"shear_rate", profile(s.shear_rate)},
+              {"inertial_number", profile(s.inertial_number)},
+              {"sigma_yy", profile(s.sigma_yy)},
+              {"shear_stress", profile(s.shear_stress)},
+              {"friction", profile(s.friction)},
+              {"body_force_density", profile(s.body_force_density)},
+              {"shear_stress_from_body_force", profile(s.shear_stress_from_body_force)},
+              {"momentum_residual", profile(s.momentum_residual)},
+              {"momentum_chi2_per_bin", s.momentum_chi2_per_bin},
+              {"max_abs_residual_over_error", s.max_abs_residual_over_error},
+              {"friction_mean", s.friction_mean},
+              {"friction_mean_err", s.friction_mean_err},
+              {"modulation_measured", s.modulation_measured},
+              {"modulation_measured_err", s.modulation_measured_err},
+              {"inertial_number_min", s.inertial_min},
+              {"inertial_number_max", s.inertial_max},
+              {"plug", s.plug},
+              {"samples", s.samples},
+              {"units",
+               "bins of y/L_y; velocity_x in d/t_i; shear_rate in 1/t_i; stresses in P (tau = -sigma_yx, "
+               "the x-momentum flux through y-planes); body_force_density in P/d; err: standard errors"}};
 }
 
 json summary_json(const dem::ShearRun& run, const fs::path& dir, const dem::DiffusionObserver* diffusion,
-                  const dem::MixingObserver* mixing) {
+                  const dem::MixingObserver* mixing, const dem::ProfileObserver* profiles,
+                  const dem::LocalDiffusionObserver* local_diffusion) {
   const auto rheology = run.rheology();
   const auto& cell = run.cell();
   const auto& params = run.parameters();
@@ -109,7 +165,13 @@ json summary_json(const dem::ShearRun& run, const fs::path& dir, const dem::Diff
       {"neighbor_list_builds", cell.neighbor_list().builds()}};
   summary["units"] = "mu, phi, coordination dimensionless; sigma in P; lengths in d; times in t_i";
   if (diffusion) summary["diffusion"] = diffusion_json(diffusion->summary());
-  if (mixing) summary["mixing"] = mixing_json(mixing->series());
+  if (mixing) summary["mixing"] = mixing_json(*mixing);
+  if (local_diffusion && diffusion) {
+    const auto d = diffusion->summary();
+    summary["local_diffusion"] =
+        local_diffusion_json(local_diffusion->summary(d.fit_window_start, d.fit_window_end));
+  }
+  if (profiles) summary["profiles"] = profile_json(profiles->summary());
   summary["files"] = {{"results", "run.h5"}, {"paraview", "run.xmf"}, {"checkpoint", "checkpoint.h5"},
                       {"inputs", "inputs.json"}, {"directory", dir.string()}};
   return summary;
@@ -185,6 +247,8 @@ void remove_partial_files(const fs::path& dir, bool quiet) {
 struct ShearOptions {
   double inertial_number = 0, cohesion_number = 0, strain = 0, transient_strain = 0, checkpoint_every = 0;
   double barostat_time = 0, steps_per_contact_time = 0, stiffness_ratio = 0, skin = 0, preparation_time = 0;
+  double modulation = 0;
+  bool allow_plug = false;
   std::string grains, friction_cap, config, out, resume;
   std::uint64_t seed = 0;
   int threads = 0;
@@ -199,9 +263,10 @@ int run_shear(CLI::App& app, const ShearOptions& o) {
   dem::ShearCellParameters params;
   const fs::path dir = resuming ? fs::path(o.resume) : fs::path(o.out);
   if (resuming) {
-    for (const char* flag : {"-I", "-C", "--grains", "--strain", "--transient-strain", "--seed", "--config",
-                             "--friction-cap", "--barostat-time", "--steps-per-contact-time", "--stiffness-ratio",
-                             "--skin", "--preparation-time", "--checkpoint-every"})
+    for (const char* flag :
+         {"-I", "-C", "--grains", "--strain", "--transient-strain", "--seed", "--config", "--friction-cap",
+          "--barostat-time", "--steps-per-contact-time", "--stiffness-ratio", "--skin", "--preparation-time",
+          "--checkpoint-every", "--modulation", "--allow-plug"})
       if (app.count(flag)) throw std::invalid_argument(std::string(flag) + " cannot change a resumed run; it keeps its inputs.json");
     if (!fs::is_directory(dir)) throw std::invalid_argument("--resume: '" + dir.string() + "' is not a directory");
     if (fs::exists(dir / "summary.json")) {
@@ -236,6 +301,8 @@ int run_shear(CLI::App& app, const ShearOptions& o) {
     if (app.count("--steps-per-contact-time")) params.steps_per_contact_time = o.steps_per_contact_time;
     if (app.count("--stiffness-ratio")) params.stiffness_ratio = o.stiffness_ratio;
     if (app.count("--skin")) params.skin = o.skin;
+    if (app.count("--modulation")) params.modulation = o.modulation;
+    if (o.allow_plug) params.allow_plug = 1;
     if (app.count("--preparation-time")) params.preparation_time = o.preparation_time;
     if (app.count("--checkpoint-every")) params.checkpoint_strain = o.checkpoint_every;
   }
@@ -261,10 +328,18 @@ int run_shear(CLI::App& app, const ShearOptions& o) {
 
   auto diffusion_owner = std::make_unique<dem::DiffusionObserver>(params, dem::default_diffusion_settings(params));
   auto mixing_owner = std::make_unique<dem::MixingObserver>(dem::default_mixing_settings(params));
+  auto profiles_owner = std::make_unique<dem::ProfileObserver>(params, dem::default_profile_settings(params));
+  auto local_owner =
+      std::make_unique<dem::LocalDiffusionObserver>(params, dem::default_local_diffusion_settings(params));
   const auto* diffusion = diffusion_owner.get();
   const auto* mixing = mixing_owner.get();
+  const auto* profiles = profiles_owner.get();
+  auto* local_diffusion_ptr = local_owner.get();
+  const auto* local_diffusion = local_diffusion_ptr;
   run->add_observer(std::move(diffusion_owner));
   run->add_observer(std::move(mixing_owner));
+  run->add_observer(std::move(profiles_owner));
+  run->add_observer(std::move(local_owner));
 
   std::signal(SIGINT, request_stop);
   std::signal(SIGTERM, request_stop);
@@ -286,9 +361,13 @@ int run_shear(CLI::App& app, const ShearOptions& o) {
     return exit_failure;
   }
   run->save_checkpoint(dir / "checkpoint.h5");
+  {
+    const auto d = diffusion->summary();
+    local_diffusion_ptr->set_fit_window(d.fit_window_start, d.fit_window_end);
+  }
   run->write_results(dir / "run.h5");
   dem::write_grains_xdmf(dir / "run.xmf", "run.h5", run->cell().particles().size(), run->cell().time());
-  const json summary = summary_json(*run, dir, diffusion, mixing);
+  const json summary = summary_json(*run, dir, diffusion, mixing, profiles, local_diffusion);
   common::write_text_atomically(dir / "summary.json", summary.dump(2) + "\n");  // last: marks completion
 
   const auto& r = summary["rheology"];
@@ -309,7 +388,19 @@ int run_shear(CLI::App& app, const ShearOptions& o) {
   fmt::print("  speed           = {:.3g} particle-steps/s ({} steps, {:.1f} s, {} thread{})\n",
              perf["particle_steps_per_second"].get<double>(), perf["steps"].get<long long>(),
              perf["wall_seconds"].get<double>(), params.threads, params.threads > 1 ? "s" : "");
-  if (!r["homogeneous"].get<bool>())
+  if (params.modulation > 0.0) {
+    const auto& pr = summary["profiles"];
+    fmt::print("  modulation A    = {:.4f} ± {:.4f} measured (requested {}); I(y) = {:.3g}–{:.3g}\n",
+               pr["modulation_measured"].get<double>(), pr["modulation_measured_err"].get<double>(),
+               params.modulation, pr["inertial_number_min"].get<double>(),
+               pr["inertial_number_max"].get<double>());
+    fmt::print("  momentum balance dtau/dy = -b: chi2/bin = {:.2f}, largest |residual| = {:.1f} sigma\n",
+               pr["momentum_chi2_per_bin"].get<double>(), pr["max_abs_residual_over_error"].get<double>());
+    if (pr["plug"].get<bool>())
+      fmt::print("  WARNING: a plug: I(y) falls to {:.3g}, below the quasi-static bound somewhere\n",
+                 pr["inertial_number_min"].get<double>());
+  }
+  if (params.modulation == 0.0 && !r["homogeneous"].get<bool>())
     fmt::print("  WARNING: the shear is not homogeneous (local shear rate {:.2f}–{:.2f} × γ̇ across the cell, a shear "
                "band?); the diffusion and mixing analysis assume homogeneous shear\n",
                r["local_shear_rate_min"].get<double>(), r["local_shear_rate_max"].get<double>());
@@ -349,6 +440,14 @@ Subcommand add_shear_command(CLI::App& parent) {
   app->add_option("--skin", options->skin, "Verlet skin [d]")->default_val(defaults.skin);
   app->add_option("--preparation-time", options->preparation_time, "compression time at zero shear [t_i]")
       ->default_val(defaults.preparation_time);
+  app->add_option(
+         "--modulation", options->modulation,
+         "heterogeneous cell: body force f_x = m G sin(2πy/L_y) giving τ(y)/P = μ0 + A cos(2πy/L_y); "
+         "A = 0.07 at I = 0.1 gives I(y) ≈ 0.02–0.18")
+      ->default_val(defaults.modulation);
+  app->add_flag(
+      "--allow-plug", options->allow_plug,
+      "run a modulation that the local rheology predicts to stop the flow somewhere (reports the plug)");
   app->add_flag("--force", options->force, "overwrite a non-empty output directory");
   app->add_flag("--quiet", options->quiet, "no progress bar");
   return {app, [app, options] { return run_shear(*app, *options); }};

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "closure/diffusivity_law.hpp"
+#include "closure/paper_law.hpp"
 
 namespace granmix::closure {
 
@@ -48,8 +49,8 @@ std::string to_string(ExponentChoice choice);
 
 struct CalibratedLawParameters {
   // The paper's exponents (eq 8), used with ExponentChoice::paper_fixed.
-  static constexpr double paper_delta_v_exponent = 0.5;
-  static constexpr double paper_psi_exponent = 0.75;
+  static constexpr double paper_delta_v_exponent = paper::delta_v_exponent;
+  static constexpr double paper_psi_exponent = paper::psi_exponent;
 
   LinearInCohesion alpha;                            // δv prefactor α(C) [-]
   LinearInCohesion beta;                             // Ψ prefactor β(C) [-]

@@ -203,7 +203,7 @@ std::vector<double> periodic_erf_profile(std::size_t bins, double height, double
   return values.value;
 }
 
-MixingWidthFit fit_mixing_width(std::span<const double> red_fraction, double height) {
+MixingWidthFit fit_mixing_width(std::span<const double> red_fraction, double height, double lower_start) {
   constexpr std::size_t min_bins = 4;  // three parameters need more data points than that
   if (red_fraction.size() < min_bins)
     throw std::invalid_argument("mixing profile bins = " + std::to_string(red_fraction.size()) +
@@ -216,7 +216,8 @@ MixingWidthFit fit_mixing_width(std::span<const double> red_fraction, double hei
   MixingWidthFit best;
   best.rms_residual = std::numeric_limits<double>::infinity();
   for (double fraction : starting_width_fractions) {
-    const auto fit = fit_from(red_fraction, height, {std::log(fraction * height), 0.0, 0.5 * height});
+    const auto fit = fit_from(red_fraction, height,
+                              {std::log(fraction * height), lower_start, lower_start + 0.5 * height});
     if (fit.rms_residual < best.rms_residual) best = fit;
   }
   return best;

@@ -32,7 +32,10 @@ std::vector<double> periodic_erf_profile(std::size_t bins, double height, double
 // Least-squares fit (Levenberg–Marquardt on log σ, y_lo, y_hi) of the model to a red-fraction profile.
 // Throws std::invalid_argument for fewer than 4 bins, a non-positive height or values outside [0, 1]
 // by more than `profile_value_slack`.
-MixingWidthFit fit_mixing_width(std::span<const double> red_fraction, double height);
+// `lower_start` is where the fit looks for y_lo first (the red band of a colouring starts there and is
+// half the height wide; 0 for the paper's colouring).
+MixingWidthFit fit_mixing_width(std::span<const double> red_fraction, double height,
+                                double lower_start = 0.0);
 
 // Tolerance on red-fraction values outside [0, 1] (round-off of a solver, not data errors).
 inline constexpr double profile_value_slack = 1e-6;

@@ -38,6 +38,14 @@ MixingRecord read_record(const Hdf5File& file, const fs::path& dir) {
     throw std::invalid_argument(dir.string() + ": mixing records of inconsistent lengths");
   r.profiles = split_rows(file.read_doubles("mixing/profiles"), shape[0], shape[1]);
   if (r.strain.size() < 4) throw std::invalid_argument(dir.string() + ": fewer than 4 mixing records");
+  if (file.exists("mixing/colourings/sigma2")) {
+    const auto colourings = file.shape("mixing/colourings/sigma2");
+    if (colourings.size() != 2 || colourings[1] != r.strain.size())
+      throw std::invalid_argument(dir.string() + ": mixing/colourings/sigma2 does not match mixing/strain");
+    if (colourings[0] > 1)
+      r.colouring_sigma2 =
+          split_rows(file.read_doubles("mixing/colourings/sigma2"), colourings[0], colourings[1]);
+  }
   return r;
 }
 
@@ -135,6 +143,19 @@ MixingComparison compare_mixing(const DemMixing& dem, const ContinuumMixing& con
   const auto continuum_fit = fit_mixing_growth(times(continuum.record.strain), continuum.record.sigma2, t0, t1);
   out.D_mix_dem = dem_fit.diffusivity / g;
   out.D_mix_dem_err = dem_fit.diffusivity_err / g;
+  if (!dem.record.colouring_sigma2.empty()) {
+    // Independent colourings: the spread of their slopes is the error of the mean slope.
+    std::vector<double> d;
+    for (const auto& sigma2 : dem.record.colouring_sigma2)
+      d.push_back(fit_mixing_growth(times(dem.record.strain), sigma2, t0, t1).diffusivity / g);
+    double mean = 0.0, spread = 0.0;
+    for (double v : d) mean += v;
+    mean /= static_cast<double>(d.size());
+    for (double v : d) spread += (v - mean) * (v - mean);
+    out.D_mix_dem = mean;
+    out.D_mix_dem_err = std::sqrt(spread / static_cast<double>(d.size() - 1) / static_cast<double>(d.size()));
+    out.dem_colourings = static_cast<int>(d.size());
+  }
   out.D_mix_continuum = continuum_fit.diffusivity / g;
   out.relative_error = out.D_mix_continuum / out.D_mix_dem - 1.0;
   if (dem.D_einstein > 0) {

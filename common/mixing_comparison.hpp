@@ -17,6 +17,9 @@ struct MixingRecord {
   std::vector<std::vector<double>> profiles;  // red fraction over equal bins of y/L_y, per strain
   double shear_rate = 0.0;           // γ̇ [1/t_i]
   double height = 0.0;               // L_y [d]
+  // DEM runs average σ² over back-to-back colourings; each colouring's own σ²(t) at the same strains
+  // (empty for a continuum run, or a run of one colouring).
+  std::vector<std::vector<double>> colouring_sigma2;
 };
 
 struct DemMixing {
@@ -45,7 +48,10 @@ std::vector<double> rebin_profile(const std::vector<double>& cells, std::size_t 
 struct MixingComparison {
   double fickian_from_strain = 0.0;  // where the DEM MSD's local exponent stays below 1.1
   double window_start_strain = 0.0, window_end_strain = 0.0;  // fit window of D_mix
-  double D_mix_dem = 0.0, D_mix_dem_err = 0.0;  // [γ̇d²]
+  // [γ̇d²]: the mean over the DEM's colourings of each one's fitted D (error: their standard error), or
+  // the fit of the one colouring (error: from its sub-windows).
+  double D_mix_dem = 0.0, D_mix_dem_err = 0.0;
+  int dem_colourings = 1;
   double D_mix_continuum = 0.0;                 // [γ̇d²]
   double relative_error = 0.0;                  // D_mix_continuum / D_mix_dem − 1
   double D_einstein_dem = 0.0, D_einstein_dem_err = 0.0;  // [γ̇d²], from the DEM's MSD

@@ -9,5 +9,7 @@ granmix_add_library(dem
   correlator.cpp
   diffusion_analysis.cpp
   diffusion_observer.cpp
-  mixing_observer.cpp)
+  mixing_observer.cpp
+  profile_observer.cpp
+  local_diffusion_observer.cpp)
 target_link_libraries(granmix_dem PUBLIC granmix::common OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json PRIVATE fmt::fmt)

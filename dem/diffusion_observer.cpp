@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "closure/paper_law.hpp"
 #include "common/hdf5_file.hpp"
 #include "dem/diffusion_analysis.hpp"
 #include "dem/shear_cell.hpp"
@@ -11,9 +12,9 @@
 namespace granmix::dem {
 
 namespace {
-// Paper eq 8 and its fit β(C) ≈ 0.22 + 0.019C: only used to choose the sampling, never as a result.
+// Paper eq 8 (closure/paper_law.hpp): only used to choose the sampling, never as a result.
 double paper_psi_estimate(double inertial_number, double cohesion_number) {
-  return (0.22 + 0.019 * cohesion_number) * std::pow(inertial_number, -0.75);
+  return closure::paper::persistence_time(inertial_number, cohesion_number);
 }
 // Samples per estimated Ψ: resolves the VACF's decay (trapezoid error ≲ 1% of Ψ).
 constexpr double samples_per_psi = 50.0;

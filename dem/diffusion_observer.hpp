@@ -21,7 +21,7 @@ struct DiffusionSettings {
   std::int64_t expected_samples = 1;    // samples over the measurement, to assign blocks
 };
 
-// Sampling chosen from the paper's estimate of Ψ (eq 8, β ≈ 0.22 + 0.019C): Δ ≈ Ψ/50 so the VACF is
+// Sampling chosen from the paper's estimate of Ψ (eq 8, closure/paper_law.hpp): Δ ≈ Ψ/50 so the VACF is
 // resolved, lags up to max(5 strains, 40 Ψ) (but at most half the measured strain) for the MSD slope.
 DiffusionSettings default_diffusion_settings(const ShearCellParameters& params);
 

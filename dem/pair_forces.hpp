@@ -49,12 +49,14 @@ struct TouchingPairs {
   std::vector<double> overlap;                      // [d]
 };
 
-// Per-thread pair scratch, reused across steps.
+// Per-thread pair scratch, reused across steps: one TouchingPairs per grain block (thread), and one
+// more for the pairs that cross blocks. After a force evaluation it holds every contact's force.
 class PairLoopScratch {
  public:
-  void resize(int threads) { touching_.resize(static_cast<std::size_t>(threads)); }
-  int threads() const { return static_cast<int>(touching_.size()); }
-  TouchingPairs& touching(int t) { return touching_[static_cast<std::size_t>(t)]; }
+  void resize(int threads) { touching_.resize(static_cast<std::size_t>(threads) + 1); }
+  int threads() const { return static_cast<int>(touching_.size()) - 1; }
+  TouchingPairs& touching(int segment) { return touching_[static_cast<std::size_t>(segment)]; }
+  const TouchingPairs& touching(int segment) const { return touching_[static_cast<std::size_t>(segment)]; }
 
  private:
   std::vector<TouchingPairs> touching_;
@@ -214,7 +216,7 @@ ContactSums compute_contact_forces(const Law& law, Particles& p, const LeesEdwar
     block_pairs(omp_get_thread_num());
   }
   detail::pair_range(law, p, box, pairs, dt, pairs.segment_begin(blocks), pairs.segment_end(blocks),
-                     scratch.touching(0), p.fx.data(), p.fy.data(), p.torque.data(), block_sums.back());
+                     scratch.touching(blocks), p.fx.data(), p.fy.data(), p.torque.data(), block_sums.back());
   for (const auto& s : block_sums) sums.add(s);
   return sums;
 }

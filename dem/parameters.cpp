@@ -1,12 +1,13 @@
 #include "dem/parameters.hpp"
 
-#include "dem/particles.hpp"
-
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
+
+#include "dem/body_force.hpp"
+#include "dem/particles.hpp"
 
 namespace granmix::dem {
 
@@ -39,6 +40,19 @@ void ShearCellParameters::validate() const {
           0.5 * (diameter_min + diameter_max), "mean diameter (min+max)/2 = 1 (the unit of length)");
   require(inertial_number > 0.0 && inertial_number <= 1.0, "inertial_number", inertial_number, "(0, 1]");
   require(cohesion_number >= 0.0 && cohesion_number <= 100.0, "cohesion_number", cohesion_number, "[0, 100]");
+  require(std::isfinite(modulation) && modulation >= 0.0 && modulation <= 1.0, "modulation", modulation,
+          "[0, 1] (the stress ratio varies by ± modulation)");
+  require(allow_plug == 0 || allow_plug == 1, "allow_plug", allow_plug, "0 or 1");
+  if (modulation > 0.0 && allow_plug == 0 && modulation >= max_flowing_modulation(inertial_number)) {
+    std::ostringstream message;
+    message << "modulation = " << modulation << " stops the flow somewhere at I = " << inertial_number
+            << ": mu(I) = mu_s + " << rheology_estimate_friction_slope << " I predicts I(y) down to "
+            << predicted_min_inertial_number(inertial_number, modulation) << ", below the quasi-static bound "
+            << quasi_static_inertial_number << " (a plug); valid: modulation < "
+            << max_flowing_modulation(inertial_number)
+            << ", or allow_plug = 1 (--allow-plug) to run it anyway";
+    throw std::invalid_argument(message.str());
+  }
   require(normal_stiffness >= 1e2 && normal_stiffness <= 1e8, "normal_stiffness", normal_stiffness,
           "[1e2, 1e8] (k_n/(Pd))");
   require(stiffness_ratio > 0.0 && stiffness_ratio <= 1.0, "stiffness_ratio", stiffness_ratio, "(0, 1] (k_t/k_n)");

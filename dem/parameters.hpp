@@ -17,6 +17,10 @@ struct ShearCellParameters {
   // Control numbers (paper eq 2).
   double inertial_number = 0.1;   // I = γ̇ t_i
   double cohesion_number = 0.0;   // C = f0/(Pd²)
+  // Heterogeneous cell (body_force.hpp): stress modulation A in τ(y)/P = μ0 + A cos(2πy/L_y) from the
+  // body force f_x = m G sin(2πy/L_y); 0 is the homogeneous cell of the paper.
+  double modulation = 0.0;
+  int allow_plug = 0;  // 1: run a modulation predicted to stop the flow somewhere (and report the plug)
   // Contact law.
   double normal_stiffness = 1e4;  // k_n/(Pd)
   double stiffness_ratio = 0.5;   // k_t/k_n

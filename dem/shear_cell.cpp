@@ -8,6 +8,7 @@
 #include <type_traits>
 
 #include "common/hdf5_file.hpp"
+#include "dem/body_force.hpp"
 #include "dem/breakdown.hpp"
 #include "dem/packing.hpp"
 
@@ -40,6 +41,8 @@ ShearCell::ShearCell(const ShearCellParameters& params, Particles particles, Lee
     box_ = box;
   }
   for (double r : particles_.radius) grain_area_ += std::numbers::pi * r * r;
+  body_force_per_mass_ = dem::body_force_per_mass(params_.modulation, box_.length_x, grain_area_);
+  body_sine_.assign(particles_.size(), 0.0);
   pair_scratch_.resize(params_.threads);
   drift_x_.assign(particles_.size(), 0.0);
   drift_y_.assign(particles_.size(), 0.0);
@@ -49,7 +52,15 @@ ShearCell::ShearCell(const ShearCellParameters& params, Particles particles, Lee
 
 void ShearCell::start_shearing() {
   box_.shear_rate = derived_.shear_rate;
-  for (std::size_t i = 0; i < particles_.size(); ++i) particles_.vx[i] += box_.streaming_velocity(particles_.y[i]);
+  // With a modulated body force the steady profile is not linear: start from the local-rheology
+  // estimate γ̇(y) ≈ γ̇ + (A/b) cos(2πy/L_y) (body_force.hpp), v_x = γ̇(y − L_y/2) + (A/b) sin(2πy/L_y)/k,
+  // so the transient does not have to build it by momentum diffusion over the whole height (a time
+  // ~ (L_y/2π)²/ν, 6 strains at L_y = 100 d).
+  const double wavenumber = 2.0 * std::numbers::pi / box_.length_y;
+  const double extra_rate = params_.modulation / rheology_estimate_friction_slope;  // [1/t_i], t_i = 1
+  for (std::size_t i = 0; i < particles_.size(); ++i)
+    particles_.vx[i] += box_.streaming_velocity(particles_.y[i]) +
+                        extra_rate * std::sin(wavenumber * particles_.y[i]) / wavenumber;
 }
 
 bool ShearCell::list_needs_rebuild() const {
@@ -106,6 +117,36 @@ void ShearCell::rebuild_list() {
 void ShearCell::compute_forces() {
   last_contacts_ = compute_contact_forces(law_, particles_, box_, neighbor_list_.pairs(), derived_.time_step,
                                           pair_scratch_);
+  if (body_force_per_mass_ != 0.0) add_body_force();
+}
+
+void ShearCell::add_body_force() {
+  // f_x = m G [sin(2πy/L_y) − s̄] (body_force.hpp); the mass-weighted mean s̄ makes the net force zero.
+  auto& p = particles_;
+  const std::size_t n = p.size();
+  const double* y = p.y.data();
+  const double* inv_mass = p.inv_mass.data();
+  double* sine = body_sine_.data();
+  const double wavenumber = 2.0 * std::numbers::pi / box_.length_y;
+  double mass_sine = 0.0, mass = 0.0;
+#pragma omp simd reduction(+ : mass_sine, mass)
+  for (std::size_t i = 0; i < n; ++i) {
+    sine[i] = periodic_sine(wavenumber * y[i]);
+    mass_sine += sine[i] / inv_mass[i];
+    mass += 1.0 / inv_mass[i];
+  }
+  mean_body_sine_ = mass_sine / mass;
+  const double g = body_force_per_mass_, mean = mean_body_sine_;
+  double* fx = p.fx.data();
+#pragma omp simd
+  for (std::size_t i = 0; i < n; ++i) fx[i] += g * (sine[i] - mean) / inv_mass[i];
+}
+
+double ShearCell::body_force_x(std::size_t slot) const {
+  if (body_force_per_mass_ == 0.0) return 0.0;
+  const double wavenumber = 2.0 * std::numbers::pi / box_.length_y;
+  return body_force_per_mass_ * (periodic_sine(wavenumber * particles_.y[slot]) - mean_body_sine_) /
+         particles_.inv_mass[slot];
 }
 
 namespace {
@@ -365,6 +406,7 @@ void ShearCell::for_each_state_value(Cell& cell, F&& f) {
   // Summed when the cell was made; saved rather than summed again in the (re-sorted) storage order,
   // whose different round-off would change φ in its last digit after a restart.
   f("grain_area", cell.grain_area_);
+  f("mean_body_sine", cell.mean_body_sine_);
 }
 
 void ShearCell::save(common::Hdf5File& file, const std::string& group) const {
@@ -385,6 +427,69 @@ void ShearCell::save(common::Hdf5File& file, const std::string& group) const {
   });
   file.set_attribute(group, "list_range", neighbor_list_.list_range());
   file.set_attribute(group, "list_builds", neighbor_list_.builds());
+  // The contacts of the last force evaluation, which observers read between steps (a sample taken at
+  // once after a restart, at a phase boundary, needs them): as grain-slot pairs with the force on the
+  // second grain, so they survive a restart with another thread count.
+  std::vector<std::int64_t> contact_first, contact_second;
+  std::vector<double> contact_fx, contact_fy;
+  for_each_contact([&](std::uint32_t i, std::uint32_t j, double fx, double fy) {
+    contact_first.push_back(i);
+    contact_second.push_back(j);
+    contact_fx.push_back(fx);
+    contact_fy.push_back(fy);
+  });
+  file.write(group + "/contacts/first", contact_first);
+  file.write(group + "/contacts/second", contact_second);
+  file.write(group + "/contacts/force_x", contact_fx);
+  file.write(group + "/contacts/force_y", contact_fy);
+}
+
+void ShearCell::restore_contacts(const common::Hdf5File& file, const std::string& group) {
+  const auto first = file.read_int64(group + "/contacts/first");
+  const auto second = file.read_int64(group + "/contacts/second");
+  const auto fx = file.read_doubles(group + "/contacts/force_x");
+  const auto fy = file.read_doubles(group + "/contacts/force_y");
+  if (second.size() != first.size() || fx.size() != first.size() || fy.size() != first.size())
+    throw std::runtime_error("checkpoint " + file.path().string() +
+                             " is damaged: contact arrays differ in length");
+  // Each contact's pair in the restored list: segments are sorted by (first, second).
+  const auto& pairs = neighbor_list_.pairs();
+  const int segments = pairs.blocks() + 1;
+  std::vector<std::vector<std::pair<std::uint32_t, std::size_t>>> found(static_cast<std::size_t>(segments));
+  for (std::size_t c = 0; c < first.size(); ++c) {
+    const auto key = std::pair{static_cast<std::uint32_t>(first[c]), static_cast<std::uint32_t>(second[c])};
+    bool located = false;
+    for (int s = 0; s < segments && !located; ++s) {
+      std::size_t lo = pairs.segment_begin(s), hi = pairs.segment_end(s);
+      while (lo < hi) {
+        const std::size_t mid = lo + (hi - lo) / 2;
+        if (std::pair{pairs.first[mid], pairs.second[mid]} < key)
+          lo = mid + 1;
+        else
+          hi = mid;
+      }
+      if (lo < pairs.segment_end(s) && pairs.first[lo] == key.first && pairs.second[lo] == key.second) {
+        found[static_cast<std::size_t>(s)].emplace_back(static_cast<std::uint32_t>(lo), c);
+        located = true;
+      }
+    }
+    if (!located)
+      throw std::runtime_error("checkpoint " + file.path().string() +
+                               " is damaged: a contact is not in the pair list");
+  }
+  for (int s = 0; s < segments; ++s) {
+    auto& list = found[static_cast<std::size_t>(s)];
+    std::sort(list.begin(), list.end());  // pair order, as the pair loop produces it
+    auto& touching = pair_scratch_.touching(s);
+    touching.indices.clear();
+    touching.force_x.clear();
+    touching.force_y.clear();
+    for (const auto& [k, c] : list) {
+      touching.indices.push_back(k);
+      touching.force_x.push_back(fx[c]);
+      touching.force_y.push_back(fy[c]);
+    }
+  }
 }
 
 void ShearCell::load(const common::Hdf5File& file, const std::string& group) {
@@ -461,7 +566,10 @@ void ShearCell::load(const common::Hdf5File& file, const std::string& group) {
     refuse("cell width " + std::to_string(box_.length_x) + ", the parameters give " + std::to_string(derived_.length_x));
   if (!(std::abs(box_.shear_offset) <= box_.length_x) || !(box_.length_y > 0.0)) refuse("cell offset or height");
   neighbor_list_.restore(std::move(pairs), list_range, file.read_int64_attribute(group, "list_builds"), n);
+  body_force_per_mass_ = dem::body_force_per_mass(params_.modulation, box_.length_x, grain_area_);
+  body_sine_.assign(n, 0.0);
   pair_scratch_.resize(params_.threads);
+  restore_contacts(file, group);
   check_sanity();
 }
 

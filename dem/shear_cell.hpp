@@ -85,6 +85,25 @@ class ShearCell {
   // Physical sanity after a step (third error tier): throws PhysicalBreakdown naming the grain.
   void check_sanity() const;
 
+  // The modulated body force (body_force.hpp): G [d/t_i²] (0 without modulation) and the force on the
+  // grain in `slot` at the last force evaluation [Pd²].
+  double body_force_per_mass() const { return body_force_per_mass_; }
+  double body_force_x(std::size_t slot) const;
+
+  // Calls f(first_slot, second_slot, fx, fy) for every contact of the last force evaluation, with the
+  // force on the second grain [Pd²] (the first feels −f).
+  template <typename F>
+  void for_each_contact(F&& f) const {
+    const auto& pairs = neighbor_list_.pairs();
+    for (int t = 0; t <= pair_scratch_.threads(); ++t) {
+      const auto& touching = pair_scratch_.touching(t);
+      for (std::size_t c = 0; c < touching.indices.size(); ++c) {
+        const auto k = touching.indices[c];
+        f(pairs.first[k], pairs.second[k], touching.force_x[c], touching.force_y[c]);
+      }
+    }
+  }
+
  private:
   void compute_forces();
   template <typename Cell, typename F>
@@ -96,6 +115,8 @@ class ShearCell {
   bool list_needs_rebuild() const;
   void rebuild_list();
   void reorder_grains();
+  void add_body_force();
+  void restore_contacts(const common::Hdf5File& file, const std::string& group);
 
   ShearCellParameters params_;
   DerivedQuantities derived_;
@@ -119,6 +140,9 @@ class ShearCell {
   std::int64_t builds_since_reorder_ = 0;
   std::vector<std::uint32_t> reorder_scratch_, cell_of_slot_;
   std::vector<double> permute_scratch_;
+  double body_force_per_mass_ = 0.0;  // G [d/t_i²]
+  double mean_body_sine_ = 0.0;       // s̄ of the last force evaluation
+  std::vector<double> body_sine_;     // sin(2πy/L_y) per slot, scratch
 };
 
 }  // namespace granmix::dem

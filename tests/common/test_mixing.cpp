@@ -44,6 +44,19 @@ TEST(MixingWidth, RecoversSigmaSquaredFromNoisyShiftedProfiles) {
   }
 }
 
+// A colouring whose red band starts elsewhere (the shifted phases of the DEM's colourings) is fitted
+// as well when the fit is told where the band starts.
+TEST(MixingWidth, RecoversShiftedColourings) {
+  const double height = 41.3;
+  for (double start : {0.125 * height, 0.3 * height}) {
+    const auto profile = periodic_erf_profile(40, height, 2.5, start, start + 0.5 * height);
+    const auto fit = fit_mixing_width(profile, height, start);
+    EXPECT_NEAR(fit.sigma2, 6.25, exact_sigma2_relative_tolerance * 6.25) << start;
+    EXPECT_NEAR(fit.lower_interface, start, 1e-6) << start;
+    EXPECT_TRUE(fit.converged);
+  }
+}
+
 TEST(MixingWidth, MixingIndexLimits) {
   const auto unmixed = periodic_erf_profile(50, 1.0, 0.0, 0.0, 0.5);
   EXPECT_NEAR(variance_mixing_index(unmixed, 0.25), 0.0, 1e-15);

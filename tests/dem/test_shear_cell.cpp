@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <numeric>
+#include <tuple>
 
 #include "common/hdf5_file.hpp"
 #include "dem/diffusion_observer.hpp"
@@ -175,6 +176,13 @@ TEST(ShearCell, CheckpointRestartIsBitIdentical) {
     granmix::common::Hdf5File file(path, granmix::common::Hdf5File::Mode::create_truncate);
     reference.save(file, "cell");
   }
+  // Observers read the last force evaluation's contacts between steps: a restored cell has them too.
+  using Contact = std::tuple<std::uint32_t, std::uint32_t, double, double>;
+  std::vector<Contact> contacts_at_save;
+  reference.for_each_contact([&](std::uint32_t i, std::uint32_t j, double fx, double fy) {
+    contacts_at_save.emplace_back(i, j, fx, fy);
+  });
+  ASSERT_GT(contacts_at_save.size(), 10u);
   reference.run(1500);
 
   ShearCell restored(params);
@@ -182,6 +190,11 @@ TEST(ShearCell, CheckpointRestartIsBitIdentical) {
     granmix::common::Hdf5File file(path, granmix::common::Hdf5File::Mode::read_only);
     restored.load(file, "cell");
   }
+  std::vector<Contact> contacts_restored;
+  restored.for_each_contact([&](std::uint32_t i, std::uint32_t j, double fx, double fy) {
+    contacts_restored.emplace_back(i, j, fx, fy);
+  });
+  EXPECT_EQ(contacts_restored, contacts_at_save);
   restored.run(1500);
   EXPECT_EQ(restored.particles().x, reference.particles().x);
   EXPECT_EQ(restored.particles().y, reference.particles().y);
