@@ -33,6 +33,10 @@ void validate_case(const CaseMeasurement& c) {
   require_positive_measurement(c, "diffusion.D_einstein", c.d_einstein);
   require_positive_measurement(c, "diffusion.D_einstein_err", c.d_einstein_err);
   require_positive_measurement(c, "box.Ly", c.length_y);
+  require_positive_measurement(c, "rheology.mu", c.friction);
+  require_positive_measurement(c, "rheology.mu_err", c.friction_err);
+  require_positive_measurement(c, "rheology.phi", c.packing_fraction);
+  require_positive_measurement(c, "rheology.phi_err", c.packing_fraction_err);
 }
 
 // The fits that the bootstrap repeats on every resample.
@@ -230,6 +234,15 @@ Calibration calibrate(std::vector<CaseMeasurement> cases, const CalibrationOptio
   boot.beta0_free = percentile_interval(b0f, conf);
   boot.beta1_free = percentile_interval(b1f, conf);
   boot.bagnold_b = percentile_interval(bag, conf);
+  std::vector<RheologyObservation> rheology_points;
+  for (const auto& c : cases)
+    rheology_points.push_back({c.inertial_number, c.cohesion_number, c.friction, c.friction_err,
+                               c.packing_fraction, c.packing_fraction_err});
+  try {
+    out.rheology = fit_rheology(rheology_points, out.range);
+  } catch (const std::invalid_argument& e) {
+    out.rheology_note = e.what();
+  }
   out.cases = std::move(cases);
   return out;
 }

@@ -13,6 +13,7 @@
 
 #include "closure/calibrated_law.hpp"
 #include "closure/fits.hpp"
+#include "closure/rheology.hpp"
 
 namespace granmix::closure {
 
@@ -35,6 +36,10 @@ struct CaseMeasurement {
   double d_einstein_err = 0.0;
   double d_green_kubo = 0.0;  // D_green_kubo/(γ̇d²) (eq 7); δv²Ψ/(γ̇d²) = (δv/γ̇d)² · I · Ψ/t_i
   double d_green_kubo_err = 0.0;
+  double friction = 0.0;  // μ = τ/P (summary rheology.mu)
+  double friction_err = 0.0;
+  double packing_fraction = 0.0;  // φ
+  double packing_fraction_err = 0.0;
 };
 
 struct CalibrationOptions {
@@ -85,6 +90,10 @@ struct Calibration {
   CalibrationCell cell;
   BootstrapIntervals bootstrap;
   CalibrationOptions options;
+  // μ(I, C) and φ(I, C) of the same cases (rheology.hpp); empty when the cases cannot constrain it
+  // (fewer than 7, or fewer than 3 distinct I), and then `rheology_note` says why.
+  std::optional<RheologyFit> rheology;
+  std::string rheology_note;
 
   // The law with the paper's exponents (α, β lines) or the free ones (α_free, β_free, a, b).
   CalibratedLawParameters law(ExponentChoice choice) const;

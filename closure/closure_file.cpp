@@ -171,6 +171,29 @@ std::string closure_json_text(const Calibration& c, const std::vector<std::strin
     levels.push_back(entry);
   }
   doc["per_cohesion"] = levels;
+  if (c.rheology) {
+    const auto& law = c.rheology->law;
+    auto coefficient = [](const LinearInCohesion& k) {
+      return json{{"c0", k.intercept}, {"c0_err", k.intercept_err}, {"c1", k.slope}, {"c1_err", k.slope_err}};
+    };
+    doc["rheology"] = {
+        {"friction",
+         {{"form", "mu(I, C) = mu_s + (mu_2 - mu_s) / (1 + I0 / I), each coefficient c0 + c1 C"},
+          {"mu_s", coefficient(law.friction_static)},
+          {"mu_2", coefficient(law.friction_limit)},
+          {"I0", coefficient(law.inertial_scale)},
+          {"reduced_chi2", finite_or_null(c.rheology->friction_quality.reduced_chi_square())}}},
+        {"packing_fraction",
+         {{"form", "phi(I, C) = phi_0 - phi_1 I, each coefficient c0 + c1 C"},
+          {"phi_0", coefficient(law.packing_dense)},
+          {"phi_1", coefficient(law.packing_slope)},
+          {"reduced_chi2", finite_or_null(c.rheology->packing_quality.reduced_chi_square())}}},
+        {"note",
+         "steady homogeneous shear of the calibration cases; errors scaled by sqrt(reduced chi2) when > 1"}};
+  } else {
+    doc["rheology"] = nullptr;
+    doc["rheology_note"] = c.rheology_note;
+  }
   doc["range"] = {{"I_min", c.range.inertial_min},
                   {"I_max", c.range.inertial_max},
                   {"C_min", c.range.cohesion_min},
@@ -199,7 +222,11 @@ std::string closure_json_text(const Calibration& c, const std::vector<std::strin
                      {"D_einstein", m.d_einstein},
                      {"D_einstein_err", m.d_einstein_err},
                      {"D_green_kubo", m.d_green_kubo},
-                     {"D_green_kubo_err", m.d_green_kubo_err}});
+                     {"D_green_kubo_err", m.d_green_kubo_err},
+                     {"mu", m.friction},
+                     {"mu_err", m.friction_err},
+                     {"phi", m.packing_fraction},
+                     {"phi_err", m.packing_fraction_err}});
   doc["cases"] = cases;
   doc["fit"] = {{"method",
                  "weighted least squares in log-log; errors from the covariance, scaled by "
@@ -218,6 +245,38 @@ std::string closure_json_text(const Calibration& c, const std::vector<std::strin
 CalibratedLawParameters load_calibrated_law(const fs::path& path, ExponentChoice choice) {
   const json doc = parse_file(path);
   return read_calibrated(Reader{path}, doc, choice);
+}
+
+RheologyLaw load_rheology(const fs::path& path) {
+  const json doc = parse_file(path);
+  const Reader r{path};
+  if (!doc.is_object() || !doc.contains("rheology") || doc.at("rheology").is_null())
+    throw std::invalid_argument(path.string() +
+                                " has no rheology (mu(I, C), phi(I, C)), which the predictive "
+                                "path needs; refit the calibration with: granmix calibrate --fit-only DIR");
+  const json& block = doc.at("rheology");
+  auto line = [&](const char* group, const char* key) {
+    const json& g = r.child(block, "rheology", group);
+    const std::string parent = std::string("rheology.") + group + "." + key;
+    const json& k = r.child(g, std::string("rheology.") + group, key);
+    return LinearInCohesion{r.finite(k, parent, "c0"), r.finite(k, parent, "c0_err"),
+                            r.finite(k, parent, "c1"), r.finite(k, parent, "c1_err")};
+  };
+  RheologyLaw law;
+  law.friction_static = line("friction", "mu_s");
+  law.friction_limit = line("friction", "mu_2");
+  law.inertial_scale = line("friction", "I0");
+  law.packing_dense = line("packing_fraction", "phi_0");
+  law.packing_slope = line("packing_fraction", "phi_1");
+  const json& range = r.child(doc, "", "range");
+  law.range = {r.finite(range, "range", "I_min"), r.finite(range, "range", "I_max"),
+               r.finite(range, "range", "C_min"), r.finite(range, "range", "C_max")};
+  try {
+    law.validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(path.string() + ": " + e.what());
+  }
+  return law;
 }
 
 std::unique_ptr<DiffusivityLaw> load_closure(const fs::path& path, ClosureLawChoice choice) {
@@ -285,6 +344,11 @@ CaseMeasurement read_case_summary(const fs::path& summary_json, const std::strin
   m.d_einstein_err = r.finite(diffusion, d, "D_einstein_err");
   m.d_green_kubo = r.finite(diffusion, d, "D_green_kubo");
   m.d_green_kubo_err = r.finite(diffusion, d, "D_green_kubo_err");
+  const json& rheology = r.child(doc, "", "rheology");
+  m.friction = r.finite(rheology, "rheology", "mu");
+  m.friction_err = r.finite(rheology, "rheology", "mu_err");
+  m.packing_fraction = r.finite(rheology, "rheology", "phi");
+  m.packing_fraction_err = r.finite(rheology, "rheology", "phi_err");
   return m;
 }
 

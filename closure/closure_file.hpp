@@ -11,6 +11,7 @@
 
 #include "closure/calibration.hpp"
 #include "closure/diffusivity_law.hpp"
+#include "closure/rheology.hpp"
 
 namespace granmix::closure {
 
@@ -36,6 +37,11 @@ std::unique_ptr<DiffusivityLaw> load_closure(
 
 // The calibrated law's parameters from a calibration's closure.json (same errors as load_closure).
 CalibratedLawParameters load_calibrated_law(const std::filesystem::path& path, ExponentChoice choice);
+
+// The rheology μ(I, C), φ(I, C) a calibration's closure.json carries (rheology.hpp). Throws
+// std::invalid_argument naming the file when it has none (calibrated by an older granmix: refit with
+// `granmix calibrate --fit-only DIR`) or a bad coefficient.
+RheologyLaw load_rheology(const std::filesystem::path& path);
 
 // Reads one `granmix shear` summary.json into a measurement. Throws std::invalid_argument naming the
 // file and the first missing or non-finite key (a summary without the `diffusion` block is incomplete).

@@ -6,6 +6,7 @@ target_link_libraries(test_closure PRIVATE GTest::gtest_main)
 # `granmix shear` (also under mpirun with 2 ranks).
 add_executable(fake_shear fake_shear.cpp)
 target_link_libraries(fake_shear PRIVATE nlohmann_json::nlohmann_json)
+target_include_directories(fake_shear PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
 granmix_add_test(test_calibrate_sweep LIBS nlohmann_json::nlohmann_json SOURCES test_calibrate_sweep.cpp)
 target_link_libraries(test_calibrate_sweep PRIVATE GTest::gtest_main)
 target_compile_definitions(test_calibrate_sweep PRIVATE GRANMIX_EXECUTABLE="$<TARGET_FILE:granmix>"

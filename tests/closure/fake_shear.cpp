@@ -15,6 +15,8 @@
 #include <sstream>
 #include <string>
 
+#include "synthetic_sweep.hpp"
+
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -102,10 +104,17 @@ int main(int argc, char** argv) {
   const double psi = noisy((beta0 + beta1 * cohesion) * std::pow(inertial, -psi_exponent));
   const double green_kubo = delta_v * delta_v * inertial * psi;  // D/(γ̇d²)
   const double einstein = noisy(green_kubo);
+  const granmix::closure::testing::TrueRheology rheology;
   json summary = {
       {"inputs",
        {{"parameters", parameters}, {"box", {{"Lx", gx * 1.0}, {"Ly", gy * 1.05 + cohesion * 0.01}}}}},
-      {"rheology", {{"mu", 0.3}}},
+      {"rheology",
+       {{"mu", rheology.friction(inertial, cohesion)},
+        {"mu_err", granmix::closure::testing::TrueRheology::friction_relative_error *
+                       rheology.friction(inertial, cohesion)},
+        {"phi", rheology.packing_fraction(inertial, cohesion)},
+        {"phi_err", granmix::closure::testing::TrueRheology::packing_relative_error *
+                        rheology.packing_fraction(inertial, cohesion)}}},
       {"diffusion",
        {{"delta_v", delta_v},
         {"delta_v_err", relative_error * delta_v},

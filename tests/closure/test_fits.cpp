@@ -195,3 +195,44 @@ TEST(Calibration, RefusesMixedCellsAndSingleCohesionLevel) {
 
 }  // namespace
 }  // namespace granmix::closure
+
+namespace granmix::closure {
+
+// The rheology fit recovers a known μ(I, C), φ(I, C) from a noisy sweep within its stated errors, and
+// its inverse gives back I.
+TEST(Rheology, FitRecoversKnownRheologyWithinErrors) {
+  constexpr double sigmas = 4.0;  // each coefficient within 4 standard errors (p ≈ 6e-5 per coefficient)
+  std::mt19937_64 rng(11);
+  const granmix::closure::testing::TrueRheology truth;
+  namespace synthetic = granmix::closure::testing;
+  const auto cases = synthetic::synthetic_sweep(synthetic::TrueLaw{}, synthetic::SweepDesign{}, rng, truth);
+  std::vector<RheologyObservation> points;
+  for (const auto& c : cases)
+    points.push_back({c.inertial_number, c.cohesion_number, c.friction, c.friction_err, c.packing_fraction,
+                      c.packing_fraction_err});
+  const auto fit = fit_rheology(points, {0.02, 0.5, 0.0, 10.0});
+  const auto& law = fit.law;
+  auto expect = [&](const LinearInCohesion& k, double c0, double c1, const char* name) {
+    EXPECT_NEAR(k.intercept, c0, sigmas * k.intercept_err) << name;
+    EXPECT_NEAR(k.slope, c1, sigmas * k.slope_err) << name;
+    EXPECT_GT(k.intercept_err, 0.0) << name;
+  };
+  expect(law.friction_static, truth.mu_s0, truth.mu_s1, "mu_s");
+  expect(law.friction_limit, truth.mu_20, truth.mu_21, "mu_2");
+  expect(law.inertial_scale, truth.i0_0, truth.i0_1, "I0");
+  expect(law.packing_dense, truth.phi_00, truth.phi_01, "phi_0");
+  expect(law.packing_slope, truth.phi_10, truth.phi_11, "phi_1");
+  EXPECT_LT(fit.friction_quality.reduced_chi_square(), 2.0);  // honest errors: χ²/ν ≈ 1
+  for (double i : {0.01, 0.07, 0.3})
+    for (double c : {0.0, 4.0}) {
+      const auto back = law.inertial_number(law.friction(i, c), c);
+      ASSERT_TRUE(back.has_value());
+      EXPECT_NEAR(*back, i, 1e-12 * i);
+    }
+  EXPECT_FALSE(
+      law.inertial_number(law.friction_static.at(2.0) - 1e-3, 2.0).has_value());  // below yield: a plug
+  std::vector<RheologyObservation> too_few(points.begin(), points.begin() + 5);
+  EXPECT_THROW(fit_rheology(too_few, {0.02, 0.5, 0.0, 10.0}), std::invalid_argument);
+}
+
+}  // namespace granmix::closure
