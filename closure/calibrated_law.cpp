@@ -19,11 +19,6 @@ void require_finite(const std::string& key, double value) {
 
 }  // namespace
 
-bool CalibrationRange::contains(double inertial_number, double cohesion_number) const {
-  return inertial_number >= inertial_min && inertial_number <= inertial_max &&
-         cohesion_number >= cohesion_min && cohesion_number <= cohesion_max;
-}
-
 void CalibrationRange::validate() const {
   for (const auto& [key, value] :
        {std::pair{"range.I_min", inertial_min}, std::pair{"range.I_max", inertial_max},
@@ -124,15 +119,29 @@ ClusterLawValues CalibratedDiffusivity::evaluate(const LocalFlowState& state) co
   v.persistence_time = beta * inertial_time * std::pow(inertial, -parameters_.psi_exponent);  // eq 8
   v.cluster_size = v.velocity_fluctuation / state.shear_rate;                                 // eq 9
   v.cluster_lifetime = v.persistence_time;                                                    // eq 9
-  // eq 10 written as D = d²γ̇ α²β I^(1−2a−b), which equals δv²Ψ since γ̇ t_i = I.
-  v.diffusivity = d * d * state.shear_rate * alpha * alpha * beta *
-                  std::pow(inertial, 1.0 - 2.0 * parameters_.delta_v_exponent - parameters_.psi_exponent);
+  v.diffusivity =
+      eq10_diffusivity(d * d * state.shear_rate, alpha, beta, std::pow(inertial, diffusivity_exponent()));
   v.inside_calibrated_range = parameters_.range.contains(inertial, cohesion);
   return v;
 }
 
 double CalibratedDiffusivity::diffusivity(const LocalFlowState& state) const {
   return evaluate(state).diffusivity;
+}
+
+double CalibratedDiffusivity::diffusivity_at(double inertial_number, double cohesion_number) const {
+  const double alpha = parameters_.alpha.at(cohesion_number);
+  const double beta = parameters_.beta.at(cohesion_number);
+  // Exactly the points evaluate() refuses go through it, for its messages.
+  if (!(inertial_number > 0.0) || !std::isfinite(inertial_number) || !(cohesion_number >= 0.0) ||
+      !std::isfinite(cohesion_number) || !(alpha > 0.0) || !(beta > 0.0)) {
+    LocalFlowState state;
+    state.shear_rate = inertial_number;
+    state.cohesion_number = cohesion_number;
+    return evaluate(state).diffusivity;
+  }
+  // d = 1, γ̇ = I: d²γ̇ = I exactly, so the value is bit for bit that of diffusivity().
+  return eq10_diffusivity(inertial_number, alpha, beta, std::pow(inertial_number, diffusivity_exponent()));
 }
 
 std::string CalibratedDiffusivity::name() const {

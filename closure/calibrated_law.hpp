@@ -27,7 +27,10 @@ struct CalibrationRange {
   double inertial_max = 0.0;
   double cohesion_min = 0.0;
   double cohesion_max = 0.0;
-  bool contains(double inertial_number, double cohesion_number) const;
+  bool contains(double inertial_number, double cohesion_number) const {  // inline: array loops vectorise it
+    return inertial_number >= inertial_min && inertial_number <= inertial_max &&
+           cohesion_number >= cohesion_min && cohesion_number <= cohesion_max;
+  }
   void validate() const;  // 0 < I_min ≤ I_max, 0 ≤ C_min ≤ C_max, all finite
 };
 
@@ -75,6 +78,12 @@ struct ClusterLawValues {
   bool inside_calibrated_range = true;  // (I, C) inside CalibrationRange
 };
 
+// eq 10 written as D = d²γ̇ α²β I^(1−2a−b), given scale = d²γ̇ and power = I^(1−2a−b); it equals δv²Ψ
+// since γ̇ t_i = I. The one place the product is written, for the law and for array evaluations of it.
+inline double eq10_diffusivity(double scale, double alpha, double beta, double power) {
+  return scale * alpha * alpha * beta * power;
+}
+
 class CalibratedDiffusivity final : public DiffusivityLaw {
  public:
   explicit CalibratedDiffusivity(CalibratedLawParameters parameters);
@@ -82,6 +91,13 @@ class CalibratedDiffusivity final : public DiffusivityLaw {
   // D [d²/t_i], eq 10. Throws std::invalid_argument for I ≤ 0 or C < 0 (or an invalid state).
   double diffusivity(const LocalFlowState& state) const override;
   std::string name() const override;
+  // D [d²/t_i] at (I, C) in DEM units (d = ρ = P = 1, so γ̇ = I): the value and the errors of diffusivity()
+  // for that state, at one pow instead of evaluate()'s three (for many points: the Python package).
+  double diffusivity_at(double inertial_number, double cohesion_number) const;
+  // 1 − 2a − b, the exponent of I in D/(d²γ̇) (eq 10).
+  double diffusivity_exponent() const {
+    return 1.0 - 2.0 * parameters_.delta_v_exponent - parameters_.psi_exponent;
+  }
 
   // All of δv, Ψ, ℓ, T, D and the range flag at once.
   ClusterLawValues evaluate(const LocalFlowState& state) const;

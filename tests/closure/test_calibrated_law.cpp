@@ -101,6 +101,37 @@ TEST(CalibratedLaw, RefusesZeroShearAndNegativeCohesionAndFlagsExtrapolation) {
   EXPECT_NE(law.name().find("40x40"), std::string::npos);
 }
 
+// diffusivity_at(I, C) is diffusivity() of the DEM-unit state bit for bit (same association of the
+// products, and d²γ̇ = I exactly), and refuses the same points with the same messages. Free exponents and
+// a negative slope of β(C) (so that β ≤ 0 beyond C = 22) exercise every refusal.
+TEST(CalibratedLaw, DiffusivityAtEqualsDiffusivityOfTheDemState) {
+  auto p = paper_law();
+  p.delta_v_exponent = 0.41;
+  p.psi_exponent = 0.54;
+  p.beta.slope = -0.01;
+  const CalibratedDiffusivity law(p);
+  std::mt19937_64 random(7);
+  std::uniform_real_distribution<double> log_inertial(std::log(1e-4), 0.0), cohesion(0.0, 20.0);
+  for (int k = 0; k < 1000; ++k) {
+    const double i = std::exp(log_inertial(random)), c = cohesion(random);
+    EXPECT_EQ(law.diffusivity_at(i, c), law.diffusivity(dem_state(i, c))) << "I = " << i << ", C = " << c;
+  }
+  const auto message = [](auto&& call) {
+    try {
+      call();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no exception");
+  };
+  for (const auto& [i, c] : std::vector<std::pair<double, double>>{
+           {0.0, 1.0}, {-0.1, 1.0}, {NAN, 1.0}, {INFINITY, 1.0}, {0.1, -0.5}, {0.1, NAN}, {0.1, 30.0}}) {
+    const std::string expected = message([&] { law.diffusivity(dem_state(i, c)); });
+    EXPECT_NE(expected, "no exception") << "I = " << i << ", C = " << c;
+    EXPECT_EQ(message([&] { law.diffusivity_at(i, c); }), expected);
+  }
+}
+
 TEST(CalibratedLaw, ValidatesItsParameters) {
   auto p = paper_law();
   p.alpha.intercept = std::nan("");
