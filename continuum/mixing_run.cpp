@@ -49,18 +49,38 @@ void MixRunParameters::validate() const {
 MixRunResult run_mixing(const MixRunParameters& parameters, const closure::DiffusivityLaw& law,
                         MPI_Comm communicator, const std::function<void(double)>& progress) {
   parameters.validate();
-  const auto start = std::chrono::steady_clock::now();
-  const auto& grid = parameters.grid;
   closure::LocalFlowState state;
   state.shear_rate = parameters.inertial_number;  // γ̇ = I / t_i with t_i = 1
   state.cohesion_number = parameters.cohesion_number;
-  MixRunResult result;
-  result.diffusivity = law.diffusivity(state);
+  const double diffusivity = law.diffusivity(state);
+  const std::vector<double> profile(parameters.grid.ny, diffusivity);
+  auto result = run_mixing(parameters, profile, communicator, progress);
+  result.diffusivity = diffusivity;
   result.law_name = law.name();
-  auto problem = TransportProblem::uniform(grid, state.shear_rate, result.diffusivity);
+  return result;
+}
+
+MixRunResult run_mixing(const MixRunParameters& parameters, std::span<const double> diffusivity_profile,
+                        MPI_Comm communicator, const std::function<void(double)>& progress) {
+  parameters.validate();
+  const auto start = std::chrono::steady_clock::now();
+  const auto& grid = parameters.grid;
+  const double shear_rate = parameters.inertial_number;  // γ̇ = I / t_i with t_i = 1
+  TransportProblem problem;
+  problem.grid = grid;
+  problem.shear_rate = shear_rate;
+  problem.diffusivity_yy.assign(diffusivity_profile.begin(), diffusivity_profile.end());
+  problem.diffusivity_xx = problem.diffusivity_yy;
   for (auto& d : problem.diffusivity_xx) d *= parameters.anisotropy;
   problem.y_boundary = parameters.y_boundary;
   problem.reconstruction = parameters.reconstruction;
+  problem.validate();  // one D per row, each > 0, before any solver starts
+  MixRunResult result;
+  double inverse_sum = 0.0;
+  for (double d : problem.diffusivity_yy) inverse_sum += 1.0 / d;
+  result.diffusivity = grid.ny / inverse_sum;
+  result.law_name = "D_yy profile over y (" + std::to_string(grid.ny) + " rows, harmonic mean " +
+                    number(result.diffusivity) + " d^2/t_i)";
 
   std::vector<double> initial(grid.cells());
   for (int j = 0; j < grid.ny; ++j)
@@ -86,7 +106,7 @@ MixRunResult run_mixing(const MixRunParameters& parameters, const closure::Diffu
   auto integrator = make_time_integrator(problem, parameters.integrator, initial, communicator);
   result.integrator_description = integrator->description();
   for (double s : strains) {
-    integrator->advance_to(s / state.shear_rate);
+    integrator->advance_to(s / shear_rate);
     const auto field = integrator->gather_field();
     std::vector<double> profile(grid.ny, 0.0);
     for (int j = 0; j < grid.ny; ++j) {

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -54,6 +55,13 @@ struct MixRunResult {
 
 // Collective over `communicator`. `progress(strain)` is called after each record (may be empty).
 MixRunResult run_mixing(const MixRunParameters& parameters, const closure::DiffusivityLaw& law,
+                        MPI_Comm communicator, const std::function<void(double)>& progress = {});
+
+// As above with D_yy given per row of cells instead of by a law at the uniform state: ny values
+// [d²/t_i], row j centred at y = (j + ½) L_y/ny; D_xx = anisotropy · D_yy. result.diffusivity is their
+// harmonic mean (the effective D of the rows in series across y), result.law_name says it is a profile.
+// Throws std::invalid_argument unless there is one value per row, each > 0 and finite.
+MixRunResult run_mixing(const MixRunParameters& parameters, std::span<const double> diffusivity_profile,
                         MPI_Comm communicator, const std::function<void(double)>& progress = {});
 
 // Writes DIR/fields.h5 (layout: docs/continuum-output.md) and DIR/fields.xmf (XDMF for ParaView), each
