@@ -17,6 +17,8 @@ option(GRANMIX_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(GRANMIX_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(GRANMIX_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(GRANMIX_FUZZ "Build the libFuzzer targets in fuzz/ (clang; instruments everything)" OFF)
+# The Python package (python/); not with the sanitizers, whose runtime must come first in the process.
+option(GRANMIX_BUILD_PYTHON "Build the granmix Python package (pybind11)" ON)
 
 add_compile_options(-Wall -Wextra)
 # granmix never reads errno after a maths call nor traps on floating-point exceptions. Without these
@@ -86,6 +88,9 @@ add_subdirectory(dem)
 add_subdirectory(closure)
 add_subdirectory(continuum)
 add_subdirectory(apps)
+if(GRANMIX_BUILD_PYTHON AND NOT GRANMIX_SANITIZE AND NOT GRANMIX_FUZZ)
+  add_subdirectory(python)
+endif()
 if(GRANMIX_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -4,7 +4,7 @@
 set -euo pipefail
 packages=(g++ cmake ninja-build pkg-config git libpetsc-real-dev libsundials-dev libhdf5-openmpi-dev
   libeigen3-dev nlohmann-json3-dev libcli11-dev libfmt-dev libgtest-dev libbenchmark-dev libtomlplusplus-dev openmpi-bin
-  python3-matplotlib python3-h5py python3-numpy clang libclang-rt-14-dev libomp-dev)
+  python3-matplotlib python3-h5py python3-numpy python3-dev python3-pybind11 pybind11-dev python3-pytest clang libclang-rt-14-dev libomp-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

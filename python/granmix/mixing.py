@@ -1,0 +1,227 @@
+"""granmix.mix: the continuum mixing model of `granmix mix`, run in-process, results as numpy arrays."""
+
+import json
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _granmix
+
+
+@dataclass(frozen=True)
+class MixResult:
+    """What a continuum mixing run gives back (nothing is written to disk).
+
+    Units: lengths in d, times in t_i, D in d^2/t_i (d = rho = P = 1, shear rate = I).
+
+    strain, time       (records,) strain since the start and t = strain / I [t_i]
+    sigma2             (records,) fitted mixing width sigma^2 [d^2] (periodic two-interface erf; the
+                       DEM uses the same fit), so sigma^2 = 2 D t while the growth is Fickian
+    mixing_index       (records,) M = 1 - var(c)/var(c0) of the x-averaged profile
+    profiles           (records, ny) x-averaged red fraction c(y)
+    y, x               cell centres [d], (ny,) and (nx,)
+    field_strain       (snapshots,) strains of the saved fields: 0, fields_at, the end
+    fields             (snapshots, ny, nx) red fraction c, row j = y index
+    diffusivity        D_yy [d^2/t_i] of the law at (I, C), or the harmonic mean of a D profile
+    diffusivity_yy     (ny,) D_yy per row of cells [d^2/t_i]
+    law, integrator    descriptions, as in the CLI's outputs
+    mass_relative_drift, c_min, c_max   conservation and bounds over all records
+    wall_seconds, statistics            cost (steps, rhs_evaluations, ...)
+    warnings           the closure warnings issued (also as granmix.ClosureRangeWarning)
+    inputs             the resolved inputs (the keys of the CLI's inputs.json that apply)
+    """
+
+    strain: np.ndarray
+    time: np.ndarray
+    sigma2: np.ndarray
+    mixing_index: np.ndarray
+    profiles: np.ndarray
+    y: np.ndarray
+    x: np.ndarray
+    field_strain: np.ndarray
+    fields: np.ndarray
+    diffusivity: float
+    diffusivity_yy: np.ndarray
+    law: str
+    integrator: str
+    mass_relative_drift: float
+    c_min: float
+    c_max: float
+    wall_seconds: float
+    statistics: dict
+    warnings: list
+    inputs: dict = field(default_factory=dict)
+
+    @property
+    def c(self):
+        """The red fraction at the end of the run, shape (ny, nx)."""
+        return self.fields[-1]
+
+
+def _parse_grid(grid):
+    """(nx, ny) from "NXxNY" or a pair, with the CLI's message (--grid) for anything else."""
+    if isinstance(grid, str):
+        nx, sep, ny = grid.partition("x")
+        try:
+            if not sep:
+                raise ValueError
+            return int(nx, 10), int(ny, 10)
+        except ValueError:
+            raise ValueError(
+                f"--grid = '{grid}' is invalid; valid: NXxNY, e.g. 1x256 or 128x128") from None
+    try:
+        nx, ny = grid
+        if int(nx) != nx or int(ny) != ny:
+            raise ValueError
+        return int(nx), int(ny)
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"--grid = {grid!r} is invalid; valid: NXxNY, e.g. 1x256 or (1, 256)") from None
+
+
+def _cell_size_of_run(directory):
+    """(L_x, L_y) [d] of a `granmix shear` run: summary.json inputs.box, with the CLI's --like messages."""
+    path = os.path.join(os.fspath(directory), "summary.json")
+    if not os.path.isfile(path):
+        raise ValueError(f"--like = '{os.fspath(directory)}' is invalid: {path} does not exist")
+    try:
+        with open(path, encoding="utf-8") as f:
+            summary = json.load(f)
+    except ValueError as e:
+        raise ValueError(f"--like: {path} is not valid JSON ({e})") from None
+
+    def read(key):
+        node = summary
+        for part in ("inputs", "box", key):
+            if not isinstance(node, dict) or part not in node:
+                raise ValueError(f"--like: {path} has no key inputs.box.{key}")
+            node = node[part]
+        if isinstance(node, bool) or not isinstance(node, (int, float)) or not node > 0:
+            raise ValueError(f"--like: {path} inputs.box.{key} is not a positive number")
+        return float(node)
+
+    return read("Lx"), read("Ly")
+
+
+def _petsc_option_list(options):
+    """{"ts_type": "bdf", "-snes_monitor": None} -> [("-ts_type", "bdf"), ("-snes_monitor", None)]."""
+    if options is None:
+        return []
+    if not isinstance(options, dict):
+        raise ValueError("petsc_options must be a dict such as {'ts_type': 'bdf'}")
+    out = []
+    for name, value in options.items():
+        name = str(name)
+        if not name.startswith("-"):
+            name = "-" + name
+        if value is None:
+            out.append((name, None))
+        elif isinstance(value, bool):
+            out.append((name, "true" if value else "false"))
+        else:
+            out.append((name, str(value)))
+    return out
+
+
+def mix(closure=None, *, closure_law=None, bagnold=None, diffusivity=None, diffusivity_profile=None,
+        I=0.1, C=0.0, strain=20.0, grid=(1, 256), height=None, width=None, like=None,
+        integrator="petsc", scheme="mc", boundary="lees-edwards", rtol=1e-6, atol=1e-9,
+        fixed_step=0.0, record_every=0.5, fields_at=(), anisotropy=1.0, petsc_options=None,
+        progress=None):
+    """Runs the continuum mixing model of `granmix mix` and returns a granmix.MixResult.
+
+    dc/dt + u.grad c = div(D grad c) with u = (I (y - L_y/2), 0), red (c = 1) below L_y/2 at
+    strain 0; lengths in d, times in t_i, shear rate = I. The diffusivity, exactly one of:
+      closure              a closure file path or a granmix.Closure; D at the uniform (I, C)
+      closure_law          with a closure path: 'paper' (default) | 'free' | 'bagnold'
+      bagnold              b of D = b I (paper eq 1; segregation models use 0.042)
+      diffusivity          a constant D [d^2/t_i]
+      diffusivity_profile  D_yy per row of cells, an array of ny values [d^2/t_i] (row j centred at
+                           y = (j + 1/2) L_y/ny); D_xx = anisotropy * D_yy
+    Other arguments (the CLI's options of the same names and defaults):
+      I, C                 inertial and cohesion numbers; the shear rate is I [1/t_i]
+      strain               final strain (end time strain / I [t_i])
+      grid                 (nx, ny) or "NXxNY"; nx = 1 is the x-averaged 1D problem in y
+      height, width        L_y, L_x [d] (default granmix.dem_40x40_cell_side = 39.897, the 40x40 DEM cell)
+      like                 a `granmix shear` run directory: L_x, L_y from its summary.json
+      integrator           'petsc' (PETSc TS, ARKIMEX unless petsc_options say otherwise) | 'cvode' | 'arkode'
+      scheme               advection/remap reconstruction 'upwind' | 'minmod' | 'vanleer' | 'mc'
+      boundary             y boundary 'lees-edwards' | 'walls'
+      rtol, atol           local error tolerances of the integrator
+      fixed_step           > 0: fixed steps of this size [t_i] (not cvode)
+      record_every         record sigma^2, M and the profile every this strain
+      fields_at            also keep the 2D field at these strains (0 and the end always)
+      anisotropy           D_xx / D_yy
+      petsc_options        PETSc options database for this run only, e.g. {"ts_type": "bdf"}
+                           ({"-ksp_monitor": None} for a flag); an option nothing read gives a
+                           granmix.GranmixWarning
+      progress             callable(strain) after each record (Ctrl-C also stops the run there)
+
+    Raises ValueError with the CLI's message for bad input (before anything runs), RuntimeError when
+    PETSc or SUNDIALS fails. A calibrated closure used outside its (I, C) range or its DEM cell gives
+    granmix.ClosureRangeWarning with the text `granmix mix` prints. Under `mpirun -n K python3 ...`
+    the petsc integrator decomposes the grid over the K ranks and every rank gets the whole result.
+    """
+    nx, ny = _parse_grid(grid)
+    if like is not None and (height is not None or width is not None):
+        raise ValueError("--like and --height/--width: give one or the other")
+    cell_width = cell_height = _granmix.dem_40x40_cell_side
+    if like is not None:
+        cell_width, cell_height = _cell_size_of_run(like)
+    if height is not None:
+        cell_height = float(height)
+    if width is not None:
+        cell_width = float(width)
+    options = _petsc_option_list(petsc_options)
+
+    profile = None if diffusivity_profile is None else np.asarray(diffusivity_profile, dtype=float)
+
+    # warning_stacklevel 2: warnings point at the caller of granmix.mix.
+    raw = _granmix._run_mixing(
+        closure=closure, closure_law=closure_law,
+        bagnold=None if bagnold is None else float(bagnold),
+        diffusivity=None if diffusivity is None else float(diffusivity), profile=profile, nx=nx, ny=ny, width=cell_width, height=cell_height, I=float(I),
+        C=float(C), strain=float(strain), record_every=float(record_every),
+        fields_at=[float(s) for s in fields_at], anisotropy=float(anisotropy), boundary=boundary,
+        scheme=scheme, integrator=integrator, rtol=float(rtol), atol=float(atol),
+        fixed_step=float(fixed_step), petsc_options=options, progress=progress, warning_stacklevel=2)
+
+    inputs = {
+        "law": raw["law"],
+        "diffusivity": raw["diffusivity"],
+        "diffusivity_unit": "d^2/t_i",
+        "inertial_number": float(I),
+        "cohesion_number": float(C),
+        "shear_rate": float(I),
+        "shear_rate_unit": "1/t_i",
+        "strain": float(strain),
+        "end_time": float(strain) / float(I),
+        "time_unit": "t_i",
+        "grid": {"nx": nx, "ny": ny, "width": cell_width, "height": cell_height, "length_unit": "d",
+                 "cell_size_from": "options/default" if like is None else os.fspath(like)},
+        "boundary_y": boundary,
+        "scheme": scheme,
+        "anisotropy_dxx_over_dyy": float(anisotropy),
+        "integrator": {"kind": integrator, "rtol": float(rtol), "atol": float(atol),
+                       "fixed_step": float(fixed_step),
+                       "petsc_options": [x for pair in options for x in pair if x is not None]},
+        "record_every_strain": min(float(record_every), float(strain)),
+        "fields_at_strain": [float(s) for s in fields_at],
+        "version": _granmix.__version__,
+    }
+    if raw["closure_file"] is not None:
+        inputs["closure_file"] = raw["closure_file"]
+        inputs["closure_law"] = raw["closure_law"]
+    strain_records = raw["strain"]
+    return MixResult(
+        strain=strain_records, time=strain_records / float(I), sigma2=raw["sigma2"],
+        mixing_index=raw["mixing_index"], profiles=raw["profiles"], y=raw["y"], x=raw["x"],
+        field_strain=raw["field_strain"], fields=raw["fields"], diffusivity=raw["diffusivity"],
+        diffusivity_yy=raw["diffusivity_yy"], law=raw["law"], integrator=raw["integrator"],
+        mass_relative_drift=raw["mass_relative_drift"], c_min=raw["c_min"], c_max=raw["c_max"],
+        wall_seconds=raw["wall_seconds"], statistics=dict(raw["statistics"]),
+        warnings=list(raw["warnings"]), inputs=inputs)
+
+
+__all__ = ["MixResult", "mix"]
