@@ -14,6 +14,9 @@ cmake -S examples -B build/examples -G Ninja -DCMAKE_PREFIX_PATH="$PWD/build/ins
 ninja -C build/examples
 ./build/examples/04_embed_closure/04_embed_closure data/closure_reference.json
 ./build/examples/02_continuum_mixing data/closure_reference.json 0.05 2 | tail -n 3
+echo "== Python example against the installed package =="
+PYTHONPATH="$PWD/build/install/lib/python3/dist-packages" /usr/bin/python3 examples/05_python/closure_and_mixing.py \
+  --granmix build/install/bin/granmix --out build/examples/closure_and_mixing.png
 
 echo "== DEM, common and closure unit tests under AddressSanitizer + UndefinedBehaviorSanitizer =="
 # (The continuum tests are left out: PETSc/OpenMPI are not built with the sanitizers and report
