@@ -98,6 +98,19 @@ py::object evaluate(const Closure& c, const py::object& inertial, const py::obje
 // vectorised pow on the same formula.
 py::object cluster_diffusivity(const Closure& c, const py::object& inertial_object,
                                const py::object& cohesion_object) {
+  const auto& law = *c.cluster_law;
+  const auto& range = law.calibration_range();
+  const auto is_number = [](const py::object& o) { return PyFloat_Check(o.ptr()) || PyLong_Check(o.ptr()); };
+  if (is_number(inertial_object) && is_number(cohesion_object)) {  // two Python numbers: no numpy round trip
+    const double i = inertial_object.cast<double>(), co = cohesion_object.cast<double>();
+    double out = 0.0;
+    if (calibrated_diffusivity(law, &i, true, &co, true, &out, 1).any_refused) {
+      require_positive_inertial_number(i);
+      law.diffusivity_at(i, co);
+    }
+    if (!range.contains(i, co)) warn(closure_range_warning(), range_warning(range, i, co, 1, 1));
+    return py::float_(out);
+  }
   using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
   const auto numpy = py::module_::import("numpy");
   Array inertial = Array::ensure(inertial_object), cohesion = Array::ensure(cohesion_object);
@@ -119,8 +132,6 @@ py::object cluster_diffusivity(const Closure& c, const py::object& inertial_obje
   const bool one_inertial = prepare(inertial), one_cohesion = prepare(cohesion);
   const double* i_data = inertial.data();
   const double* c_data = cohesion.data();
-  const auto& law = *c.cluster_law;
-  const auto& range = law.calibration_range();
   const auto point = [&](std::size_t k) {
     return std::pair{one_inertial ? i_data[0] : i_data[k], one_cohesion ? c_data[0] : c_data[k]};
   };
