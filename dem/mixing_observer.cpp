@@ -47,7 +47,10 @@ MixingSettings default_mixing_settings(const ShearCellParameters& params) {
   const double strain_per_step = derive(params).strain_per_step;
   s.sample_every_steps = std::max<std::int64_t>(1, std::llround(profile_interval_strain / strain_per_step));
   const double interval = static_cast<double>(s.sample_every_steps) * strain_per_step;
-  const double recolour = std::min(max_recolour_strain, 0.5 * params.measure_strain);
+  // Runs shorter than two colourings keep one colouring over the whole measurement: a shorter one
+  // would end before its Fickian window is long enough to fit.
+  const double recolour =
+      params.measure_strain < 2.0 * max_recolour_strain ? params.measure_strain : max_recolour_strain;
   s.records_per_colouring = std::max(4, static_cast<int>(std::floor(recolour / interval + 1e-9)));
   s.colourings = std::max(
       1, static_cast<int>(std::floor(params.measure_strain / (s.records_per_colouring * interval) + 1e-9)));
@@ -118,6 +121,7 @@ void MixingObserver::start(const ShearCell& cell) {
   colouring_ = 0;
   unconverged_fits_ = 0;
   snapshot_strain_.clear();
+  snapshot_length_y_.clear();
   snapshot_x_.clear();
   snapshot_y_.clear();
   colour(cell);
@@ -135,6 +139,7 @@ void MixingObserver::sample(const ShearCell& cell) {
   if (snapshot_strain_.empty() ||
       (snapshot_strain_.size() == 1 && strain_since_start >= settings_.snapshot_strain)) {
     snapshot_strain_.push_back(strain_since_start);
+    snapshot_length_y_.push_back(cell.box().length_y);
     snapshot_x_.push_back(in_id_order(p, p.x));
     snapshot_y_.push_back(in_id_order(p, p.y));
   }
@@ -271,6 +276,7 @@ void MixingObserver::save(common::Hdf5File& file, const std::string& group) cons
                                  static_cast<double>(unconverged_fits_), colouring_start_strain_,
                                  measurement_start_strain_});
   file.write(group + "/snapshot_strain", snapshot_strain_);
+  file.write(group + "/snapshot_length_y", snapshot_length_y_);
   for (std::size_t k = 0; k < snapshot_strain_.size(); ++k) {
     file.write(group + "/snapshot_x" + std::to_string(k), snapshot_x_[k]);
     file.write(group + "/snapshot_y" + std::to_string(k), snapshot_y_[k]);
@@ -328,6 +334,8 @@ void MixingObserver::load(const common::Hdf5File& file, const std::string& group
   colouring_start_strain_ = state[3];
   measurement_start_strain_ = state[4];
   snapshot_strain_ = file.read_doubles(group + "/snapshot_strain");
+  snapshot_length_y_ = file.read_doubles(group + "/snapshot_length_y");
+  if (snapshot_length_y_.size() != snapshot_strain_.size()) throw damaged("snapshot heights are missing");
   snapshot_x_.clear();
   snapshot_y_.clear();
   for (std::size_t k = 0; k < snapshot_strain_.size(); ++k) {
@@ -372,6 +380,7 @@ void MixingObserver::write_results(common::Hdf5File& file) const {
     }
     file.write_2d(name + "/position", xyz, first_red_.size(), 3);
     file.set_attribute(name, "strain", snapshot_strain_[k]);
+    file.set_attribute(name, "length_y", snapshot_length_y_[k]);
   }
   file.set_attribute(
       "mixing", "units",

@@ -33,7 +33,8 @@ struct MixingSettings {
 };
 
 // bins = max(8, grains_y/2) (about two grain layers per bin); a record every 0.02 strain; a colouring
-// every min(4, measured/2) strain (each one long enough for Fickian mixing to dominate after the
+// every 4 strains, or one over the whole measurement when it is shorter than 8 (each long enough for
+// Fickian mixing to dominate after the
 // ballistic start, strain 0.6–1.9 in docs/mixing-validation.md); 4 red/blue phases (interfaces L_y/8
 // apart: mixing zones of width σ ≲ 2 d by strain 4 do not reach the neighbouring phase's); 4 stripes of
 // width L_y/8.
@@ -98,7 +99,7 @@ class MixingObserver final : public Observer {
   std::vector<double> record_strain_;  // strain since colouring, per record (the same for every colouring)
   // The first colouring's red flags and the grains at its start and half way, for Figure-1 views.
   std::vector<std::uint8_t> first_red_;
-  std::vector<double> snapshot_strain_;
+  std::vector<double> snapshot_strain_, snapshot_length_y_;
   std::vector<std::vector<double>> snapshot_x_, snapshot_y_;
 };
 

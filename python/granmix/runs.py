@@ -75,6 +75,8 @@ class Run:
         """Time of each mixing record since the colouring [t_i] (strain / shear rate)."""
         if "mixing/time" in self.data:
             return self.data["mixing/time"]
+        if self.kind == "shear":
+            return self.strain / float(self.summary["inputs"]["derived"]["shear_rate"])
         return self.strain / float(self.attrs["/"]["shear_rate"])
 
     @property

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <random>
 
@@ -121,7 +122,7 @@ TEST(Profiles, BinsAddUpToTheCell) {
 }
 
 // In the modulated cell the shear stress follows the body force: dτ/dy = −b. A 20x20 cell at I = 0.1,
-// A = 0.07, 3 + 6 strains: measured A = 0.0664 ± 0.0040 and χ²/bin = 0.76 of the balance (seed 1). The
+// A = 0.07, 3 + 6 strains: measured A = 0.0727 ± 0.0095 and χ²/bin = 0.57 of the balance (seed 1, Release). The
 // checks allow 3 standard errors on A and a χ²/bin of 3 (p < 1e-4 for 8 bins if the balance held).
 TEST(Profiles, ModulatedCellHoldsTheMomentumBalance) {
   auto params = modulated_cell(20, 0.07);
@@ -131,6 +132,8 @@ TEST(Profiles, ModulatedCellHoldsTheMomentumBalance) {
   run.add_observer(std::move(owned));
   ASSERT_TRUE(run.advance({}));
   const auto s = profiles->summary();
+  std::printf("measured A = %.4f +- %.4f, momentum chi2/bin = %.2f\n", s.modulation_measured,
+              s.modulation_measured_err, s.momentum_chi2_per_bin);
   EXPECT_NEAR(s.modulation_measured, params.modulation, 3.0 * s.modulation_measured_err);
   EXPECT_LT(s.momentum_chi2_per_bin, 3.0);
   EXPECT_FALSE(s.plug);
@@ -178,7 +181,9 @@ TEST(Mixing, ColouringsAndStripes) {
   auto params = modulated_cell(20, 0.0);
   params.measure_strain = 2.0;
   auto settings = default_mixing_settings(params);
-  ASSERT_GE(settings.colourings, 2);
+  ASSERT_EQ(settings.colourings, 1);  // a measurement shorter than two default colourings keeps one
+  settings.records_per_colouring /= 2;  // two colourings of one strain each, back to back
+  settings.colourings = 2;
   ShearRun run(params);
   auto owned = std::make_unique<MixingObserver>(settings);
   const auto* mixing = owned.get();

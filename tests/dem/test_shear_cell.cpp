@@ -252,11 +252,16 @@ TEST(ShearCell, SmallShearedCellReachesDenseSteadyFlow) {
   EXPECT_NEAR(slope, cell.box().shear_rate, 0.15 * cell.box().shear_rate);
 }
 
-// Green–Kubo (δv²Ψ, eq 7) and Einstein (eq 6) diffusivities of one short run agree within three
-// combined standard errors. (A 256-grain cell at I = 0.2 over 10 strains: observed 0.103 ± 0.015
-// against 0.128 ± 0.011, i.e. 1.3σ apart.)
+// Green–Kubo (δv²Ψ, eq 7) and Einstein (eq 6) diffusivities of one short run agree within their
+// combined standard errors. Each error is the spread of 10 time blocks, so the normalised difference
+// follows a Student t with about 9 degrees of freedom, not a normal law: its two-sided 1e-3 quantile is
+// 4.78, where 3 "sigmas" is exceeded by 1.5% of realisations (seen: 3.4 under ASan, whose code
+// generation gives another trajectory). A 256-grain cell at I = 0.2 over 10 strains, seeds 1–6 of
+// `granmix shear --grains 16x16 -I 0.2 --transient-strain 2 --strain 10`: differences of −0.26, 0.48,
+// −1.26, −0.61, 1.33, −2.7 combined errors, D ≈ 0.09–0.12 ± 0.005–0.011 γ̇d². A wrong factor in δv² or
+// Ψ (a factor 1.5) puts them about 5 errors apart.
 TEST(ShearCell, EinsteinAndGreenKuboDiffusivitiesAgree) {
-  constexpr double allowed_sigmas = 3.0;
+  constexpr double allowed_sigmas = 4.78;
   auto params = small_cell(16);
   params.inertial_number = 0.2;
   params.transient_strain = 2.0;

@@ -46,7 +46,7 @@ def test_reads_a_tiny_shear_run(tiny_shear):
         assert run[group + "/value"].shape == run[group + "/value_x"].shape == (lags,)
     records = len(run.strain)
     assert run.profiles.shape == (records, run.summary["mixing"]["bins"])
-    for name in ("time", "sigma2", "mixing_index", "length_y"):
+    for name in ("sigma2", "sigma2_err", "mixing_index", "mixing_index_err"):
         assert run["mixing/" + name].shape == (records,)
     # summary.json and run.h5 tell the same story.
     np.testing.assert_array_equal(run.sigma2, run.summary["mixing"]["sigma2"])
@@ -60,10 +60,10 @@ def test_reads_a_tiny_shear_run(tiny_shear):
     assert run.attrs["final"]["length_x"] == run.summary["inputs"]["box"]["Lx"]
     # Red grains are those below L_y/2 at the colouring (snapshot 0), and the mixing starts unmixed.
     at_colouring = run["mixing/snapshots/0/position"][:, 1]
-    red_by_height = at_colouring < run["mixing/length_y"][0] / 2
+    red_by_height = at_colouring < run.attrs["mixing/snapshots/0"]["length_y"] / 2
     np.testing.assert_array_equal(run["mixing/red"] == 1, red_by_height)  # both indexed by grain id
     assert run.mixing_index[0] == pytest.approx(0.0, abs=1e-12) and run.strain[0] == 0.0
-    np.testing.assert_allclose(run.time, run["mixing/time"])
+    np.testing.assert_allclose(run.time, run.strain / run.summary["inputs"]["derived"]["shear_rate"])
     with pytest.raises(KeyError, match="only a mix run has fields"):
         run.fields
 
