@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstddef>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -18,6 +19,7 @@
 
 #include "closure/calibrated_law.hpp"
 #include "closure/closure_file.hpp"
+#include "closure/rheology.hpp"
 #include "closure/diffusivity_law.hpp"
 #include "common/output_dir.hpp"
 #include "python/bindings.hpp"
@@ -40,6 +42,8 @@ struct Closure {
   // The calibration's coefficients, range and cell when the file is a calibration's closure.json
   // (also for its fitted Bagnold law, whose b was fitted over the same runs).
   std::optional<closure::CalibratedLawParameters> calibration;
+  // The rheology μ(I, C), φ(I, C) of a calibration that fitted it (closure.json "rheology"), else empty.
+  std::optional<closure::RheologyLaw> rheology;
 };
 
 // The CLI's check in `granmix closure eval` (apps/cmd_closure.cpp), with its message.
@@ -188,7 +192,19 @@ std::shared_ptr<Closure> load(const std::filesystem::path& path, const std::opti
     c->law_choice = choice_text;  // a calibration's fitted Bagnold law: keep its calibration's range and cell
     c->calibration = closure::load_calibrated_law(path, closure::ExponentChoice::paper_fixed);
   }
+  const auto doc = nlohmann::json::parse(common::read_text_file(path));
+  if (doc.is_object() && doc.contains("rheology") && !doc.at("rheology").is_null())
+    c->rheology = closure::load_rheology(path);
   return c;
+}
+
+const closure::RheologyLaw& require_rheology(const Closure& c, const char* quantity) {
+  if (!c.rheology)
+    throw std::invalid_argument(fmt::format(
+        "{}{} needs the rheology mu(I, C), phi(I, C), which this closure does not carry; refit the calibration "
+        "with: granmix calibrate --fit-only DIR",
+        c.path.empty() ? "" : c.path + ": ", quantity));
+  return *c.rheology;
 }
 
 py::dict coefficients(const Closure& c) {
@@ -300,6 +316,38 @@ text `granmix closure eval` prints.
           "I"_a, "C"_a = 0.0,
           "True where (I, C) lies inside the calibrated range (everywhere for a hand-written law). Issues no "
           "warning.")
+      .def(
+          "friction",
+          [](const Closure& c, const py::object& i, const py::object& k) {
+            const auto& law = require_rheology(c, "friction");
+            return evaluate(c, i, k, [&law](double i, double k) { return law.friction(i, k); });
+          },
+          "I"_a, "C"_a = 0.0,
+          "Friction coefficient mu = tau/P of steady homogeneous shear, mu_s + (mu_2 - mu_s)/(1 + I0/I) with "
+          "coefficients linear in C (closure/rheology.hpp); closures with a rheology only (ValueError "
+          "otherwise).")
+      .def(
+          "packing_fraction",
+          [](const Closure& c, const py::object& i, const py::object& k) {
+            const auto& law = require_rheology(c, "packing_fraction");
+            return evaluate(c, i, k, [&law](double i, double k) { return law.packing_fraction(i, k); });
+          },
+          "I"_a, "C"_a = 0.0, "Packing fraction phi = phi_0 - phi_1 I (coefficients linear in C); rheology only.")
+      .def(
+          "inertial_number",
+          [](const Closure& c, const py::object& mu, const py::object& k) {
+            const auto& law = require_rheology(c, "inertial_number");
+            return py::vectorize([&law](double friction, double cohesion) {
+              const auto inertial = law.inertial_number(friction, cohesion);
+              return inertial ? *inertial : std::numeric_limits<double>::quiet_NaN();
+            })(mu, k);
+          },
+          "mu"_a, "C"_a = 0.0,
+          "The inverse of friction(I, C): the I at which steady shear has friction mu; NaN where none does "
+          "(mu <= mu_s: the grains do not flow, a plug; or mu >= mu_2). Broadcasts; no range warning.")
+      .def_property_readonly(
+          "has_rheology", [](const Closure& c) { return c.rheology.has_value(); },
+          "True when the closure carries the calibrated rheology mu(I, C), phi(I, C).")
       .def_property_readonly(
           "path",
           [](const Closure& c) -> py::object {

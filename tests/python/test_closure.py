@@ -174,3 +174,51 @@ def test_hand_written_comparison_laws(run_cli, tmp_path):
     assert granmix.constant_law(0.0125).D(0.3, 2.0) == 0.0125
     assert granmix.bagnold_law().D(0.5) == pytest.approx(0.042 * 0.5, rel=ROUND_OFF_RTOL)
     assert granmix.bagnold_law().path is None
+
+
+# A hand-set rheology block (the layout closure/closure_file.cpp writes): mu_s = 0.26 + 0.01 C,
+# mu_2 = 0.9, I0 = 0.3 + 0.02 C, phi_0 = 0.81 - 0.004 C, phi_1 = 0.3.
+RHEOLOGY = {
+    "friction": {"mu_s": [0.26, 0.01], "mu_2": [0.9, 0.0], "I0": [0.3, 0.02]},
+    "packing_fraction": {"phi_0": [0.81, -0.004], "phi_1": [0.3, 0.0]},
+}
+
+
+@pytest.fixture
+def closure_with_rheology(reference_closure, tmp_path):
+    doc = json.load(open(reference_closure))
+    doc["rheology"] = {group: {key: {"c0": c0, "c0_err": 0.0, "c1": c1, "c1_err": 0.0} for key, (c0, c1) in block.items()}
+                       for group, block in RHEOLOGY.items()}
+    path = tmp_path / "closure.json"
+    path.write_text(json.dumps(doc))
+    return granmix.load_closure(str(path))
+
+
+def test_rheology_follows_its_formulas_and_inverts(closure_with_rheology):
+    """friction and packing_fraction are the closure/rheology.hpp forms of the file's coefficients (computed
+    here independently), and inertial_number undoes friction; NaN where no I has that friction."""
+    c = closure_with_rheology
+    assert c.has_rheology
+    inertial = np.array([0.02, 0.05, 0.1, 0.3])
+    for cohesion in (0.0, 4.0):
+        mu_s, mu_2, i0 = 0.26 + 0.01 * cohesion, 0.9, 0.3 + 0.02 * cohesion
+        expected = mu_s + (mu_2 - mu_s) / (1 + i0 / inertial)
+        np.testing.assert_allclose(c.friction(inertial, cohesion), expected, rtol=ROUND_OFF_RTOL)
+        np.testing.assert_allclose(c.packing_fraction(inertial, cohesion), 0.81 - 0.004 * cohesion - 0.3 * inertial,
+                                   rtol=ROUND_OFF_RTOL)
+        np.testing.assert_allclose(c.inertial_number(c.friction(inertial, cohesion), cohesion), inertial,
+                                   rtol=1e-12)  # the closed-form inverse loses a few digits near mu_s
+        assert np.isnan(c.inertial_number(mu_s - 0.01, cohesion))  # below yield: a plug
+        assert np.isnan(c.inertial_number(mu_2 + 0.01, cohesion))
+
+
+def test_rheology_absent_raises_the_cli_message(reference_closure, tmp_path):
+    doc = json.load(open(reference_closure))
+    doc.pop("rheology", None)
+    path = tmp_path / "closure.json"
+    path.write_text(json.dumps(doc))
+    closure = granmix.load_closure(str(path))
+    assert not closure.has_rheology
+    for method in (closure.friction, closure.packing_fraction, closure.inertial_number):
+        with pytest.raises(ValueError, match="needs the rheology mu"):
+            method(0.1, 0.0)
