@@ -1,7 +1,7 @@
 # granmix CLI: one source file per subcommand (cmd_<sub>.cpp), registered in main.cpp.
 add_executable(granmix main.cpp child_process.cpp cmd_shear.cpp cmd_calibrate.cpp cmd_closure.cpp cmd_mix.cpp cmd_compare.cpp)
 target_include_directories(granmix PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(granmix PRIVATE granmix::dem granmix::closure granmix::continuum CLI11::CLI11 fmt::fmt
+target_link_libraries(granmix PRIVATE granmix::dem granmix::closure granmix::continuum granmix::compare CLI11::CLI11 fmt::fmt
                       nlohmann_json::nlohmann_json MPI::MPI_CXX)
 # CLI11 is a heavy header: compile it once for all subcommand files.
 target_precompile_headers(granmix PRIVATE <CLI/CLI.hpp>)

@@ -12,7 +12,7 @@
 
 #include "apps/child_process.hpp"
 #include "apps/commands.hpp"
-#include "common/mixing_comparison.hpp"
+#include "compare/mixing_comparison.hpp"
 #include "common/output_dir.hpp"
 #include "common/version.hpp"
 
@@ -39,8 +39,8 @@ std::optional<double> fitted_bagnold_b(const fs::path& closure) {
   return std::nullopt;
 }
 
-json comparison_json(const common::MixingComparison& c, const common::DemMixing& dem,
-                     const common::ContinuumMixing& continuum, const fs::path& dem_dir, const fs::path& continuum_dir) {
+json comparison_json(const compare::MixingComparison& c, const compare::DemMixing& dem,
+                     const compare::ContinuumMixing& continuum, const fs::path& dem_dir, const fs::path& continuum_dir) {
   json out;
   out["inputs"] = {{"dem", fs::absolute(dem_dir).string()},
                    {"continuum", fs::absolute(continuum_dir).string()},
@@ -96,11 +96,11 @@ void make_report(const fs::path& out, const fs::path& dem, const fs::path& conti
 
 int compare_runs(const fs::path& dem_dir, const fs::path& continuum_dir, const fs::path& bagnold_dir,
                  const fs::path& closure, const fs::path& out, bool force, bool figures, bool quiet) {
-  const auto dem = common::load_dem_mixing(dem_dir);
-  const auto continuum = common::load_continuum_mixing(continuum_dir);
-  if (!bagnold_dir.empty()) common::load_continuum_mixing(bagnold_dir);  // validate before writing
+  const auto dem = compare::load_dem_mixing(dem_dir);
+  const auto continuum = compare::load_continuum_mixing(continuum_dir);
+  if (!bagnold_dir.empty()) compare::load_continuum_mixing(bagnold_dir);  // validate before writing
   const auto b = fitted_bagnold_b(closure);
-  const auto comparison = common::compare_mixing(dem, continuum, b.value_or(0.0));
+  const auto comparison = compare::compare_mixing(dem, continuum, b.value_or(0.0));
   common::prepare_output_dir(out, "summary.json", force);
   fs::create_directories(out);
   const json summary = comparison_json(comparison, dem, continuum, dem_dir, continuum_dir);

@@ -19,7 +19,7 @@ add_executable(02_continuum_mixing 02_continuum_mixing/main.cpp)
 target_link_libraries(02_continuum_mixing PRIVATE granmix::continuum granmix::closure)
 
 add_executable(03_compare_with_dem 03_compare_with_dem/main.cpp)
-target_link_libraries(03_compare_with_dem PRIVATE granmix::common)
+target_link_libraries(03_compare_with_dem PRIVATE granmix::compare)
 
 # 04 is its own outside project (examples/04_embed_closure/CMakeLists.txt); built here too.
 add_subdirectory(04_embed_closure)

@@ -18,15 +18,15 @@ echo "== Python example against the installed package =="
 PYTHONPATH="$PWD/build/install/lib/python3/dist-packages" /usr/bin/python3 examples/05_python/closure_and_mixing.py \
   --granmix build/install/bin/granmix --out build/examples/closure_and_mixing.png
 
-echo "== DEM, common and closure unit tests under AddressSanitizer + UndefinedBehaviorSanitizer =="
+echo "== DEM, common, compare and closure unit tests under AddressSanitizer + UndefinedBehaviorSanitizer =="
 # (The continuum tests are left out: PETSc/OpenMPI are not built with the sanitizers and report
 # their own allocations as leaks.)
 if [[ ! -f build-asan/build.ninja ]]; then
   cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRANMIX_SANITIZE=ON \
     -DGRANMIX_BUILD_BENCH=OFF >build/asan-configure.log
 fi
-ninja -C build-asan test_dem test_common test_closure
-for t in dem/test_dem common/test_common closure/test_closure; do
+ninja -C build-asan test_dem test_common test_compare test_closure
+for t in dem/test_dem common/test_common compare/test_compare closure/test_closure; do
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 "build-asan/tests/$t" --gtest_brief=1
 done
 

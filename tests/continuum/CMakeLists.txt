@@ -4,6 +4,7 @@ granmix_add_test(test_continuum LIBS granmix::continuum granmix::closure
 
 # 1 vs 2 MPI ranks (as root OpenMPI needs the two ALLOW_RUN_AS_ROOT variables).
 add_executable(test_continuum_mpi test_main.cpp test_mpi_decomposition.cpp)
+set_property(GLOBAL APPEND PROPERTY GRANMIX_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_mpi_decomposition.cpp)
 target_include_directories(test_continuum_mpi PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(test_continuum_mpi PRIVATE granmix::continuum GTest::gtest)
 foreach(ranks 1 2)

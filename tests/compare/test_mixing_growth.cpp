@@ -4,9 +4,10 @@
 #include <random>
 
 #include "common/mixing.hpp"
-#include "common/mixing_growth.hpp"
+#include "compare/mixing_growth.hpp"
 
 using namespace granmix::common;
+using namespace granmix::compare;
 
 // A DEM-like series: periodic-erf profiles of width σ² = σ0² + 2Dt over 20 bins, with binomial noise
 // of 80 grains per bin, fitted profile by profile and then in time; D must come back within 3 of the

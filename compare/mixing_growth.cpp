@@ -1,11 +1,11 @@
-#include "common/mixing_growth.hpp"
+#include "compare/mixing_growth.hpp"
 
 #include <cmath>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-namespace granmix::common {
+namespace granmix::compare {
 
 namespace {
 struct Line {
@@ -79,4 +79,4 @@ double fickian_onset(std::span<const double> lags, std::span<const double> msd, 
   return lags.back();
 }
 
-}  // namespace granmix::common
+}  // namespace granmix::compare

@@ -1,4 +1,4 @@
-#include "common/mixing_comparison.hpp"
+#include "compare/mixing_comparison.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,10 +6,13 @@
 #include <stdexcept>
 
 #include "common/hdf5_file.hpp"
-#include "common/mixing_growth.hpp"
+#include "compare/mixing_growth.hpp"
 #include "common/output_dir.hpp"
 
-namespace granmix::common {
+namespace granmix::compare {
+
+using common::Hdf5File;
+using common::read_text_file;
 
 namespace fs = std::filesystem;
 
@@ -203,4 +206,4 @@ MixingComparison compare_mixing(const DemMixing& dem, const ContinuumMixing& con
   return out;
 }
 
-}  // namespace granmix::common
+}  // namespace granmix::compare

@@ -9,10 +9,11 @@
 
 #include "common/hdf5_file.hpp"
 #include "common/mixing.hpp"
-#include "common/mixing_comparison.hpp"
+#include "compare/mixing_comparison.hpp"
 #include "common/output_dir.hpp"
 
 using namespace granmix::common;
+using namespace granmix::compare;
 namespace fs = std::filesystem;
 
 namespace {

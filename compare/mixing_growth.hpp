@@ -4,7 +4,7 @@
 // ballistically (Δ ∝ τ² for τ ≲ Ψ), so the fit is restricted to a window after the ballistic start.
 #include <span>
 
-namespace granmix::common {
+namespace granmix::compare {
 
 struct MixingGrowthFit {
   double diffusivity = 0.0;        // D [length²/time, units of the inputs]
@@ -31,4 +31,4 @@ MixingGrowthFit fit_mixing_growth(std::span<const double> time, std::span<const 
 // exponent never drops below the threshold.
 double fickian_onset(std::span<const double> lags, std::span<const double> msd, double max_exponent = 1.1);
 
-}  // namespace granmix::common
+}  // namespace granmix::compare

@@ -7,7 +7,9 @@
 #include <string>
 #include <vector>
 
-namespace granmix::common {
+#include "closure/diffusivity_law.hpp"
+
+namespace granmix::compare {
 
 // The mixing record of either side, in DEM units (d, t_i).
 struct MixingRecord {
@@ -58,7 +60,8 @@ struct MixingComparison {
   double relative_error_vs_einstein = 0.0;                // D_mix_continuum / D_einstein_dem − 1
   double D_law = 0.0;                           // [γ̇d²] the law's D for the continuum run
   // Bagnold closures D = b d²γ̇ in the homogeneous cell (σ² = σ0² + 2Dt exactly).
-  double bagnold_b = 0.042, bagnold_relative_error = 0.0;
+  double bagnold_b = closure::BagnoldDiffusivity::segregation_model_coefficient;
+  double bagnold_relative_error = 0.0;
   double bagnold_fitted_b = 0.0, bagnold_fitted_relative_error = 0.0;  // 0 when no fitted b was given
   // RMS difference of the profiles (continuum rebinned to the DEM bins, interpolated in strain).
   std::vector<double> profile_strain, profile_l2_error;
@@ -74,4 +77,4 @@ struct MixingComparison {
 // fitted_bagnold_b ≤ 0: no calibrated Bagnold constant to compare.
 MixingComparison compare_mixing(const DemMixing& dem, const ContinuumMixing& continuum, double fitted_bagnold_b);
 
-}  // namespace granmix::common
+}  // namespace granmix::compare
