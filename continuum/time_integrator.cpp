@@ -78,4 +78,27 @@ double total_mass(const CellGrid& grid, std::span<const double> field) {
   return sum * grid.dx() * grid.dy();
 }
 
+double total_mass(const CellGrid& grid, std::span<const double> field,
+                  std::span<const double> packing_fraction) {
+  if (packing_fraction.empty()) return total_mass(grid, field);
+  if (packing_fraction.size() != static_cast<std::size_t>(grid.ny) ||
+      field.size() != static_cast<std::size_t>(grid.cells()))
+    throw std::invalid_argument("total_mass: packing_fraction has " +
+                                std::to_string(packing_fraction.size()) + " values and the field " +
+                                std::to_string(field.size()) + "; valid: ny and nx * ny values");
+  double sum = 0.0, compensation = 0.0;  // Kahan, as above
+  for (int j = 0; j < grid.ny; ++j)
+    for (int i = 0; i < grid.nx; ++i) {
+      const double y = packing_fraction[j] * field[static_cast<std::size_t>(j) * grid.nx + i] - compensation;
+      const double t = sum + y;
+      compensation = (t - sum) - y;
+      sum = t;
+    }
+  return sum * grid.dx() * grid.dy();
+}
+
+double total_mass(const TransportProblem& problem, std::span<const double> field) {
+  return total_mass(problem.grid, field, problem.packing_fraction);
+}
+
 }  // namespace granmix::continuum

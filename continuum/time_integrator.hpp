@@ -74,5 +74,11 @@ std::unique_ptr<TimeIntegrator> make_time_integrator(const TransportProblem& pro
 
 // Total mass ∫c dA [d²] of a whole field.
 double total_mass(const CellGrid& grid, std::span<const double> field);
+// The conserved mass ∫φc dA [d²] (the area of tagged grains) with φ per row; an empty
+// packing_fraction is φ = 1 and gives exactly total_mass(grid, field).
+double total_mass(const CellGrid& grid, std::span<const double> field,
+                  std::span<const double> packing_fraction);
+// The conserved mass of `problem` (its packing_fraction).
+double total_mass(const TransportProblem& problem, std::span<const double> field);
 
 }  // namespace granmix::continuum

@@ -13,7 +13,10 @@ TransportOperator::TransportOperator(TransportProblem problem) : problem_(std::m
   problem_.validate();
   const auto& g = problem_.grid;
   velocity_.resize(g.ny);
-  for (int j = 0; j < g.ny; ++j) velocity_[j] = problem_.shear_rate * (g.y_center(j) - 0.5 * g.height);
+  for (int j = 0; j < g.ny; ++j) {
+    velocity_[j] = problem_.velocity(j);
+    any_velocity_ = any_velocity_ || velocity_[j] != 0.0;
+  }
   face_flux_.resize(g.nx + 1);
   remap_row_.resize(g.nx);
   flux_below_.resize(g.nx);
@@ -41,10 +44,12 @@ void TransportOperator::fill_lees_edwards_ghosts(double time, std::span<double> 
   }
 }
 
-double TransportOperator::face_diffusivity_yy(int lower_row) const {
+double TransportOperator::face_coefficient_yy(int lower_row) const {
   const int ny = problem_.grid.ny;
-  const double a = problem_.diffusivity_yy[(lower_row + ny) % ny];
-  const double b = problem_.diffusivity_yy[(lower_row + 1) % ny];
+  const int below = (lower_row + ny) % ny, above = (lower_row + 1) % ny;
+  // φ = 1 (empty packing_fraction) multiplies exactly: the uniform-density arithmetic is unchanged.
+  const double a = problem_.packing(below) * problem_.diffusivity_yy[below];
+  const double b = problem_.packing(above) * problem_.diffusivity_yy[above];
   return 2.0 * a * b / (a + b);
 }
 
@@ -98,8 +103,8 @@ void TransportOperator::add_diffusion(std::span<const double> padded, int first_
   const double inverse_dx2 = 1.0 / (g.dx() * g.dx());
   const bool walls = problem_.y_boundary == YBoundary::walls;
   // y-faces: face r lies between padded rows r and r + 1 (global rows first_row + r − 1 and first_row + r).
-  // flux_below holds D Δc across the face under the current row; it was the face above the previous
-  // row, so each face is evaluated once.
+  // flux_below holds (φD)_face Δc across the face under the current row; it was the face above the
+  // previous row, so each face is evaluated once.
   std::vector<double>& flux_below = flux_below_;
   std::vector<double>& flux_above = flux_above_;
   const auto face_gradient = [&](int face, std::span<double> out) {
@@ -108,7 +113,7 @@ void TransportOperator::add_diffusion(std::span<const double> padded, int first_
       std::fill(out.begin(), out.begin() + nx, 0.0);  // no-flux wall
       return;
     }
-    const double d = face_diffusivity_yy(lower_row);
+    const double d = face_coefficient_yy(lower_row);
     const double* below = padded.data() + static_cast<std::size_t>(face) * nx;
     const double* above = below + nx;
     for (int i = 0; i < nx; ++i) out[i] = d * (above[i] - below[i]);
@@ -119,7 +124,8 @@ void TransportOperator::add_diffusion(std::span<const double> padded, int first_
     const int j = first_row + r;
     const double* c = padded.data() + static_cast<std::size_t>(r + 1) * nx;
     double* out = tendency.data() + static_cast<std::size_t>(r) * nx;
-    for (int i = 0; i < nx; ++i) out[i] += (flux_above[i] - flux_below[i]) * inverse_dy2;
+    const double row_factor = inverse_dy2 / problem_.packing(j);  // divide the φc tendency by φ_j
+    for (int i = 0; i < nx; ++i) out[i] += (flux_above[i] - flux_below[i]) * row_factor;
     if (nx > 1) {
       const double dxx = problem_.diffusivity_xx[j] * inverse_dx2;
       // x-faces of one row: uniform D_xx along the row, so the face value is D_xx itself.
@@ -141,7 +147,7 @@ bool TransportOperator::jacobian_depends_on_time(TermGroup group) const {
 
 bool TransportOperator::is_linear(TermGroup group) const {
   const bool limited = problem_.reconstruction != Reconstruction::upwind;
-  const bool advection_linear = !limited || problem_.grid.nx == 1 || problem_.shear_rate == 0.0;
+  const bool advection_linear = !limited || problem_.grid.nx == 1 || !any_velocity_;
   const bool diffusion_linear = !limited || !jacobian_depends_on_time(TermGroup::diffusion);
   if (group == TermGroup::advection) return advection_linear;
   if (group == TermGroup::diffusion) return diffusion_linear;
@@ -206,14 +212,15 @@ void TransportOperator::jacobian(TermGroup group, double time, std::span<const d
   const double* ghost_above = padded.data() + static_cast<std::size_t>(rows + 1) * nx;
   for (int r = 0; r < rows; ++r) {
     const int j = first_row + r;
+    const double row_factor = inverse_dy2 / problem_.packing(j);
     for (int i = 0; i < nx; ++i) {
       if (!(walls && j == 0)) {
-        const double coefficient = face_diffusivity_yy(j - 1) * inverse_dy2;
+        const double coefficient = face_coefficient_yy(j - 1) * row_factor;
         if (j == 0) couple(i, j, ny - 1, ghost_below, -offset, coefficient);
         else couple(i, j, j - 1, nullptr, 0.0, coefficient);
       }
       if (!(walls && j == ny - 1)) {
-        const double coefficient = face_diffusivity_yy(j) * inverse_dy2;
+        const double coefficient = face_coefficient_yy(j) * row_factor;
         if (j == ny - 1) couple(i, j, 0, ghost_above, offset, coefficient);
         else couple(i, j, j + 1, nullptr, 0.0, coefficient);
       }

@@ -8,12 +8,14 @@
 // that wrapped around the sheared boundary by their remapped images. x is periodic inside each row.
 //
 // Terms are split in two groups so that an IMEX integrator can treat them differently:
-//   advection: −∂(u c)/∂x with u = γ̇(y − L_y/2), MUSCL/upwind face fluxes, plus any source term
+//   advection: −∂(u_x c)/∂x with u_x(y) per row, MUSCL/upwind face fluxes, plus any source term
 //              (explicit in IMEX methods: its time-step limit is a CFL number, not stiff);
-//   diffusion: ∂/∂x(D_xx ∂c/∂x) + ∂/∂y(D_yy ∂c/∂y), two-point fluxes, harmonic face D_yy (stiff:
-//              implicit).
-// Each face flux is computed once and applied with opposite signs to the two cells it separates, so the
-// total mass changes only by round-off.
+//   diffusion: ∂/∂x(D_xx ∂c/∂x) + (1/φ) ∂/∂y(φ D_yy ∂c/∂y), two-point fluxes, harmonic face mean of
+//              φ D_yy (stiff: implicit).
+// This is the conservative equation ∂(φc)/∂t + ∇·(φcu) = ∇·(φD∇c) divided by φ_j, which is constant
+// along a row (so φ cancels from the x-terms). Each face flux (of φc) is computed once and applied with
+// opposite signs to the two cells it separates, so the φ-weighted mass Σ φ_j c_ij changes only by
+// round-off.
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -49,7 +51,8 @@ class TransportOperator {
   // added). `padded` is the state with its raw periodic ghost rows (before fill_lees_edwards_ghosts).
   // Diffusion is exact, including the derivative of the limited remap at the sheared boundary.
   // Advection is linearised as first-order upwind (exact for the upwind scheme, an approximation for
-  // MUSCL). Both are conservative (columns sum to zero), so with an exact linear solve every Newton
+  // MUSCL). Both are conservative (columns sum to zero with the weights φ_row), so with an exact linear
+  // solve every Newton
   // update conserves mass, even an approximate one. For a given time the sparsity pattern does not
   // depend on the state (entries may be zero).
   void jacobian(TermGroup group, double time, std::span<const double> padded, int first_row, int rows,
@@ -67,10 +70,12 @@ class TransportOperator {
   void add_advection(double time, std::span<const double> padded, int first_row, int rows,
                      std::span<double> tendency) const;
   void add_diffusion(std::span<const double> padded, int first_row, int rows, std::span<double> tendency) const;
-  double face_diffusivity_yy(int lower_row) const;  // harmonic mean across the face above lower_row
+  // Harmonic mean of φ D_yy across the face above lower_row [d²/t_i].
+  double face_coefficient_yy(int lower_row) const;
 
   TransportProblem problem_;
-  std::vector<double> velocity_;  // u per row [d/t_i]
+  std::vector<double> velocity_;  // u_x per row [d/t_i]
+  bool any_velocity_ = false;     // some row has u_x ≠ 0
   mutable long evaluations_ = 0;
   mutable std::vector<double> face_flux_;   // scratch: fluxes of one row of faces
   mutable std::vector<double> remap_row_;   // scratch: one remapped ghost row

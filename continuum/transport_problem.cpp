@@ -66,6 +66,10 @@ double TransportProblem::lees_edwards_offset(double time) const {
   return offset < 0.0 ? offset + grid.width : offset;
 }
 
+double TransportProblem::velocity(int row) const {
+  return velocity_x.empty() ? shear_rate * (grid.y_center(row) - 0.5 * grid.height) : velocity_x[row];
+}
+
 void TransportProblem::validate() const {
   grid.validate();
   if (!std::isfinite(shear_rate))
@@ -80,6 +84,21 @@ void TransportProblem::validate() const {
   };
   check_profile(diffusivity_yy, "diffusivity_yy");
   check_profile(diffusivity_xx, "diffusivity_xx");
+  const auto check_size = [&](const std::vector<double>& profile, const char* key) {
+    if (!profile.empty() && profile.size() != static_cast<std::size_t>(grid.ny))
+      throw std::invalid_argument(
+          std::string(key) + " has " + std::to_string(profile.size()) +
+          " values; valid: none (default) or one per row, ny = " + std::to_string(grid.ny));
+  };
+  check_size(packing_fraction, "packing_fraction");
+  for (double value : packing_fraction)
+    if (!(value > 0.0 && value <= 1.0))
+      throw std::invalid_argument("packing_fraction value " + number(value) +
+                                  " is invalid; valid range: (0, 1]");
+  check_size(velocity_x, "velocity_x");
+  for (double value : velocity_x)
+    if (!std::isfinite(value))
+      throw std::invalid_argument("velocity_x value " + number(value) + " is invalid; valid range: finite");
 }
 
 }  // namespace granmix::continuum
