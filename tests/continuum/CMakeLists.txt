@@ -1,6 +1,7 @@
 # Continuum verification suite (DESIGN.md §3). PETSc needs its own main (test_main.cpp).
 granmix_add_test(test_continuum LIBS granmix::continuum granmix::closure
-  SOURCES test_main.cpp test_remap.cpp test_exact_solutions.cpp test_manufactured.cpp test_conservation.cpp test_diffusivity_law.cpp)
+  SOURCES test_main.cpp test_remap.cpp test_exact_solutions.cpp test_manufactured.cpp test_conservation.cpp test_diffusivity_law.cpp
+          test_variable_flow.cpp)
 
 # 1 vs 2 MPI ranks (as root OpenMPI needs the two ALLOW_RUN_AS_ROOT variables).
 add_executable(test_continuum_mpi test_main.cpp test_mpi_decomposition.cpp)
