@@ -5,9 +5,13 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 
 #include "apps/commands.hpp"
@@ -36,8 +40,166 @@ struct MixOptions {
   std::string scheme = "mc", boundary = "lees-edwards";
   double rtol = 1e-6, atol = 1e-9, fixed_step = 0.0, record_every = 0.5, anisotropy = 1.0;
   std::vector<double> fields_at;
+  std::string profile_file;
+  std::string initial = "half";
+  std::vector<double> bands;
+  double band_width = 0.0;
   bool force = false;
 };
+
+// ---- --profile FILE: y, D [, phi, u] per line, interpolated onto the cell centres ----------------
+//
+// Format (docs/continuum-output.md): text, '#' starts a comment line, blank lines are skipped. The
+// first other line is a header naming the comma-separated columns: y and D are required, phi and u
+// optional, in any order (e.g. "y,D,phi,u"). Each following line holds one number per column:
+// y [d] strictly increasing within [0, L_y], D = D_yy [d²/t_i] > 0, phi in (0, 1], u = u_x [d/t_i].
+struct ProfileFile {
+  std::vector<double> y, diffusivity, packing_fraction, velocity;  // the last two may be empty
+};
+
+std::string trim(const std::string& text) {
+  const auto first = text.find_first_not_of(" \t\r");
+  if (first == std::string::npos) return "";
+  return text.substr(first, text.find_last_not_of(" \t\r") - first + 1);
+}
+
+std::vector<std::string> split_commas(const std::string& line) {
+  std::vector<std::string> parts;
+  std::stringstream stream(line);
+  std::string part;
+  while (std::getline(stream, part, ',')) parts.push_back(trim(part));
+  if (!line.empty() && line.back() == ',') parts.push_back("");
+  return parts;
+}
+
+ProfileFile read_profile_file(const std::string& name, double height) {
+  const std::filesystem::path path(name);
+  const std::string key = "--profile " + name;
+  if (!std::filesystem::exists(path))
+    throw std::invalid_argument("--profile = '" + name + "' is invalid: no such file");
+  if (std::filesystem::is_directory(path))
+    throw std::invalid_argument("--profile = '" + name + "' is invalid: a directory, not a file");
+  std::stringstream text(common::read_text_file(path));
+  std::string line;
+  int line_number = 0;
+  std::vector<std::string> columns;
+  ProfileFile profile;
+  std::vector<std::vector<double>*> targets;
+  while (std::getline(text, line)) {
+    ++line_number;
+    line = trim(line);
+    if (line.empty() || line[0] == '#') continue;
+    const auto parts = split_commas(line);
+    if (columns.empty()) {
+      columns = parts;
+      for (const auto& column : columns) {
+        std::vector<double>* target = column == "y"     ? &profile.y
+                                      : column == "D"   ? &profile.diffusivity
+                                      : column == "phi" ? &profile.packing_fraction
+                                      : column == "u"   ? &profile.velocity
+                                                        : nullptr;
+        if (!target || std::find(targets.begin(), targets.end(), target) != targets.end())
+          throw std::invalid_argument(
+              key + ": header '" + line +
+              "' is invalid; valid: columns y and D, optionally phi and u, each once, "
+              "comma-separated (e.g. y,D,phi,u)");
+        targets.push_back(target);
+      }
+      if (std::find(targets.begin(), targets.end(), &profile.y) == targets.end() ||
+          std::find(targets.begin(), targets.end(), &profile.diffusivity) == targets.end())
+        throw std::invalid_argument(
+            key + ": header '" + line +
+            "' is invalid; valid: columns y and D, optionally phi and u (e.g. y,D,phi,u)");
+      continue;
+    }
+    const std::string where = key + " line " + std::to_string(line_number);
+    if (parts.size() != columns.size())
+      throw std::invalid_argument(where + ": " + std::to_string(parts.size()) + " values; valid: " +
+                                  std::to_string(columns.size()) + " (one per header column)");
+    for (std::size_t c = 0; c < parts.size(); ++c) {
+      double value = 0.0;
+      std::size_t used = 0;
+      try {
+        value = std::stod(parts[c], &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != parts[c].size() || !std::isfinite(value))
+        throw std::invalid_argument(where + ": " + columns[c] + " = '" + parts[c] +
+                                    "' is invalid; valid: a finite number");
+      const auto bad = [&](const char* range) {
+        return std::invalid_argument(where + ": " + columns[c] + " = " + parts[c] +
+                                     " is invalid; valid range: " + range);
+      };
+      if (targets[c] == &profile.diffusivity && !(value > 0.0)) throw bad("> 0");
+      if (targets[c] == &profile.packing_fraction && !(value > 0.0 && value <= 1.0)) throw bad("(0, 1]");
+      if (targets[c] == &profile.y) {
+        if (!(value >= 0.0 && value <= height))
+          throw bad(("[0, L_y = " + fmt::format("{}", height) + "]").c_str());
+        if (!profile.y.empty() && !(value > profile.y.back()))
+          throw std::invalid_argument(where + ": y = " + parts[c] +
+                                      " is invalid; valid: strictly increasing y");
+      }
+      targets[c]->push_back(value);
+    }
+  }
+  if (columns.empty())
+    throw std::invalid_argument(key + ": no header line; valid: a header such as y,D,phi,u");
+  if (profile.y.size() < 2)
+    throw std::invalid_argument(key + ": " + std::to_string(profile.y.size()) + " data row(s); valid: at least 2");
+  return profile;
+}
+
+// Linear interpolation of (y_k, v_k) onto the cell centres: periodic in y (the segment from the last
+// point to the first + L_y closes the loop) with Lees–Edwards, constant beyond the end points with walls.
+std::vector<double> interpolate_onto_rows(const std::vector<double>& y, const std::vector<double>& v,
+                                          const continuum::CellGrid& grid, bool periodic) {
+  std::vector<double> points = y, values = v;
+  if (periodic) {  // close the loop: a point at y_0 + L_y (and one at y_last − L_y before y_0)
+    points.insert(points.begin(), y.back() - grid.height);
+    values.insert(values.begin(), v.back());
+    points.push_back(y.front() + grid.height);
+    values.push_back(v.front());
+  }
+  std::vector<double> rows(grid.ny);
+  for (int j = 0; j < grid.ny; ++j) {
+    const double at = grid.y_center(j);
+    if (at <= points.front()) {
+      rows[j] = values.front();
+      continue;
+    }
+    if (at >= points.back()) {
+      rows[j] = values.back();
+      continue;
+    }
+    const auto k =
+        static_cast<std::size_t>(std::upper_bound(points.begin(), points.end(), at) - points.begin());
+    const double span = points[k] - points[k - 1];  // > 0: at lies strictly inside this segment
+    const double weight = (at - points[k - 1]) / span;
+    rows[j] = (1.0 - weight) * values[k - 1] + weight * values[k];
+  }
+  return rows;
+}
+
+// The profile's D_yy, φ and u_x on the rows of p.grid (φ, u_x left empty when the file has no column).
+// With Lees–Edwards, u_x − I (y − L_y/2) is interpolated (it is the periodic part; see
+// TransportProblem::velocity_x) and the mean shear added back.
+std::vector<double> apply_profile_file(const ProfileFile& file, continuum::MixRunParameters& p) {
+  const bool periodic = p.y_boundary == continuum::YBoundary::lees_edwards;
+  const auto diffusivity = interpolate_onto_rows(file.y, file.diffusivity, p.grid, periodic);
+  if (!file.packing_fraction.empty())
+    p.packing_fraction = interpolate_onto_rows(file.y, file.packing_fraction, p.grid, periodic);
+  if (!file.velocity.empty()) {
+    const auto mean_flow = [&](double y) {
+      return periodic ? p.inertial_number * (y - 0.5 * p.grid.height) : 0.0;
+    };
+    std::vector<double> deviation(file.y.size());
+    for (std::size_t k = 0; k < file.y.size(); ++k) deviation[k] = file.velocity[k] - mean_flow(file.y[k]);
+    p.velocity_x = interpolate_onto_rows(file.y, deviation, p.grid, periodic);
+    for (int j = 0; j < p.grid.ny; ++j) p.velocity_x[j] += mean_flow(p.grid.y_center(j));
+  }
+  return diffusivity;
+}
 
 continuum::CellGrid parse_grid(const std::string& text) {
   const auto x = text.find('x');
@@ -85,10 +247,14 @@ std::pair<double, double> cell_size_of_run(const std::string& directory) {
 }
 
 std::unique_ptr<closure::DiffusivityLaw> make_law(const MixOptions& o) {
-  const int chosen = (o.closure_file.empty() ? 0 : 1) + (o.bagnold ? 1 : 0) + (o.diffusivity ? 1 : 0);
+  const int chosen = (o.closure_file.empty() ? 0 : 1) + (o.bagnold ? 1 : 0) + (o.diffusivity ? 1 : 0) +
+                     (o.profile_file.empty() ? 0 : 1);
   if (chosen != 1)
-    throw std::invalid_argument("diffusivity law: give exactly one of --closure FILE, --bagnold B, --diffusivity D (" +
-                                std::to_string(chosen) + " given)");
+    throw std::invalid_argument(
+        "diffusivity law: give exactly one of --closure FILE, --bagnold B, --diffusivity D, "
+        "--profile FILE (" +
+        std::to_string(chosen) + " given)");
+  if (!o.profile_file.empty()) return nullptr;  // D_yy(y) from the profile file
   if (!o.closure_file.empty())
     return closure::load_closure(o.closure_file, closure::closure_law_choice_from_string(o.closure_law));
   if (o.bagnold) return std::make_unique<closure::BagnoldDiffusivity>(*o.bagnold);
@@ -96,11 +262,11 @@ std::unique_ptr<closure::DiffusivityLaw> make_law(const MixOptions& o) {
 }
 
 nlohmann::json resolved_inputs(const MixOptions& o, const continuum::MixRunParameters& p,
-                               const closure::DiffusivityLaw& law, double diffusivity,
+                               const std::string& law_name, double diffusivity,
                                const std::vector<std::string>& petsc_options, int ranks) {
   nlohmann::json inputs;
   inputs["version"] = granmix::version_string;
-  inputs["law"] = law.name();
+  inputs["law"] = law_name;
   if (!o.closure_file.empty()) inputs["closure_file"] = o.closure_file, inputs["closure_law"] = o.closure_law;
   inputs["diffusivity"] = diffusivity;
   inputs["diffusivity_unit"] = "d^2/t_i";
@@ -125,7 +291,25 @@ nlohmann::json resolved_inputs(const MixOptions& o, const continuum::MixRunParam
   inputs["record_every_strain"] = p.record_every_strain;
   inputs["fields_at_strain"] = p.field_strains;
   inputs["mpi_ranks"] = ranks;
-  inputs["initial_condition"] = "red (c = 1) for y < L_y/2, blue (c = 0) above";
+  if (p.initial_condition == continuum::InitialCondition::half) {
+    inputs["initial_condition"] = "red (c = 1) for y < L_y/2, blue (c = 0) above";
+  } else {
+    inputs["initial_condition"] =
+        continuum::to_string(p.initial_condition) +
+        ": red (c = 1) in [y_b - w/2, y_b + w/2) around each band centre y_b, blue elsewhere";
+    inputs["band_centers"] = p.band_centres;
+    inputs["band_width"] = p.resolved_band_width();
+  }
+  inputs["initial"] = continuum::to_string(p.initial_condition);
+  if (!o.profile_file.empty()) {
+    inputs["profile_file"] = o.profile_file;
+    inputs["profile_columns"] = {
+        {"D_yy", true}, {"phi", !p.packing_fraction.empty()}, {"u_x", !p.velocity_x.empty()}};
+  }
+  inputs["packing_fraction"] =
+      p.packing_fraction.empty() ? nlohmann::json("uniform 1") : nlohmann::json(p.packing_fraction);
+  inputs["velocity_x"] =
+      p.velocity_x.empty() ? nlohmann::json("gamma_dot (y - L_y/2)") : nlohmann::json(p.velocity_x);
   return inputs;
 }
 
@@ -175,9 +359,15 @@ int run_mix(const MixOptions& o, const std::vector<std::string>& petsc_options) 
   p.integrator.relative_tolerance = o.rtol;
   p.integrator.absolute_tolerance = o.atol;
   p.integrator.fixed_step = o.fixed_step;
-  p.validate();
+  p.initial_condition = continuum::parse_initial_condition(o.initial);
+  p.band_centres = o.bands;
+  p.band_width = o.band_width;
   const auto law = make_law(o);
-  const auto warnings = closure_warnings(*law, p);
+  std::vector<double> diffusivity_profile;
+  if (!o.profile_file.empty())
+    diffusivity_profile = apply_profile_file(read_profile_file(o.profile_file, p.grid.height), p);
+  p.validate();
+  const auto warnings = law ? closure_warnings(*law, p) : std::vector<std::string>{};
   if (o.out.empty()) throw std::invalid_argument("--out is required");
   const std::filesystem::path out(o.out);
   common::prepare_output_dir(out, "summary.json", o.force);
@@ -185,14 +375,17 @@ int run_mix(const MixOptions& o, const std::vector<std::string>& petsc_options) 
   continuum::PetscSession session(petsc_options);
   const int rank = continuum::PetscSession::rank();
   ProgressBar progress(rank == 0 && ::isatty(STDERR_FILENO));
-  const auto result = continuum::run_mixing(p, *law, MPI_COMM_WORLD, [&](double strain) {
+  const auto on_record = [&](double strain) {
     progress.update(strain / p.strain, fmt::format("strain {:.2f}/{:g}", strain, p.strain));
-  });
+  };
+  const auto result = law ? continuum::run_mixing(p, *law, MPI_COMM_WORLD, on_record)
+                          : continuum::run_mixing(p, diffusivity_profile, MPI_COMM_WORLD, on_record);
   progress.finish();
   if (rank != 0) return exit_success;
   for (const auto& w : warnings) fmt::print(stderr, "granmix mix: warning: {}\n", w);
 
-  const auto inputs = resolved_inputs(o, p, *law, result.diffusivity, petsc_options, continuum::PetscSession::size());
+  const auto inputs = resolved_inputs(o, p, result.law_name, result.diffusivity, petsc_options,
+                                      continuum::PetscSession::size());
   std::filesystem::create_directories(out);
   continuum::write_fields(out, p, result);
   common::write_text_atomically(out / "inputs.json", inputs.dump(2) + "\n");
@@ -205,7 +398,24 @@ int run_mix(const MixOptions& o, const std::vector<std::string>& petsc_options) 
                        {"mixing_index", result.mixing_index},
                        {"definition", "common::fit_mixing_width (periodic two-interface erf, sigma^2) and "
                                       "M = 1 - var(c)/var(c0) on the x-averaged profile"}};
+  if (p.initial_condition != continuum::InitialCondition::half) {
+    auto& mixing = summary["mixing"];
+    mixing["definition"] =
+        "sigma^2: mean over bands of variance - variance at strain 0 (2 D t for Fickian spreading); "
+        "M = 1 - var(c)/var(c0) on the x-averaged profile";
+    mixing["band_centers"] = p.band_centres;
+    mixing["band_width"] = p.resolved_band_width();
+    mixing["band_drift"] = result.band_drift;
+    mixing["band_drift_unit"] = "d";
+    mixing["band_variance"] = result.band_variance;
+    mixing["band_variance_unit"] = "d^2";
+    mixing["band_definition"] =
+        "per record, per band: phi-weighted mean and variance of y - y_b over the cells nearest y_b "
+        "(wrapped into (-L_y/2, L_y/2] with lees-edwards); valid while the spread is small against the band "
+        "spacing";
+  }
   summary["conservation"] = {{"mass_relative_drift", result.mass_relative_drift},
+                             {"mass_definition", "integral of phi c dA"},
                              {"c_min", result.c_min},
                              {"c_max", result.c_max}};
   const auto& s = result.statistics;
@@ -218,10 +428,11 @@ int run_mix(const MixOptions& o, const std::vector<std::string>& petsc_options) 
                             {"linear_iterations", s.linear_iterations},
                             {"integrator", result.integrator_description}};
   common::write_text_atomically(out / "summary.json", summary.dump(2) + "\n");
-  fmt::print("granmix mix: D = {:.6g} d^2/t_i ({}), strain {:g}: sigma^2 = {:.6g} d^2, M = {:.4f}; "
-             "mass drift {:.2e}; {} steps, {:.2f} s -> {}\n",
-             result.diffusivity, law->name(), p.strain, result.sigma2.back(), result.mixing_index.back(),
-             result.mass_relative_drift, s.steps, result.wall_seconds, out.string());
+  fmt::print(
+      "granmix mix: D = {:.6g} d^2/t_i ({}), strain {:g}: sigma^2 = {:.6g} d^2, M = {:.4f}; "
+      "mass drift {:.2e}; {} steps, {:.2f} s -> {}\n",
+      result.diffusivity, result.law_name, p.strain, result.sigma2.back(), result.mixing_index.back(),
+      result.mass_relative_drift, s.steps, result.wall_seconds, out.string());
   return exit_success;
 }
 
@@ -231,8 +442,11 @@ Subcommand add_mix_command(CLI::App& parent) {
   auto options = std::make_shared<MixOptions>();
   auto* app = parent.add_subcommand(
       "mix",
-      "Continuum mixing model of the sheared cell: dc/dt + u.grad c = div(D grad c), red below L_y/2 at strain 0, "
-      "gamma_dot = I (lengths in d, times in t_i). Unrecognised -options go to PETSc (e.g. -ts_type bdf).");
+      "Continuum mixing model of the sheared cell: d(phi c)/dt + div(phi c u) = div(phi D grad c) (phi = 1 "
+      "and "
+      "u = gamma_dot (y - L_y/2) unless --profile gives them), red below L_y/2 at strain 0 (or --initial "
+      "stripes|band), gamma_dot = I (lengths in d, times in t_i). Unrecognised -options go to PETSc (e.g. "
+      "-ts_type bdf).");
   app->allow_extras();
   app->add_option("--closure", options->closure_file, "closure.json from granmix calibrate (D = d^2 gamma_dot a^2 b / I^0.75)");
   app->add_option("--closure-law", options->closure_law, "with --closure: paper | free | bagnold")->capture_default_str();
@@ -257,6 +471,16 @@ Subcommand add_mix_command(CLI::App& parent) {
   app->add_option("--record-every", options->record_every, "record sigma^2 and M every this strain")->capture_default_str();
   app->add_option("--fields-at", options->fields_at, "also save c at these strains (0 and the end always)")->delimiter(',');
   app->add_option("--anisotropy", options->anisotropy, "D_xx / D_yy")->capture_default_str();
+  app->add_option(
+      "--profile", options->profile_file,
+      "CSV of y [d], D_yy [d^2/t_i] and optionally phi, u_x [d/t_i] (header y,D[,phi][,u]), interpolated "
+      "linearly onto the cells (periodic in y with lees-edwards); instead of a law");
+  app->add_option("--initial", options->initial, "initial red: half (y < L_y/2) | stripes | band")
+      ->capture_default_str();
+  app->add_option("--bands", options->bands, "with --initial stripes|band: band centres y_b [d], increasing")
+      ->delimiter(',');
+  app->add_option("--band-width", options->band_width,
+                  "band width w [d] (default: stripes L_y/(2K) for K bands, band 2 cells)");
   app->add_flag("--force", options->force, "overwrite an existing result in --out");
   return {app, [options, app]() -> int { return run_mix(*options, app->remaining()); }};
 }
