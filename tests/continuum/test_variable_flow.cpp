@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "continuum/mixing_run.hpp"
+#include "continuum/transport_operator.hpp"
 #include "continuum_test_support.hpp"
 
 namespace granmix::continuum {
@@ -106,6 +107,58 @@ TEST(VariableFlow, PackingWeightedMassIsConserved) {
     EXPECT_LE(drift, mass_relative_tolerance) << to_string(kind);
     EXPECT_GE(plain_change, unweighted_mass_change_minimum) << to_string(kind);
   }
+}
+
+// The Jacobian the implicit solvers use must be the derivative of evaluate() and conservative with the
+// weights φ_row (Σ_row φ_row J_row,col = 0), else Newton updates move the φ-weighted mass. Upwind on a
+// 2D sheared grid at a fractional Lees–Edwards offset: both groups are affine in c, so a unit
+// perturbation gives the exact column; entries are O(D/dy² + u/dx) ~ 10², so round-off is ~1e-13.
+constexpr double jacobian_tolerance = 1e-10;
+
+TEST(VariableFlow, JacobianIsExactAndPhiWeightedConservative) {
+  const VariableFlow flow;
+  const CellGrid grid{6, 8, 1.0, 1.0};
+  auto problem = flow.problem(grid);
+  problem.reconstruction = Reconstruction::upwind;
+  const TransportOperator op(problem);
+  const double time = 0.37;  // offset 0.37 L_x: 2.22 cells
+  const std::size_t nx = grid.nx, ny = grid.ny, cells = grid.cells();
+  const auto pad = [&](const std::vector<double>& c) {
+    std::vector<double> padded((ny + 2) * nx);
+    std::copy(c.begin(), c.end(), padded.begin() + nx);
+    std::copy(c.end() - nx, c.end(), padded.begin());
+    std::copy(c.begin(), c.begin() + nx, padded.end() - nx);
+    return padded;
+  };
+  const auto tendency = [&](const std::vector<double>& c) {
+    auto padded = pad(c);
+    op.fill_lees_edwards_ghosts(time, padded, 0, grid.ny);
+    std::vector<double> out(cells);
+    op.evaluate(TermGroup::all, time, padded, 0, grid.ny, out);
+    return out;
+  };
+  const auto state = red_disc(grid, 0.4, 0.1, 0.3);
+  std::vector<MatrixEntry> entries;
+  op.jacobian(TermGroup::all, time, pad(state), 0, grid.ny, entries);
+  std::vector<double> dense(cells * cells, 0.0);
+  for (const auto& e : entries) dense[e.row * cells + e.column] += e.value;
+  const auto base = tendency(state);
+  double worst = 0.0, worst_column_sum = 0.0;
+  for (std::size_t k = 0; k < cells; ++k) {
+    auto perturbed = state;
+    perturbed[k] += 1.0;
+    const auto shifted = tendency(perturbed);
+    double column_sum = 0.0;
+    for (std::size_t r = 0; r < cells; ++r) {
+      worst = std::max(worst, std::abs((shifted[r] - base[r]) - dense[r * cells + k]));
+      column_sum += problem.packing(static_cast<int>(r / nx)) * dense[r * cells + k];
+    }
+    worst_column_sum = std::max(worst_column_sum, std::abs(column_sum));
+  }
+  std::printf("[jacobian] max |J - finite difference| %.3e, max |sum_row phi J| %.3e\n", worst,
+              worst_column_sum);
+  EXPECT_LE(worst, jacobian_tolerance);
+  EXPECT_LE(worst_column_sum, jacobian_tolerance);
 }
 
 TEST(VariableFlow, DefaultProfilesAreBitIdenticalToExplicitOnes) {
