@@ -362,11 +362,13 @@ int run_mix(const MixOptions& o, const std::vector<std::string>& petsc_options) 
   p.initial_condition = continuum::parse_initial_condition(o.initial);
   p.band_centres = o.bands;
   p.band_width = o.band_width;
+  p.validate();  // parameters are checked before the law (the Python binding's order too)
   const auto law = make_law(o);
   std::vector<double> diffusivity_profile;
-  if (!o.profile_file.empty())
+  if (!o.profile_file.empty()) {
     diffusivity_profile = apply_profile_file(read_profile_file(o.profile_file, p.grid.height), p);
-  p.validate();
+    p.validate();  // with the φ and u_x profiles
+  }
   const auto warnings = law ? closure_warnings(*law, p) : std::vector<std::string>{};
   if (o.out.empty()) throw std::invalid_argument("--out is required");
   const std::filesystem::path out(o.out);
