@@ -37,7 +37,8 @@ lammps_run() {  # lammps_run SKIN STEPS DIR
   grep "^Loop time" "$dir/log.lammps" | tail -1 | awk -v n=$grains '{printf "%.4g", n*$9/$4}'
 }
 
-echo "== LAMMPS skin sweep ($(lmp -h | grep -m1 -o 'LAMMPS ([^)]*)'), 10000 timed steps each) =="
+lammps_version=$(lmp -h | sed -n 's/.*Simulator - //p' | head -1)  # e.g. "29 Sep 2021 - Update 2"
+echo "== LAMMPS skin sweep (LAMMPS $lammps_version, 10000 timed steps each) =="
 best_skin=""; best_rate=0
 declare -A sweep
 for skin in 0.2 0.3 0.4 0.5 0.6 0.8 1.0; do
@@ -77,16 +78,17 @@ ratio() { awk -v a="$1" -v b="$2" 'BEGIN {printf "%.2f", a/b}'; }
 {
   echo "| code | settings | particle-steps/s, median of $rounds | ratio to LAMMPS |"
   echo "|---|---|---|---|"
-  echo "| LAMMPS $(lmp -h | grep -m1 -o '([^)]*)') | skin $best_skin d (fastest of the sweep), t_c/25, 1 rank, 1 thread, timed loop only | $lm | 1 |"
+  echo "| LAMMPS ($lammps_version) | skin $best_skin d (fastest of the sweep), t_c/25, 1 rank, 1 thread, timed loop only | $lm | 1 |"
   echo "| granmix \`shear\`, whole run | skin 0.2 d, t_c/25, 1 thread, preparation + 1 + 4 strains, every observer and file | $wm | $(ratio "$wm" "$lm") |"
   echo "| granmix engine (bench_dem) | 1 thread | $e1 | $(ratio "$e1" "$lm") |"
   echo "| granmix engine (bench_dem) | 2 threads ($(ratio "$e2" "$e1")x one) | $e2 | $(ratio "$e2" "$lm") |"
   echo
+  echo "The fastest LAMMPS rate of the sweep, $best_rate, would give the whole granmix run $(ratio "$wm" "$best_rate")x (the conservative ratio)."
   echo "LAMMPS skin sweep (10000 steps each):$(for s in 0.2 0.3 0.4 0.5 0.6 0.8 1.0; do printf ' %s d: %s;' $s "${sweep[$s]}"; done)"
   echo "Per round: LAMMPS$lammps_rates; granmix whole run$whole_rates; engine 1 thread$engine1; engine 2 threads$engine2."
 } | tee "$work/speed.md"
 /usr/bin/python3 - "$work/speed.json" <<PY
 import json, sys
-json.dump({"lammps_skin": $best_skin, "lammps": "$lm", "granmix_whole_run": "$wm", "granmix_engine_1_thread": "$e1",
+json.dump({"lammps_version": "$lammps_version", "lammps_skin": $best_skin, "lammps": "$lm", "lammps_best_of_sweep": "$best_rate", "granmix_whole_run": "$wm", "granmix_engine_1_thread": "$e1",
            "granmix_engine_2_threads": "$e2", "rounds": $rounds}, open(sys.argv[1], "w"), indent=2)
 PY
