@@ -30,7 +30,7 @@ target_link_options(granmix_python PRIVATE -Wl,--exclude-libs,ALL)
 set_target_properties(granmix_python PROPERTIES OUTPUT_NAME _granmix CXX_VISIBILITY_PRESET hidden
                       LIBRARY_OUTPUT_DIRECTORY ${GRANMIX_PYTHON_BUILD_DIR}/granmix)
 
-set(granmix_python_sources granmix/__init__.py granmix/mixing.py granmix/runs.py)
+set(granmix_python_sources granmix/__init__.py granmix/mixing.py granmix/runs.py granmix/heterogeneous.py)
 foreach(source ${granmix_python_sources})
   configure_file(${source} ${GRANMIX_PYTHON_BUILD_DIR}/${source} COPYONLY)  # re-copied when it changes
 endforeach()

@@ -216,6 +216,16 @@ py::object mix_law(const py::module_& module, const py::object& closure_object,
   return module.attr("load_closure")(py::module_::import("os").attr("fspath")(closure_object), law);
 }
 
+// An optional per-row profile (None: empty, the library's default) as ny doubles.
+std::vector<double> row_profile(const py::object& object, const char* key, const char* what, int ny) {
+  if (object.is_none()) return {};
+  const auto array = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(object);
+  if (!array || array.ndim() != 1 || array.shape(0) != ny)
+    throw std::invalid_argument(fmt::format("{} has shape {}; valid: one {} per row of cells, shape ({},)", key,
+                                            py::str(object.attr("shape")).cast<std::string>(), what, ny));
+  return {array.data(), array.data() + ny};
+}
+
 py::dict run_mixing(const py::object& closure_object, const std::optional<std::string>& closure_law,
                     std::optional<double> bagnold, std::optional<double> diffusivity,
                     const py::object& profile_object, int nx, int ny, double width, double height,
@@ -223,7 +233,8 @@ py::dict run_mixing(const py::object& closure_object, const std::optional<std::s
                     const std::vector<double>& fields_at, double anisotropy, const std::string& boundary,
                     const std::string& scheme, const std::string& integrator, double rtol, double atol,
                     double fixed_step, const PetscOptionList& petsc_options, const py::object& progress,
-                    int warning_stack_level) {
+                    int warning_stack_level, const py::object& packing_object, const py::object& velocity_object,
+                    const std::string& initial, const std::vector<double>& bands, double band_width) {
   // Everything is validated before PETSc starts, in the CLI's order and with its messages.
   continuum::MixRunParameters p;
   p.grid = {nx, ny, width, height};
@@ -239,6 +250,11 @@ py::dict run_mixing(const py::object& closure_object, const std::optional<std::s
   p.integrator.relative_tolerance = rtol;
   p.integrator.absolute_tolerance = atol;
   p.integrator.fixed_step = fixed_step;
+  p.packing_fraction = row_profile(packing_object, "packing_fraction", "phi in (0, 1]", ny);
+  p.velocity_x = row_profile(velocity_object, "velocity_x", "u_x [d/t_i]", ny);
+  p.initial_condition = continuum::parse_initial_condition(initial);
+  p.band_centres = bands;
+  p.band_width = band_width;
   p.validate();
   const py::object law_object = mix_law(py::module_::import("granmix._granmix"), closure_object, closure_law,
                                         bagnold, diffusivity, !profile_object.is_none());
@@ -293,6 +309,12 @@ py::dict run_mixing(const py::object& closure_object, const std::optional<std::s
          warning_stack_level);
   if (law) profile.assign(ny, result.diffusivity);
   py::dict out = result_dict(p, result, profile, warnings);
+  const std::size_t bands_recorded = result.band_drift.empty() ? 0 : result.band_drift.front().size();
+  out["band_drift"] = to_array(result.band_drift, bands_recorded);
+  out["band_variance"] = to_array(result.band_variance, bands_recorded);
+  out["band_centres"] = to_array(p.band_centres);
+  out["band_width"] = p.initial_condition == continuum::InitialCondition::half ? 0.0 : p.resolved_band_width();
+  out["packing_fraction"] = to_array(p.packing_fraction.empty() ? std::vector<double>(ny, 1.0) : p.packing_fraction);
   const py::object path = law_object.is_none() ? py::object(py::none()) : law_object.attr("path");
   out["closure_file"] = path;
   out["closure_law"] = path.is_none() ? py::object(py::none()) : law_object.attr("law");
@@ -305,7 +327,8 @@ void bind_mixing(py::module_& m) {
   m.def("_run_mixing", &run_mixing, "closure"_a, "closure_law"_a, "bagnold"_a, "diffusivity"_a, "profile"_a,
         "nx"_a, "ny"_a, "width"_a, "height"_a, "I"_a, "C"_a, "strain"_a, "record_every"_a, "fields_at"_a,
         "anisotropy"_a, "boundary"_a, "scheme"_a, "integrator"_a, "rtol"_a, "atol"_a, "fixed_step"_a,
-        "petsc_options"_a, "progress"_a, "warning_stacklevel"_a,
+        "petsc_options"_a, "progress"_a, "warning_stacklevel"_a, "packing_fraction"_a, "velocity_x"_a,
+        "initial"_a, "bands"_a, "band_width"_a,
         "Runs continuum::run_mixing; use granmix.mix, which documents the arguments.");
   m.def("_finalize_petsc", &finalise_petsc,
         "PetscFinalize now (registered with atexit at the first run); no run is possible afterwards.");

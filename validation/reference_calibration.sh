@@ -18,14 +18,19 @@ done
 "$granmix" calibrate --inertial-numbers 0.02,0.05,0.1,0.2,0.5 --cohesion-numbers 0,2,5,10 \
   --grains 40x40 --strain 20 --jobs 2 --out "$sweep"
 
-# The shipped closure leaves out cases whose shear is not homogeneous: at C = 10, I = 0.02 the 40x40
-# cell forms a shear band (local shear rate 0.04–3.3 γ̇ across the cell in its final state), outside
-# the homogeneous flow the law describes (the paper reports bands above C = 10). Refit without it.
+# The shipped closure leaves out cases whose shear is not homogeneous (summary.json
+# rheology.homogeneous false: local shear rates outside [0.5, 2] γ̇ across the cell), outside the
+# homogeneous flow the law describes (the paper reports bands above C = 10). In the 2026-12-17 sweep
+# these were I = 0.02 at C = 5 (0.43–1.91 γ̇) and C = 10 (0.14–2.15 γ̇). Refit without them.
 homogeneous=${sweep}-homogeneous
 rm -rf "$homogeneous" && mkdir -p "$homogeneous/cases"
 for case in "$sweep"/cases/*; do
-  [[ $(basename "$case") == I0.02_C10 ]] && continue
-  cp -r "$case" "$homogeneous/cases/"
+  if /usr/bin/python3 -c "import json, sys; sys.exit(0 if json.load(open(sys.argv[1]))['rheology']['homogeneous'] else 1)" \
+    "$case/summary.json"; then
+    cp -r "$case" "$homogeneous/cases/"
+  else
+    echo "reference_calibration: leaving out $(basename "$case") (shear not homogeneous)"
+  fi
 done
 cp "$sweep/sweep.json" "$homogeneous/"
 # exit 1 = fitted, with the left-out case reported missing

@@ -25,6 +25,11 @@ class MixResult:
     fields             (snapshots, ny, nx) red fraction c, row j = y index
     diffusivity        D_yy [d^2/t_i] of the law at (I, C), or the harmonic mean of a D profile
     diffusivity_yy     (ny,) D_yy per row of cells [d^2/t_i]
+    packing_fraction   (ny,) phi per row of cells (1 unless given)
+    band_centres, band_width   the bands of initial='stripes' | 'band' [d] (empty, 0 for 'half')
+    band_drift, band_variance  (records, bands) phi-weighted mean displacement [d] and variance [d^2]
+                       of each band's red about its initial centre (valid while the spread is small
+                       against the band spacing); (records, 0) for 'half'
     law, integrator    descriptions, as in the CLI's outputs
     mass_relative_drift, c_min, c_max   conservation and bounds over all records
     wall_seconds, statistics            cost (steps, rhs_evaluations, ...)
@@ -52,6 +57,11 @@ class MixResult:
     statistics: dict
     warnings: list
     inputs: dict = field(default_factory=dict)
+    packing_fraction: np.ndarray = None
+    band_centres: np.ndarray = None
+    band_width: float = 0.0
+    band_drift: np.ndarray = None
+    band_variance: np.ndarray = None
 
     @property
     def c(self):
@@ -128,11 +138,12 @@ def mix(closure=None, *, closure_law=None, bagnold=None, diffusivity=None, diffu
         I=0.1, C=0.0, strain=20.0, grid=(1, 256), height=None, width=None, like=None,
         integrator="petsc", scheme="mc", boundary="lees-edwards", rtol=1e-6, atol=1e-9,
         fixed_step=0.0, record_every=0.5, fields_at=(), anisotropy=1.0, petsc_options=None,
-        progress=None):
+        progress=None, packing_fraction=None, velocity_x=None, initial="half", bands=(), band_width=0.0):
     """Runs the continuum mixing model of `granmix mix` and returns a granmix.MixResult.
 
-    dc/dt + u.grad c = div(D grad c) with u = (I (y - L_y/2), 0), red (c = 1) below L_y/2 at
-    strain 0; lengths in d, times in t_i, shear rate = I. The diffusivity, exactly one of:
+    d(phi c)/dt + div(phi c u) = div(phi D grad c) with u = (I (y - L_y/2), 0) and phi = 1 unless
+    given, red (c = 1) below L_y/2 at strain 0 unless `initial` says otherwise; lengths in d, times in
+    t_i, shear rate = I. The diffusivity, exactly one of:
       closure              a closure file path or a granmix.Closure; D at the uniform (I, C)
       closure_law          with a closure path: 'paper' (default) | 'free' | 'bagnold'
       bagnold              b of D = b I (paper eq 1; segregation models use 0.042)
@@ -157,6 +168,14 @@ def mix(closure=None, *, closure_law=None, bagnold=None, diffusivity=None, diffu
                            ({"-ksp_monitor": None} for a flag); an option nothing read gives a
                            granmix.GranmixWarning
       progress             callable(strain) after each record (Ctrl-C also stops the run there)
+      packing_fraction     phi per row of cells, ny values in (0, 1] (grain density of a flow whose
+                           packing varies across y; conservative form, docs/verification-continuum.md)
+      velocity_x           u_x per row of cells, ny values [d/t_i] (with lees-edwards, u_x - I y must be
+                           periodic: the image offset is I L_y t)
+      initial              'half' | 'stripes' (red bands around each of `bands`) | 'band' (one band: a
+                           thin one is the propagator of a grain starting there)
+      bands, band_width    band centres y_b [d] and width [d] (0: L_y/(2K) for K stripes, 2 cells for
+                           a band)
 
     Raises ValueError with the CLI's message for bad input (before anything runs), RuntimeError when
     PETSc or SUNDIALS fails. A calibrated closure used outside its (I, C) range or its DEM cell gives
@@ -185,7 +204,10 @@ def mix(closure=None, *, closure_law=None, bagnold=None, diffusivity=None, diffu
         C=float(C), strain=float(strain), record_every=float(record_every),
         fields_at=[float(s) for s in fields_at], anisotropy=float(anisotropy), boundary=boundary,
         scheme=scheme, integrator=integrator, rtol=float(rtol), atol=float(atol),
-        fixed_step=float(fixed_step), petsc_options=options, progress=progress, warning_stacklevel=2)
+        fixed_step=float(fixed_step), petsc_options=options, progress=progress, warning_stacklevel=2,
+        packing_fraction=None if packing_fraction is None else np.asarray(packing_fraction, dtype=float),
+        velocity_x=None if velocity_x is None else np.asarray(velocity_x, dtype=float), initial=initial,
+        bands=[float(b) for b in bands], band_width=float(band_width))
 
     inputs = {
         "law": raw["law"],
@@ -208,6 +230,8 @@ def mix(closure=None, *, closure_law=None, bagnold=None, diffusivity=None, diffu
                        "petsc_options": [x for pair in options for x in pair if x is not None]},
         "record_every_strain": min(float(record_every), float(strain)),
         "fields_at_strain": [float(s) for s in fields_at],
+        "initial_condition": initial,
+        "band_centers": [float(b) for b in bands],
         "version": _granmix.__version__,
     }
     if raw["closure_file"] is not None:
@@ -221,7 +245,9 @@ def mix(closure=None, *, closure_law=None, bagnold=None, diffusivity=None, diffu
         diffusivity_yy=raw["diffusivity_yy"], law=raw["law"], integrator=raw["integrator"],
         mass_relative_drift=raw["mass_relative_drift"], c_min=raw["c_min"], c_max=raw["c_max"],
         wall_seconds=raw["wall_seconds"], statistics=dict(raw["statistics"]),
-        warnings=list(raw["warnings"]), inputs=inputs)
+        warnings=list(raw["warnings"]), inputs=inputs, packing_fraction=raw["packing_fraction"],
+        band_centres=raw["band_centres"], band_width=raw["band_width"], band_drift=raw["band_drift"],
+        band_variance=raw["band_variance"])
 
 
 __all__ = ["MixResult", "mix"]

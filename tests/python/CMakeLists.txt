@@ -1,6 +1,6 @@
 # pytest suites of the granmix Python package, one CTest test per file so that ctest -j runs them side by
 # side. They import the package from the build tree and run the CLI built beside it.
-set(granmix_python_tests test_closure test_errors test_mixing test_runs)
+set(granmix_python_tests test_closure test_errors test_heterogeneous test_mixing test_runs)
 foreach(name ${granmix_python_tests})
   add_test(NAME python_${name}
            COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/${name}.py)

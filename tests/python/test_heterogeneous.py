@@ -1,0 +1,85 @@
+"""granmix.heterogeneous and the variable-flow continuum through granmix.mix: the modulated cell's local-law
+comparison on a tiny DEM run, checked against facts that hold whatever the DEM's noise."""
+
+import json
+import warnings
+
+import numpy as np
+import pytest
+
+import granmix
+import granmix.heterogeneous as het
+
+# The propagator of a constant D (no packing gradient) spreads as exactly 2Dt; its fitted half-slope
+# over the DEM's lags differs from D only by the time discretisation (rtol 1e-6 of the integrator) and
+# the interpolation between records 0.05 strain apart: 1e-3 covers both with room.
+CONSTANT_PROPAGATOR_RTOL = 1e-3
+
+
+@pytest.fixture(scope="module")
+def tiny_modulated(run_cli, tmp_path_factory):
+    out = tmp_path_factory.mktemp("het") / "shear"
+    run_cli("shear", "--grains", "16x16", "-I", 0.1, "--modulation", 0.04, "--strain", 2, "--transient-strain", 1,
+            "--preparation-time", 10, "--out", out, "--quiet", check=True)
+    return out
+
+
+def test_flow_from_stress_keeps_the_mean_inertial_number(reference_closure):
+    closure = granmix.load_closure(reference_closure, law="free")
+    assert closure.has_rheology  # the shipped reference closure carries mu(I, C), phi(I, C)
+    y = (np.arange(512) + 0.5) / 512
+    warnings.simplefilter("ignore", granmix.ClosureRangeWarning)  # A = 0.085 reaches I = 0.0199 at C = 0
+    for cohesion, modulation in ((0.0, 0.085), (4.0, 0.04)):
+        mu0, inertial, phi = het.flow_from_stress(closure, modulation, 0.1, cohesion, y)
+        assert np.mean(inertial) == pytest.approx(0.1, rel=1e-9)
+        # tau/P = mu0 + A cos: the friction of each I(y) is the imposed stress.
+        np.testing.assert_allclose(closure.friction(inertial, cohesion), mu0 + modulation * np.cos(2 * np.pi * y),
+                                   rtol=1e-12)
+        np.testing.assert_allclose(phi, closure.packing_fraction(inertial, cohesion), rtol=1e-14)
+        assert inertial[0] > 0.1 > inertial[256]  # fastest where tau is highest (y = 0), slowest at mid-height
+    _, uniform, _ = het.flow_from_stress(closure, 0.0, 0.1, 0.0, y)
+    np.testing.assert_allclose(uniform, 0.1, rtol=1e-9)
+    with pytest.raises(ValueError, match="plug"):
+        het.flow_from_stress(closure, 0.5, 0.05, 0.0, y)
+
+
+def test_homogeneous_dem_law_reproduces_its_cases(reference_closure):
+    doc = json.load(open(reference_closure))
+    for case in doc["cases"]:
+        d = het.homogeneous_dem_diffusivity(reference_closure, [case["I"]], case["C"])[0]
+        assert d == pytest.approx(case["D_einstein"] * case["I"], rel=1e-12)  # gamma_dot d^2 -> d^2/t_i
+    with pytest.raises(ValueError, match="outside"):
+        het.homogeneous_dem_diffusivity(reference_closure, [0.1], 20.0)
+
+
+def test_compare_on_a_tiny_modulated_run(tiny_modulated, reference_closure):
+    result = het.compare(tiny_modulated, reference_closure, "free")
+    bins = len(result["y"])
+    assert set(result["laws"]) == set(het.LAWS)
+    for law in result["laws"].values():
+        assert len(law["diffusivity_propagator"]) == len(law["drift_end"]) == bins
+        assert np.shape(law["variance"]) == (bins, len(result["lag_time"]))
+        assert len(law["stripe_growth"]) == len(result["dem"]["stripe_centres"])
+    constant = result["laws"]["constant"]
+    d_cell = constant["diffusivity_law"][0]
+    np.testing.assert_allclose(constant["diffusivity_propagator"], d_cell, rtol=CONSTANT_PROPAGATOR_RTOL)
+    np.testing.assert_allclose(constant["drift_end"], 0.0, atol=1e-9)  # uniform D and phi: no drift
+    # The stripe variance of a constant D grows by 2 D t over the colouring.
+    t = result["dem"]["stripe_strain"] / result["inertial_number"]
+    np.testing.assert_allclose(constant["stripe_growth"], 2 * d_cell * t, rtol=CONSTANT_PROPAGATOR_RTOL)
+
+
+def test_mix_with_a_packing_profile_keeps_a_uniform_field_and_its_mass():
+    """d(phi c)/dt = d/dy(phi D dc/dy): c = 1 everywhere (here: red in one band as wide as the cell) stays
+    1 to round-off whatever phi(y) and D(y), and the phi-weighted mass is conserved."""
+    ny, height = 64, 20.0
+    y = (np.arange(ny) + 0.5) * height / ny
+    phi = 0.78 + 0.03 * np.cos(2 * np.pi * y / height)
+    d = 0.01 * (1 + 0.5 * np.sin(2 * np.pi * y / height))
+    band = granmix.mix(diffusivity_profile=d, packing_fraction=phi, grid=(1, ny), height=height, width=height,
+                       I=0.1, strain=2.0, record_every=1.0, initial="band", bands=[height / 2], band_width=4.0)
+    assert band.mass_relative_drift < 1e-13
+    np.testing.assert_array_equal(band.packing_fraction, phi)
+    assert band.band_variance.shape == (3, 1) and band.band_variance[-1, 0] > band.band_variance[0, 0]
+    with pytest.raises(ValueError, match="packing_fraction has shape"):
+        granmix.mix(diffusivity_profile=d, packing_fraction=phi[:-1], grid=(1, ny), height=height)
