@@ -36,6 +36,8 @@ def main():
     parser.add_argument("--closure", required=True)
     parser.add_argument("--law", default=None)
     parser.add_argument("--runs", default=os.path.join(ROOT, "validation/runs/het"))
+    parser.add_argument("--size-exponent", type=float, default=None,
+                        help="p of the finite-size law D ∝ L^p applied to the closure's laws (cells other than its own)")
     parser.add_argument("--archive", default=os.path.join(ROOT, "data/studies/heterogeneous"))
     parser.add_argument("--figures", default=os.path.join(ROOT, "docs/figures"))
     args = parser.parse_args()
@@ -47,7 +49,7 @@ def main():
         key = case_key(name)
         if key is None:
             continue
-        result = het.compare(os.path.dirname(path), args.closure, args.law)
+        result = het.compare(os.path.dirname(path), args.closure, args.law, args.size_exponent)
         results[key] = (name, result)
         het._write_json_atomically(os.path.join(args.archive, name + ".json"), result)
         if key[3] == min(k[3] for k in results if k[:3] == key[:3]):
@@ -56,6 +58,8 @@ def main():
         sys.exit(f"heterogeneous_study.py: no finished cases under {args.runs}")
     laws = [law for law in het.LAWS if law in next(iter(results.values()))[1]["laws"]]
 
+    print(f"closure {os.path.relpath(args.closure, ROOT)}, law {args.law or 'default'}, size exponent "
+          f"{args.size_exponent if args.size_exponent is not None else 'none'}\n")
     print("### The DEM flows\n")
     print("| case | A imposed | A measured | momentum χ²/bin | I(y) min–max | D_E cell [γ̇d²] |")
     print("|---|---|---|---|---|---|")

@@ -139,8 +139,18 @@ class Flow:
         self.diffusivity_cells, self.phi_cells = diffusivity_cells, phi_cells
 
 
-def law_flows(run, closure_path, law=None):
-    """The four laws' flows for a DEM run directory (read_run) and a calibration's closure.json."""
+def size_factor(run, closure, size_exponent):
+    """(N_y / N_y,cal)^p: the finite-size law D ∝ L^p (docs/finite-size.md) carrying a closure calibrated in a
+    cell of N_y,cal grains across to the run's N_y; 1 when size_exponent is None."""
+    if size_exponent is None:
+        return 1.0
+    grains = float(run.summary["inputs"]["parameters"]["grains_y"])
+    return (grains / float(closure.cell.grains_y)) ** float(size_exponent)
+
+
+def law_flows(run, closure_path, law=None, size_exponent=None):
+    """The laws' flows for a DEM run directory (read_run) and a calibration's closure.json. With
+    size_exponent p, every law calibrated in the closure's cell is multiplied by size_factor."""
     params = run.summary["inputs"]["parameters"]
     inertial_mean, cohesion = float(params["inertial_number"]), float(params["cohesion_number"])
     modulation = float(params.get("modulation", 0.0))
@@ -155,32 +165,33 @@ def law_flows(run, closure_path, law=None):
     phi_cells = _periodic_interpolate(y_bins, phi_dem, y_cells, height)
     closure = _granmix.load_closure(closure_path, law)
     bagnold = _granmix.load_closure(closure_path, "bagnold")
+    factor = size_factor(run, closure, size_exponent)
     flows = {}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", _granmix.ClosureRangeWarning)
         flows["closure"] = Flow("closure", f"{closure.name} at the DEM's I(y), phi(y)", inertial_dem, phi_dem,
-                                np.asarray(closure.D(inertial_dem, cohesion)),
-                                np.asarray(closure.D(inertial_cells, cohesion)), phi_cells)
+                                factor * np.asarray(closure.D(inertial_dem, cohesion)),
+                                factor * np.asarray(closure.D(inertial_cells, cohesion)), phi_cells)
         if closure.has_rheology:
             mu0, inertial_bins, phi_bins = flow_from_stress(closure, modulation, inertial_mean, cohesion,
                                                             y_bins / height)
             _, inertial_c, phi_c = flow_from_stress(closure, modulation, inertial_mean, cohesion, y_cells / height)
             flows["closure-predictive"] = Flow(
                 "closure-predictive", f"{closure.name} at I(y), phi(y) from mu(I, C) = {mu0:.4f} + {modulation:g} cos",
-                inertial_bins, phi_bins, np.asarray(closure.D(inertial_bins, cohesion)),
-                np.asarray(closure.D(inertial_c, cohesion)), phi_c)
+                inertial_bins, phi_bins, factor * np.asarray(closure.D(inertial_bins, cohesion)),
+                factor * np.asarray(closure.D(inertial_c, cohesion)), phi_c)
             flows["closure-predictive"].mu0 = mu0
         flows["homogeneous-dem"] = Flow(
             "homogeneous-dem", "the calibration's homogeneous DEM D_E(I, C), interpolated at the DEM's I(y)",
-            inertial_dem, phi_dem, homogeneous_dem_diffusivity(closure_path, inertial_dem, cohesion),
-            homogeneous_dem_diffusivity(closure_path, inertial_cells, cohesion), phi_cells)
+            inertial_dem, phi_dem, factor * homogeneous_dem_diffusivity(closure_path, inertial_dem, cohesion),
+            factor * homogeneous_dem_diffusivity(closure_path, inertial_cells, cohesion), phi_cells)
         flows["bagnold"] = Flow("bagnold", f"{bagnold.name} at the DEM's shear rate", inertial_dem, phi_dem,
-                                np.asarray(bagnold.D(inertial_dem, cohesion)),
-                                np.asarray(bagnold.D(inertial_cells, cohesion)), phi_cells)
+                                factor * np.asarray(bagnold.D(inertial_dem, cohesion)),
+                                factor * np.asarray(bagnold.D(inertial_cells, cohesion)), phi_cells)
     d_cell = float(run.summary["diffusion"]["D_einstein"]) * inertial_mean  # γ̇d² → d²/t_i
     flows["constant"] = Flow("constant", f"D = {d_cell:.4g} d^2/t_i, the cell's Einstein D", inertial_dem, phi_dem,
                              np.full_like(y_bins, d_cell), np.full(ny, d_cell), np.ones(ny))
-    return flows, y_bins, height
+    return flows, y_bins, height, factor
 
 
 def _continuum(run, flow, height, initial, centres, width, strain):
@@ -204,14 +215,14 @@ def _half_slope(times, values, errors, start, end):
     return 0.5 * np.sum(w * (t - tm) * (v - vm)) / np.sum(w * (t - tm) ** 2)
 
 
-def compare(run_dir, closure_path, law=None):
-    """Everything compared, as a JSON-able dict (see the module docstring)."""
+def compare(run_dir, closure_path, law=None, size_exponent=None):
+    """Everything compared, as a JSON-able dict (see the module docstring). size_exponent: see law_flows."""
     run = read_run(run_dir)
     if run.kind != "shear" or "local_diffusion/variance" not in run.data:
         raise ValueError(f"{run_dir}: not a granmix shear run with local diffusion (run granmix shear)")
     params = run.summary["inputs"]["parameters"]
     inertial_mean = float(params["inertial_number"])
-    flows, y_bins, height = law_flows(run, closure_path, law)
+    flows, y_bins, height, factor = law_flows(run, closure_path, law, size_exponent)
     lags = np.asarray(run["local_diffusion/lag_time"])
     variance_dem = np.asarray(run["local_diffusion/variance"])
     variance_dem_err = np.asarray(run["local_diffusion/variance_err"])
@@ -238,6 +249,7 @@ def compare(run_dir, closure_path, law=None):
         "modulation_measured_err": run.summary["profiles"]["modulation_measured_err"],
         "momentum_chi2_per_bin": run.summary["profiles"]["momentum_chi2_per_bin"],
         "agreement_fraction": AGREEMENT_FRACTION,
+        "size_exponent": size_exponent, "size_factor": factor,
         "units": "y, drift in d; D in d^2/t_i; variance in d^2; lag in t_i",
         "y": y_bins.tolist(), "lag_time": lags.tolist(), "fit_window": [start, end],
         "dem": {"inertial_number": run.summary["profiles"]["inertial_number"]["mean"],
@@ -360,9 +372,11 @@ def main(argv=None):
     parser.add_argument("--closure", required=True, help="a calibration's closure.json")
     parser.add_argument("--law", default=None, help="paper | free (default: the closure's default)")
     parser.add_argument("--out", required=True, help="output directory (heterogeneous.json, heterogeneous.png)")
+    parser.add_argument("--size-exponent", type=float, default=None,
+                        help="p of D ∝ L^p: scale the closure's laws by (N_y/N_y,cal)^p (docs/finite-size.md)")
     args = parser.parse_args(argv)
     try:
-        result = compare(args.run, args.closure, args.law)
+        result = compare(args.run, args.closure, args.law, args.size_exponent)
     except (ValueError, OSError, KeyError) as error:
         print(f"granmix.heterogeneous: {error}", file=sys.stderr)
         return 2
