@@ -127,14 +127,14 @@ std::vector<std::string> shear_arguments(const CaseSpec& c, const SweepOptions& 
   if (attempt == Attempt::resume) {
     args.insert(args.end(), {"--resume", c.dir.string()});
   } else {
-    args.insert(args.end(), {"-I", fmt::format("{:.17g}", c.inertial_number), "-C",
-                             fmt::format("{:.17g}", c.cohesion_number), "--grains", o.grains, "--out",
+    args.insert(args.end(), {"-I", fmt::format("{}", c.inertial_number), "-C",
+                             fmt::format("{}", c.cohesion_number), "--grains", o.grains, "--out",
                              c.dir.string(), "--force"});
-    if (o.strain) args.insert(args.end(), {"--strain", fmt::format("{:.17g}", *o.strain)});
+    if (o.strain) args.insert(args.end(), {"--strain", fmt::format("{}", *o.strain)});
     if (o.transient_strain)
-      args.insert(args.end(), {"--transient-strain", fmt::format("{:.17g}", *o.transient_strain)});
+      args.insert(args.end(), {"--transient-strain", fmt::format("{}", *o.transient_strain)});
     if (o.preparation_time)
-      args.insert(args.end(), {"--preparation-time", fmt::format("{:.17g}", *o.preparation_time)});
+      args.insert(args.end(), {"--preparation-time", fmt::format("{}", *o.preparation_time)});
     if (o.seed) args.insert(args.end(), {"--seed", std::to_string(*o.seed)});
   }
   args.insert(args.end(), {"--threads", std::to_string(o.threads_per_case), "--quiet"});

@@ -184,7 +184,7 @@ int predict(const PredictOptions& o, const fs::path& closure) {
   // Resumable: finished steps are reused, unless --force asks for everything anew.
   if (o.force)
     for (const char* step : {"dem", "continuum", "continuum-bagnold"}) fs::remove_all(out / step);
-  const auto number = [](double v) { return fmt::format("{:.17g}", v); };
+  const auto number = [](double v) { return fmt::format("{}", v); };
   const fs::path dem = out / "dem", continuum = out / "continuum", bagnold = out / "continuum-bagnold";
   run_step("DEM", {"shear", "-I", number(o.inertial_number), "-C", number(o.cohesion_number), "--grains", o.grains,
                    "--strain", number(o.strain), "--transient-strain", number(o.transient_strain), "--seed",
