@@ -181,11 +181,14 @@ void Hdf5File::set_attribute(const std::string& object, const std::string& key, 
   write_attribute(file_id_, path_, object, key, H5T_NATIVE_INT64, &value);
 }
 
+// Strings are variable-length UTF-8, so h5py reads them as str (a fixed-length string comes back as
+// bytes, and a report would show b'...').
 void Hdf5File::set_attribute(const std::string& object, const std::string& key, const std::string& value) {
   Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(type.get(), value.size() + 1);
-  H5Tset_strpad(type.get(), H5T_STR_NULLTERM);
-  write_attribute(file_id_, path_, object, key, type.get(), value.c_str());
+  H5Tset_size(type.get(), H5T_VARIABLE);
+  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  const char* text = value.c_str();
+  write_attribute(file_id_, path_, object, key, type.get(), &text);
 }
 
 double Hdf5File::read_double_attribute(const std::string& object, const std::string& key) const {
@@ -201,6 +204,18 @@ std::string Hdf5File::read_string_attribute(const std::string& object, const std
   if (H5Aexists(target.get(), key.c_str()) <= 0) fail(path_, "no attribute " + key + " on " + object);
   Handle attribute(H5Aopen(target.get(), key.c_str(), H5P_DEFAULT), H5Aclose);
   Handle type(H5Aget_type(attribute.get()), H5Tclose);
+  if (H5Tis_variable_str(type.get()) > 0) {
+    Handle memory(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(memory.get(), H5T_VARIABLE);
+    H5Tset_cset(memory.get(), H5Tget_cset(type.get()));
+    char* text = nullptr;
+    if (H5Aread(attribute.get(), memory.get(), &text) < 0 || text == nullptr)
+      fail(path_, "cannot read attribute " + key);
+    std::string value(text);
+    H5free_memory(text);
+    return value;
+  }
+  // Fixed-length strings, as files written before 2026-12-17 hold them.
   const std::size_t size = H5Tget_size(type.get());
   std::string value(size, '\0');
   if (H5Aread(attribute.get(), type.get(), value.data()) < 0) fail(path_, "cannot read attribute " + key);

@@ -22,4 +22,27 @@ assert s["D_mix_dem"] > 0 and s["D_mix_continuum"] > 0
 print("demo summary: D_mix DEM %.3f, continuum %.3f, relative error %+.0f%%" %
       (s["D_mix_dem"], s["D_mix_continuum"], 100 * s["relative_error"]))
 PY
+# The report reads cleanly: no Python bytes reprs (b'...', from fixed-length HDF5 strings), no
+# 17-digit echoes of numbers (0.050000000000000003), and every figure it links exists.
+/usr/bin/python3 - "$work/demo" "$work/log" <<'PY' || missing=1
+import os, re, sys
+directory, log = sys.argv[1], sys.argv[2]
+html = open(os.path.join(directory, "report.html")).read()
+problems = []
+if re.search(r"\bb'[^']*'", html) or re.search(r'\bb"[^"]*"', html):
+    problems.append("a Python bytes repr b'...' in report.html")
+for text, name in ((html, "report.html"), (open(log).read(), "the demo's output")):
+    long = re.findall(r"\d\.\d{15,}", text)
+    if long:
+        problems.append(f"17-digit numbers in {name}: {long[:3]}")
+links = re.findall(r'(?:src|href)="([^"#:]+)"', html)
+if not any(link.endswith(".png") for link in links):
+    problems.append("report.html links no figure")
+for link in links:
+    if not os.path.isfile(os.path.join(directory, link)):
+        problems.append(f"report.html links {link}, which does not exist")
+for p in problems:
+    print("report:", p)
+sys.exit(1 if problems else 0)
+PY
 exit $missing

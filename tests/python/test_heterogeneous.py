@@ -83,3 +83,10 @@ def test_mix_with_a_packing_profile_keeps_a_uniform_field_and_its_mass():
     assert band.band_variance.shape == (3, 1) and band.band_variance[-1, 0] > band.band_variance[0, 0]
     with pytest.raises(ValueError, match="packing_fraction has shape"):
         granmix.mix(diffusivity_profile=d, packing_fraction=phi[:-1], grid=(1, ny), height=height)
+
+
+def test_main_reports_bad_input_in_one_line(tmp_path, reference_closure, capsys):
+    assert het.main([str(tmp_path / "missing"), "--closure", reference_closure, "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("granmix.heterogeneous: ")
+    assert not (tmp_path / "out").exists()  # nothing written on failure

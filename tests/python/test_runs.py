@@ -131,3 +131,16 @@ def test_bad_run_directories(tiny_shear, tmp_path):
         granmix.read_run(broken)
     # The process is healthy after h5py's error: the continuum model still runs.
     assert granmix.mix(diffusivity=0.1, strain=0.1, grid=(1, 8)).sigma2[-1] > 0
+
+
+def test_string_attributes_are_text(tiny_shear):
+    """granmix writes HDF5 string attributes as variable-length UTF-8, which h5py returns as str (a
+    fixed-length string would come back as bytes and show as b'...' in reports)."""
+    import h5py
+
+    with h5py.File(tiny_shear / "run.h5", "r") as f:
+        strings = {}
+        f.visititems(lambda name, obj: strings.update(
+            {f"{name}@{key}": value for key, value in obj.attrs.items() if isinstance(value, (str, bytes))}))
+    assert strings, "run.h5 has string attributes (units)"
+    assert all(isinstance(value, str) for value in strings.values()), [k for k, v in strings.items() if isinstance(v, bytes)]
