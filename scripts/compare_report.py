@@ -91,7 +91,7 @@ for ax, s in zip(np.atleast_1d(axes), strains):
     ax.plot((np.arange(len(p_c)) + 0.5) / len(p_c), p_c, "r-", label="continuum, closure")
     if bag:
         p_b, _ = at_strain(bag, s_dem)
-        ax.plot((np.arange(len(p_b)) + 0.5) / len(p_b), p_b, "b--", label="continuum, Bagnold 0.042")
+        ax.plot((np.arange(len(p_b)) + 0.5) / len(p_b), p_b, "b--", label="continuum, Bagnold" + (f" b = {comparison['bagnold_b']:g}" if comparison else ""))
     ax.set_title(f"strain {s_dem:.2f}")
     ax.set_xlabel("y / L_y")
 axes = np.atleast_1d(axes)
@@ -170,7 +170,7 @@ if comparison:
                    f"{comparison['D_einstein_dem']:.4f} ± {comparison['D_einstein_dem_err']:.4f}"),
                   ("relative error of the closure against it", pct(comparison["relative_error_vs_einstein"]))]
     table += [
-        ("relative error, Bagnold b = 0.042", pct(comparison["bagnold_relative_error"])),
+        (f"relative error, Bagnold b = {comparison['bagnold_b']:g}", pct(comparison["bagnold_relative_error"])),
     ]
     if "bagnold_fitted_b" in comparison:
         table.append((f"relative error, Bagnold fitted b = {comparison['bagnold_fitted_b']:.3f}",
