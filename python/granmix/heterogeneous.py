@@ -148,9 +148,11 @@ def size_factor(run, closure, size_exponent):
     return (grains / float(closure.cell.grains_y)) ** float(size_exponent)
 
 
-def law_flows(run, closure_path, law=None, size_exponent=None):
+def law_flows(run, closure_path, law=None, size_exponent=None, predictive=True):
     """The laws' flows for a DEM run directory (read_run) and a calibration's closure.json. With
-    size_exponent p, every law calibrated in the closure's cell is multiplied by size_factor."""
+    size_exponent p, every law calibrated in the closure's cell is multiplied by size_factor. The
+    predictive law needs the closure's rheology: ValueError (the CLI's message) if it has none, unless
+    predictive=False leaves that law out."""
     params = run.summary["inputs"]["parameters"]
     inertial_mean, cohesion = float(params["inertial_number"]), float(params["cohesion_number"])
     modulation = float(params.get("modulation", 0.0))
@@ -166,13 +168,15 @@ def law_flows(run, closure_path, law=None, size_exponent=None):
     closure = _granmix.load_closure(closure_path, law)
     bagnold = _granmix.load_closure(closure_path, "bagnold")
     factor = size_factor(run, closure, size_exponent)
+    if predictive and not closure.has_rheology:
+        closure.friction(inertial_mean, cohesion)  # raises ValueError: "... needs the rheology mu(I, C) ..."
     flows = {}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", _granmix.ClosureRangeWarning)
         flows["closure"] = Flow("closure", f"{closure.name} at the DEM's I(y), phi(y)", inertial_dem, phi_dem,
                                 factor * np.asarray(closure.D(inertial_dem, cohesion)),
                                 factor * np.asarray(closure.D(inertial_cells, cohesion)), phi_cells)
-        if closure.has_rheology:
+        if predictive:
             mu0, inertial_bins, phi_bins = flow_from_stress(closure, modulation, inertial_mean, cohesion,
                                                             y_bins / height)
             _, inertial_c, phi_c = flow_from_stress(closure, modulation, inertial_mean, cohesion, y_cells / height)
@@ -215,14 +219,15 @@ def _half_slope(times, values, errors, start, end):
     return 0.5 * np.sum(w * (t - tm) * (v - vm)) / np.sum(w * (t - tm) ** 2)
 
 
-def compare(run_dir, closure_path, law=None, size_exponent=None):
-    """Everything compared, as a JSON-able dict (see the module docstring). size_exponent: see law_flows."""
+def compare(run_dir, closure_path, law=None, size_exponent=None, predictive=True):
+    """Everything compared, as a JSON-able dict (see the module docstring). size_exponent, predictive: see
+    law_flows."""
     run = read_run(run_dir)
     if run.kind != "shear" or "local_diffusion/variance" not in run.data:
         raise ValueError(f"{run_dir}: not a granmix shear run with local diffusion (run granmix shear)")
     params = run.summary["inputs"]["parameters"]
     inertial_mean = float(params["inertial_number"])
-    flows, y_bins, height, factor = law_flows(run, closure_path, law, size_exponent)
+    flows, y_bins, height, factor = law_flows(run, closure_path, law, size_exponent, predictive)
     lags = np.asarray(run["local_diffusion/lag_time"])
     variance_dem = np.asarray(run["local_diffusion/variance"])
     variance_dem_err = np.asarray(run["local_diffusion/variance_err"])
@@ -374,9 +379,11 @@ def main(argv=None):
     parser.add_argument("--out", required=True, help="output directory (heterogeneous.json, heterogeneous.png)")
     parser.add_argument("--size-exponent", type=float, default=None,
                         help="p of D ∝ L^p: scale the closure's laws by (N_y/N_y,cal)^p (docs/finite-size.md)")
+    parser.add_argument("--no-predictive", action="store_true",
+                        help="leave out the stress-only prediction (for a closure without a rheology)")
     args = parser.parse_args(argv)
     try:
-        result = compare(args.run, args.closure, args.law, args.size_exponent)
+        result = compare(args.run, args.closure, args.law, args.size_exponent, not args.no_predictive)
     except (ValueError, OSError, KeyError) as error:
         print(f"granmix.heterogeneous: {error}", file=sys.stderr)
         return 2

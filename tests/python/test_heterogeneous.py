@@ -90,3 +90,16 @@ def test_main_reports_bad_input_in_one_line(tmp_path, reference_closure, capsys)
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("granmix.heterogeneous: ")
     assert not (tmp_path / "out").exists()  # nothing written on failure
+
+
+def test_predictive_path_needs_a_rheology(tiny_modulated, reference_closure, tmp_path, capsys):
+    doc = json.load(open(reference_closure))
+    doc.pop("rheology")
+    bare = tmp_path / "closure.json"
+    bare.write_text(json.dumps(doc))
+    out = tmp_path / "out"
+    assert het.main([str(tiny_modulated), "--closure", str(bare), "--law", "free", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "needs the rheology mu" in err[0] and not out.exists()
+    result = het.compare(tiny_modulated, str(bare), "free", predictive=False)
+    assert "closure-predictive" not in result["laws"] and "closure" in result["laws"]
