@@ -170,29 +170,25 @@ const closure::CalibratedDiffusivity& require_cluster_law(const Closure& c, cons
   return *c.cluster_law;
 }
 
-bool is_hand_written(const std::filesystem::path& path) {
-  // load_closure has already parsed the file, so this parse succeeds.
-  const auto doc = nlohmann::json::parse(common::read_text_file(path));
-  return doc.is_object() && doc.contains("law");
-}
-
 std::shared_ptr<Closure> load(const std::filesystem::path& path, const std::optional<std::string>& law) {
   const std::string choice_text = law.value_or("paper");  // the CLI's default (--law / --closure-law)
   const auto choice = closure::closure_law_choice_from_string(choice_text);
   auto c = std::make_shared<Closure>();
   c->law = closure::load_closure(path, choice);
+  // load_closure has already parsed the file, so this parse succeeds.
+  const auto doc = nlohmann::json::parse(common::read_text_file(path));
+  const bool hand_written = doc.is_object() && doc.contains("law");
   c->path = path.string();
   c->cluster_law = dynamic_cast<const closure::CalibratedDiffusivity*>(c->law.get());
   if (c->cluster_law != nullptr) {
     c->law_choice = choice_text;
     c->calibration = c->cluster_law->parameters();
-  } else if (is_hand_written(path)) {
+  } else if (hand_written) {
     c->law_choice = dynamic_cast<const closure::ConstantDiffusivity*>(c->law.get()) ? "constant" : "bagnold";
   } else {
     c->law_choice = choice_text;  // a calibration's fitted Bagnold law: keep its calibration's range and cell
     c->calibration = closure::load_calibrated_law(path, closure::ExponentChoice::paper_fixed);
   }
-  const auto doc = nlohmann::json::parse(common::read_text_file(path));
   if (doc.is_object() && doc.contains("rheology") && !doc.at("rheology").is_null())
     c->rheology = closure::load_rheology(path);
   return c;

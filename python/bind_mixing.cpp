@@ -216,7 +216,8 @@ py::object mix_law(const py::module_& module, const py::object& closure_object,
   return module.attr("load_closure")(py::module_::import("os").attr("fspath")(closure_object), law);
 }
 
-// An optional per-row profile (None: empty, the library's default) as ny doubles.
+// An optional per-row profile (None: empty, the library's default) as ny doubles; anything else than ny
+// numbers is refused naming the key, its shape and what one value per row is.
 std::vector<double> row_profile(const py::object& object, const char* key, const char* what, int ny) {
   if (object.is_none()) return {};
   const auto array = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(object);
@@ -265,13 +266,7 @@ py::dict run_mixing(const py::object& closure_object, const std::optional<std::s
     law = law_of(law_object);
     warnings = closure_warnings(*law, p);
   } else {
-    const auto array = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(profile_object);
-    if (!array || array.ndim() != 1 || array.shape(0) != ny)
-      throw std::invalid_argument(
-          fmt::format("diffusivity_profile has shape {}; valid: one D [d^2/t_i] per row "
-                      "of cells, shape ({},)",
-                      py::str(profile_object.attr("shape")).cast<std::string>(), ny));
-    profile.assign(array.data(), array.data() + ny);
+    profile = row_profile(profile_object, "diffusivity_profile", "D [d^2/t_i]", ny);
   }
   for (const auto& w : warnings) warn(closure_range_warning(), w, warning_stack_level);
 

@@ -60,12 +60,10 @@ def _periodic_interpolate(y_bins, values, y_cells, height):
     return np.interp(y_cells, yp, vp)
 
 
-def flow_from_stress(closure, modulation, inertial_mean, cohesion, y):
-    """I(y), φ(y) and μ0 of the modulated cell from its imposed stress alone: μ(I(y), C) = μ0 + A cos(2πy/L_y)
-    with y the fractions of the height, μ0 such that the mean of I(y) over y is the imposed mean I (the
-    Lees–Edwards jump fixes the mean shear rate and σ_yy = P everywhere). Raises ValueError when no μ0 keeps
-    every I(y) finite (the flow would stop somewhere: a plug)."""
-    phase = np.cos(2 * math.pi * np.asarray(y))
+def imposed_friction_offset(closure, modulation, inertial_mean, cohesion):
+    """μ0 of the modulated cell from its imposed stress alone: with μ(I(y), C) = μ0 + A cos(2πy/L_y), the
+    μ0 at which the mean of I(y) over y is the imposed mean I (the Lees–Edwards jump fixes the mean shear
+    rate and σ_yy = P everywhere). Raises ValueError when no μ0 keeps every I(y) finite (a plug)."""
     fine = np.cos(2 * math.pi * (np.arange(512) + 0.5) / 512)  # the mean over y, by midpoints
 
     def mean_inertial(mu0):
@@ -90,12 +88,22 @@ def flow_from_stress(closure, modulation, inertial_mean, cohesion, y):
             low = mid
         if high - low < 1e-14:
             break
-    mu0 = 0.5 * (low + high)
+    return 0.5 * (low + high)
+
+
+def flow_at_stress(closure, mu0, modulation, cohesion, y):
+    """I(y) and φ(y) where τ/P = μ0 + A cos(2πy/L_y), y the fractions of the height."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", _granmix.ClosureRangeWarning)
-        inertial = closure.inertial_number(mu0 + modulation * phase, cohesion)
-        phi = closure.packing_fraction(inertial, cohesion)
-    return mu0, np.asarray(inertial), np.asarray(phi)
+        inertial = np.asarray(closure.inertial_number(mu0 + modulation * np.cos(2 * math.pi * np.asarray(y)), cohesion))
+        return inertial, np.asarray(closure.packing_fraction(inertial, cohesion))
+
+
+def flow_from_stress(closure, modulation, inertial_mean, cohesion, y):
+    """μ0, I(y) and φ(y) of the modulated cell from its imposed stress alone (imposed_friction_offset,
+    flow_at_stress)."""
+    mu0 = imposed_friction_offset(closure, modulation, inertial_mean, cohesion)
+    return (mu0, *flow_at_stress(closure, mu0, modulation, cohesion, y))
 
 
 def homogeneous_dem_diffusivity(closure_path, inertial, cohesion):
@@ -132,8 +140,9 @@ def homogeneous_dem_diffusivity(closure_path, inertial, cohesion):
 class Flow:
     """One law's flow: I(y), φ(y), D(y) at the DEM bins and on the continuum cells."""
 
-    def __init__(self, name, description, inertial_bins, phi_bins, diffusivity_bins, diffusivity_cells, phi_cells):
-        self.name, self.description = name, description
+    def __init__(self, name, description, inertial_bins, phi_bins, diffusivity_bins, diffusivity_cells, phi_cells,
+                 mu0=None):
+        self.name, self.description, self.mu0 = name, description, mu0
         self.inertial_bins, self.phi_bins = inertial_bins, phi_bins
         self.diffusivity_bins = diffusivity_bins
         self.diffusivity_cells, self.phi_cells = diffusivity_cells, phi_cells
@@ -177,14 +186,13 @@ def law_flows(run, closure_path, law=None, size_exponent=None, predictive=True):
                                 factor * np.asarray(closure.D(inertial_dem, cohesion)),
                                 factor * np.asarray(closure.D(inertial_cells, cohesion)), phi_cells)
         if predictive:
-            mu0, inertial_bins, phi_bins = flow_from_stress(closure, modulation, inertial_mean, cohesion,
-                                                            y_bins / height)
-            _, inertial_c, phi_c = flow_from_stress(closure, modulation, inertial_mean, cohesion, y_cells / height)
+            mu0 = imposed_friction_offset(closure, modulation, inertial_mean, cohesion)
+            inertial_bins, phi_bins = flow_at_stress(closure, mu0, modulation, cohesion, y_bins / height)
+            inertial_c, phi_c = flow_at_stress(closure, mu0, modulation, cohesion, y_cells / height)
             flows["closure-predictive"] = Flow(
                 "closure-predictive", f"{closure.name} at I(y), phi(y) from mu(I, C) = {mu0:.4f} + {modulation:g} cos",
                 inertial_bins, phi_bins, factor * np.asarray(closure.D(inertial_bins, cohesion)),
-                factor * np.asarray(closure.D(inertial_c, cohesion)), phi_c)
-            flows["closure-predictive"].mu0 = mu0
+                factor * np.asarray(closure.D(inertial_c, cohesion)), phi_c, mu0=mu0)
         flows["homogeneous-dem"] = Flow(
             "homogeneous-dem", "the calibration's homogeneous DEM D_E(I, C), interpolated at the DEM's I(y)",
             inertial_dem, phi_dem, factor * homogeneous_dem_diffusivity(closure_path, inertial_dem, cohesion),
@@ -273,7 +281,7 @@ def compare(run_dir, closure_path, law=None, size_exponent=None, predictive=True
         law_out = {"description": flow.description, "inertial_number": np.asarray(flow.inertial_bins).tolist(),
                    "packing_fraction": np.asarray(flow.phi_bins).tolist(),
                    "diffusivity_law": np.asarray(flow.diffusivity_bins).tolist()}
-        if hasattr(flow, "mu0"):
+        if flow.mu0 is not None:
             law_out["mu0"] = flow.mu0
         # Propagator of a thin band at each bin centre, one run per bin (the moments of a band are only
         # meaningful while its spread is below the band spacing).

@@ -6,8 +6,11 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <initializer_list>
 #include <numbers>
 #include <span>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "continuum/time_integrator.hpp"
@@ -73,6 +76,40 @@ inline IntegratorSettings tight(IntegratorKind kind, double rtol = 1e-10, double
   settings.relative_tolerance = rtol;
   settings.absolute_tolerance = atol;
   return settings;
+}
+
+// The observed order of a manufactured solution under refinement: for each n in `cells`, the problem of
+// grid_of(n) is run from the exact cell averages at t = 0 to end_time, and its RMS difference from the
+// exact averages then is the error; the spacing is dy for the 1D problem (nx = 1), else dx.
+struct RefinementStudy {
+  std::vector<double> spacing, error;
+  double order = 0.0;
+};
+template <class GridOf, class ProblemOf, class ExactAverages>
+RefinementStudy refine(std::initializer_list<int> cells, GridOf grid_of, ProblemOf problem_of,
+                       ExactAverages exact, const IntegratorSettings& settings, double end_time) {
+  RefinementStudy study;
+  for (int n : cells) {
+    const CellGrid grid = grid_of(n);
+    const auto result = run(problem_of(grid), settings, exact(grid, 0.0), end_time);
+    study.spacing.push_back(grid.nx == 1 ? grid.dy() : grid.dx());
+    study.error.push_back(rms_difference(result.field, exact(grid, end_time)));
+  }
+  study.order = fitted_order(study.spacing, study.error);
+  return study;
+}
+
+// The message of the std::invalid_argument that parameters.validate() throws after change(parameters), or
+// "" when it accepts them.
+template <class Parameters, class Change>
+std::string validation_message(Parameters parameters, Change change) {
+  change(parameters);
+  try {
+    parameters.validate();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
 }
 
 // Red disc of radius r centred at (x0, y0): sharp 0/1 cells (by cell centre), a hard test of

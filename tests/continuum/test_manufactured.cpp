@@ -47,15 +47,14 @@ struct OneDimensionalSolution {
 TEST(ManufacturedSolution, OneDimensionalVariableDiffusivityIsSecondOrder) {
   const OneDimensionalSolution mms;
   const double end_time = 0.5;
-  std::vector<double> spacing, error;
-  for (int n : {16, 32, 64, 128}) {
-    const CellGrid grid{1, n, 1.0, mms.length};
-    const auto result = run(mms.problem(grid), tight(IntegratorKind::petsc, spatial_rtol, spatial_atol),
-                            mms.cell_averages(grid, 0.0), end_time);
-    spacing.push_back(grid.dy());
-    error.push_back(rms_difference(result.field, mms.cell_averages(grid, end_time)));
-  }
-  const double order = fitted_order(spacing, error);
+  const auto [spacing, error, order] = refine(
+      {16, 32, 64, 128},
+      [&](int n) {
+        return CellGrid{1, n, 1.0, mms.length};
+      },
+      [&](const CellGrid& grid) { return mms.problem(grid); },
+      [&](const CellGrid& grid, double t) { return mms.cell_averages(grid, t); },
+      tight(IntegratorKind::petsc, spatial_rtol, spatial_atol), end_time);
   std::printf("[mms 1D] rms errors %.3e %.3e %.3e %.3e, order %.3f\n", error[0], error[1], error[2], error[3], order);
   EXPECT_GE(order, min_second_order);
 }
@@ -102,15 +101,14 @@ TEST(ManufacturedSolution, TwoDimensionalAdvectionDiffusionOrders) {
   const double end_time = 0.25;
   for (auto scheme : {Reconstruction::upwind, Reconstruction::minmod, Reconstruction::van_leer,
                       Reconstruction::monotonized_central}) {
-    std::vector<double> spacing, error;
-    for (int n : {12, 24, 48, 96}) {
-      const CellGrid grid{n, n, mms.width, mms.height};
-      const auto result = run(mms.problem(grid, scheme), tight(IntegratorKind::petsc, 1e-9, 1e-11),
-                              mms.cell_averages(grid, 0.0), end_time);
-      spacing.push_back(grid.dx());
-      error.push_back(rms_difference(result.field, mms.cell_averages(grid, end_time)));
-    }
-    const double order = fitted_order(spacing, error);
+    const auto [spacing, error, order] = refine(
+        {12, 24, 48, 96},
+        [&](int n) {
+          return CellGrid{n, n, mms.width, mms.height};
+        },
+        [&](const CellGrid& grid) { return mms.problem(grid, scheme); },
+        [&](const CellGrid& grid, double t) { return mms.cell_averages(grid, t); },
+        tight(IntegratorKind::petsc, 1e-9, 1e-11), end_time);
     std::printf("[mms 2D %s] rms errors %.3e %.3e %.3e %.3e, order %.3f\n", to_string(scheme).c_str(), error[0],
                 error[1], error[2], error[3], order);
     EXPECT_GE(order, scheme == Reconstruction::upwind ? min_upwind_order : min_second_order) << to_string(scheme);

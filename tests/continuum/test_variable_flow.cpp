@@ -179,16 +179,7 @@ TEST(VariableFlow, DefaultProfilesAreBitIdenticalToExplicitOnes) {
 TEST(VariableFlow, ProfilesAreValidated) {
   const CellGrid grid{1, 8, 1.0, 1.0};
   const auto base = TransportProblem::uniform(grid, 1.0, 1e-3);
-  const auto message = [&](auto change) -> std::string {
-    auto p = base;
-    change(p);
-    try {
-      p.validate();
-    } catch (const std::invalid_argument& e) {
-      return e.what();
-    }
-    return "";
-  };
+  const auto message = [&](auto change) { return validation_message(base, change); };
   EXPECT_NE(message([](auto& p) { p.packing_fraction.assign(7, 0.5); }).find("packing_fraction has 7 values"),
             std::string::npos);
   EXPECT_NE(message([](auto& p) { p.packing_fraction.assign(8, 1.2); }).find("(0, 1]"), std::string::npos);
@@ -249,15 +240,14 @@ struct OneDimensionalPhiSolution {
 TEST(VariableFlowManufactured, OneDimensionalVariablePackingIsSecondOrder) {
   const OneDimensionalPhiSolution mms;
   const double end_time = 0.5;
-  std::vector<double> spacing, error;
-  for (int n : {16, 32, 64, 128}) {
-    const CellGrid grid{1, n, 1.0, mms.length};
-    const auto result = run(mms.problem(grid), tight(IntegratorKind::petsc, mms_rtol, mms_atol),
-                            mms.cell_averages(grid, 0.0), end_time);
-    spacing.push_back(grid.dy());
-    error.push_back(rms_difference(result.field, mms.cell_averages(grid, end_time)));
-  }
-  const double order = fitted_order(spacing, error);
+  const auto [spacing, error, order] = refine(
+      {16, 32, 64, 128},
+      [&](int n) {
+        return CellGrid{1, n, 1.0, mms.length};
+      },
+      [&](const CellGrid& grid) { return mms.problem(grid); },
+      [&](const CellGrid& grid, double t) { return mms.cell_averages(grid, t); },
+      tight(IntegratorKind::petsc, mms_rtol, mms_atol), end_time);
   std::printf("[mms phi 1D] rms errors %.3e %.3e %.3e %.3e, order %.3f\n", error[0], error[1], error[2],
               error[3], order);
   EXPECT_GE(order, order_low);
@@ -314,15 +304,14 @@ TEST(VariableFlowManufactured, TwoDimensionalVariablePackingAndVelocityIsSecondO
   const TwoDimensionalPhiSolution mms;
   const double end_time = 0.25;
   for (auto scheme : {Reconstruction::minmod, Reconstruction::monotonized_central}) {
-    std::vector<double> spacing, error;
-    for (int n : {12, 24, 48, 96}) {
-      const CellGrid grid{n, n, mms.width, mms.height};
-      const auto result = run(mms.problem(grid, scheme), tight(IntegratorKind::petsc, 1e-9, 1e-11),
-                              mms.cell_averages(grid, 0.0), end_time);
-      spacing.push_back(grid.dx());
-      error.push_back(rms_difference(result.field, mms.cell_averages(grid, end_time)));
-    }
-    const double order = fitted_order(spacing, error);
+    const auto [spacing, error, order] = refine(
+        {12, 24, 48, 96},
+        [&](int n) {
+          return CellGrid{n, n, mms.width, mms.height};
+        },
+        [&](const CellGrid& grid) { return mms.problem(grid, scheme); },
+        [&](const CellGrid& grid, double t) { return mms.cell_averages(grid, t); },
+        tight(IntegratorKind::petsc, 1e-9, 1e-11), end_time);
     std::printf("[mms phi 2D %s] rms errors %.3e %.3e %.3e %.3e, order %.3f\n", to_string(scheme).c_str(),
                 error[0], error[1], error[2], error[3], order);
     EXPECT_GE(order, min_second_order) << to_string(scheme);
@@ -469,17 +458,7 @@ TEST(Propagator, PackingGradientGivesDriftOneOverPhiDerivativeOfPhiD) {
 }
 
 TEST(Propagator, BandParametersAreValidated) {
-  const auto message = [](auto change) -> std::string {
-    BandRun band;
-    auto p = band.parameters();
-    change(p);
-    try {
-      p.validate();
-    } catch (const std::invalid_argument& e) {
-      return e.what();
-    }
-    return "";
-  };
+  const auto message = [](auto change) { return validation_message(BandRun{}.parameters(), change); };
   EXPECT_NE(message([](auto& p) { p.band_centres = {0.2, 0.6}; }).find("exactly 1"), std::string::npos);
   EXPECT_NE(message([](auto& p) { p.band_centres = {1.0}; }).find("[0, L_y"), std::string::npos);
   EXPECT_NE(message([](auto& p) { p.band_centres = {0.01}; }).find("with walls"), std::string::npos);
