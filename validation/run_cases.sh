@@ -1,16 +1,21 @@
 #!/usr/bin/env bash
 # Runs the granmix shear cases listed in a plan file (one case a line: NAME ARGS...) into
 # validation/runs/NAME, one after another, skipping cases that already finished (summary.json).
-# Usage: validation/run_cases.sh validation/plans/dem.txt [granmix binary]
+# A case whose summary is already kept as data (data/studies/STUDY/<case>.json, written by
+# validation/archive_cases.py) is skipped too when STUDY is given, so a study whose run directories were
+# lost with a session is not rerun.
+# Usage: validation/run_cases.sh validation/plans/dem.txt [granmix binary] [STUDY]
 set -uo pipefail
 plan=${1:?plan file}
 granmix=${2:-build/apps/granmix}
+archived=${3:+data/studies/$3}
 mkdir -p validation/runs
 while read -r name args; do
   [[ -z $name || $name == \#* ]] && continue
   out=validation/runs/$name
   mkdir -p "$(dirname "$out")"
   if [[ -f $out/summary.json ]]; then echo "skip $name (done)"; continue; fi
+  if [[ -n $archived && -f $archived/$(basename "$name").json ]]; then echo "skip $name (archived in $archived)"; continue; fi
   echo "run  $name: granmix shear $args"
   start=$SECONDS
   # shellcheck disable=SC2086
