@@ -28,8 +28,6 @@
 #include "common/output_dir.hpp"
 #include "common/version.hpp"
 
-
-
 namespace granmix::apps {
 
 namespace fs = std::filesystem;
@@ -48,7 +46,7 @@ struct SweepOptions {
   std::optional<std::uint64_t> seed;
   int jobs = 1;
   int threads_per_case = 1;
-  std::string out, sweep_file, fit_only, shear_executable, law_for_summary = "paper";
+  std::string out, sweep_file, fit_only, shear_executable;
   int bootstrap = closure::CalibrationOptions{}.bootstrap_resamples;
   std::uint64_t bootstrap_seed = closure::CalibrationOptions{}.bootstrap_seed;
   bool no_figures = false, quiet = false;
@@ -127,9 +125,9 @@ std::vector<std::string> shear_arguments(const CaseSpec& c, const SweepOptions& 
   if (attempt == Attempt::resume) {
     args.insert(args.end(), {"--resume", c.dir.string()});
   } else {
-    args.insert(args.end(), {"-I", fmt::format("{}", c.inertial_number), "-C",
-                             fmt::format("{}", c.cohesion_number), "--grains", o.grains, "--out",
-                             c.dir.string(), "--force"});
+    args.insert(args.end(),
+                {"-I", fmt::format("{}", c.inertial_number), "-C", fmt::format("{}", c.cohesion_number),
+                 "--grains", o.grains, "--out", c.dir.string(), "--force"});
     if (o.strain) args.insert(args.end(), {"--strain", fmt::format("{}", *o.strain)});
     if (o.transient_strain)
       args.insert(args.end(), {"--transient-strain", fmt::format("{}", *o.transient_strain)});
@@ -140,7 +138,6 @@ std::vector<std::string> shear_arguments(const CaseSpec& c, const SweepOptions& 
   args.insert(args.end(), {"--threads", std::to_string(o.threads_per_case), "--quiet"});
   return args;
 }
-
 
 struct CaseOutcome {
   int exit_code = 0;  // 0 when complete (run now or before)
@@ -323,6 +320,14 @@ int fit_and_report(const std::vector<CaseSpec>& cases, const SweepOptions& o, co
   fmt::print("  paper: alpha0 {}, alpha1 {}, beta0 {}, beta1 {}, exponents {} and {}\n",
              closure::paper::alpha0, closure::paper::alpha1, closure::paper::beta0, closure::paper::beta1,
              closure::paper::delta_v_exponent, closure::paper::psi_exponent);
+  {
+    std::string laws;
+    for (const auto& entry : closure::diffusivity_law_names)
+      laws += fmt::format("{}{} {:.3g}", laws.empty() ? "" : ", ", entry.name,
+                          cal.law_selection.quality(entry.kind).reduced_chi_square());
+    fmt::print("  D_einstein against each law, chi2/dof: {} -> default law (--closure-law best): {}\n", laws,
+               closure::to_string(cal.law_selection.preferred));
+  }
   fmt::print("  closure written to {}\n", (dir / "closure.json").string());
   std::fflush(stdout);
   if (!o.no_figures) make_figures(dir, o.quiet);

@@ -11,10 +11,20 @@
 
 namespace granmix::apps {
 
+std::unique_ptr<closure::DiffusivityLaw> load_closure_option(const std::string& file,
+                                                             const std::string& law) {
+  const auto choice = closure::closure_law_choice_from_string(law);
+  try {
+    return closure::load_closure(file, choice);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--closure: ") + e.what());
+  }
+}
+
 namespace {
 
 struct EvalOptions {
-  std::string closure_file, law = "paper";
+  std::string closure_file, law = closure::to_string(closure::default_closure_law_choice);
   double inertial_number = 0, cohesion_number = 0;
   double grain_diameter = 1, density = 1, pressure = 1;
 };
@@ -22,7 +32,7 @@ struct EvalOptions {
 int run_eval(const EvalOptions& o) {
   if (!(o.inertial_number > 0.0))
     throw std::invalid_argument(fmt::format("-I = {} is invalid; valid range: > 0", o.inertial_number));
-  const auto law = closure::load_closure(o.closure_file, closure::closure_law_choice_from_string(o.law));
+  const auto law = load_closure_option(o.closure_file, o.law);
   closure::LocalFlowState state;
   state.grain_diameter = o.grain_diameter;
   state.density = o.density;
@@ -79,9 +89,9 @@ Subcommand add_closure_command(CLI::App& parent) {
       ->required();
   eval->add_option("-I,--inertial-number", o->inertial_number, "inertial number I > 0")->required();
   eval->add_option("-C,--cohesion-number", o->cohesion_number, "cohesion number C >= 0")->default_val(0.0);
-  eval->add_option("--law", o->law,
-                   "paper (exponents 0.5, 0.75), free (fitted exponents) or bagnold (fitted b)")
-      ->default_val("paper");
+  eval->add_option("--closure-law,--law", o->law,
+                   "which law of the closure file: " + closure::closure_law_choice_help())
+      ->capture_default_str();
   eval->add_option("--diameter", o->grain_diameter, "grain diameter d")->default_val(1.0);
   eval->add_option("--density", o->density, "grain density rho")->default_val(1.0);
   eval->add_option("--pressure", o->pressure, "pressure P")->default_val(1.0);

@@ -29,7 +29,7 @@ namespace granmix::apps {
 namespace {
 
 struct MixOptions {
-  std::string closure_file, closure_law = "paper";
+  std::string closure_file, closure_law = closure::to_string(closure::default_closure_law_choice);
   std::optional<double> bagnold, diffusivity;
   double inertial_number = 0.1, cohesion_number = 0.0, strain = 20.0;
   std::string grid = "1x256";
@@ -146,7 +146,8 @@ ProfileFile read_profile_file(const std::string& name, double height) {
   if (columns.empty())
     throw std::invalid_argument(key + ": no header line; valid: a header such as y,D,phi,u");
   if (profile.y.size() < 2)
-    throw std::invalid_argument(key + ": " + std::to_string(profile.y.size()) + " data row(s); valid: at least 2");
+    throw std::invalid_argument(key + ": " + std::to_string(profile.y.size()) +
+                                " data row(s); valid: at least 2");
   return profile;
 }
 
@@ -225,7 +226,8 @@ continuum::CellGrid parse_grid(const std::string& text) {
 std::pair<double, double> cell_size_of_run(const std::string& directory) {
   const auto path = std::filesystem::path(directory) / "summary.json";
   if (!std::filesystem::exists(path))
-    throw std::invalid_argument("--like = '" + directory + "' is invalid: " + path.string() + " does not exist");
+    throw std::invalid_argument("--like = '" + directory + "' is invalid: " + path.string() +
+                                " does not exist");
   nlohmann::json summary;
   try {
     summary = nlohmann::json::parse(common::read_text_file(path));
@@ -235,12 +237,13 @@ std::pair<double, double> cell_size_of_run(const std::string& directory) {
   const auto read = [&](const char* key) {
     const auto* node = &summary;
     for (const char* part : {"inputs", "box", key}) {
-      if (!node->is_object() || !node->contains(part) )
+      if (!node->is_object() || !node->contains(part))
         throw std::invalid_argument("--like: " + path.string() + " has no key inputs.box." + key);
       node = &(*node)[part];
     }
     if (!node->is_number() || !(node->get<double>() > 0.0))
-      throw std::invalid_argument("--like: " + path.string() + " inputs.box." + key + " is not a positive number");
+      throw std::invalid_argument("--like: " + path.string() + " inputs.box." + key +
+                                  " is not a positive number");
     return node->get<double>();
   };
   return {read("Lx"), read("Ly")};
@@ -255,8 +258,7 @@ std::unique_ptr<closure::DiffusivityLaw> make_law(const MixOptions& o) {
         "--profile FILE (" +
         std::to_string(chosen) + " given)");
   if (!o.profile_file.empty()) return nullptr;  // D_yy(y) from the profile file
-  if (!o.closure_file.empty())
-    return closure::load_closure(o.closure_file, closure::closure_law_choice_from_string(o.closure_law));
+  if (!o.closure_file.empty()) return load_closure_option(o.closure_file, o.closure_law);
   if (o.bagnold) return std::make_unique<closure::BagnoldDiffusivity>(*o.bagnold);
   return std::make_unique<closure::ConstantDiffusivity>(*o.diffusivity);
 }
@@ -277,8 +279,9 @@ nlohmann::json resolved_inputs(const MixOptions& o, const continuum::MixRunParam
   inputs["strain"] = p.strain;
   inputs["end_time"] = p.strain / p.inertial_number;
   inputs["time_unit"] = "t_i";
-  inputs["grid"] = {{"nx", p.grid.nx}, {"ny", p.grid.ny}, {"width", p.grid.width}, {"height", p.grid.height},
-                    {"length_unit", "d"}, {"cell_size_from", o.like.empty() ? "options/default" : o.like}};
+  inputs["grid"] = {{"nx", p.grid.nx},       {"ny", p.grid.ny},
+                    {"width", p.grid.width}, {"height", p.grid.height},
+                    {"length_unit", "d"},    {"cell_size_from", o.like.empty() ? "options/default" : o.like}};
   inputs["boundary_y"] = continuum::to_string(p.y_boundary);
   inputs["scheme"] = continuum::to_string(p.reconstruction);
   inputs["anisotropy_dxx_over_dyy"] = p.anisotropy;
@@ -318,7 +321,8 @@ nlohmann::json resolved_inputs(const MixOptions& o, const continuum::MixRunParam
 // fraction of the calibrated L_y range count as the same cell.
 constexpr double calibration_cell_tolerance = 0.1;
 
-std::vector<std::string> closure_warnings(const closure::DiffusivityLaw& law, const continuum::MixRunParameters& p) {
+std::vector<std::string> closure_warnings(const closure::DiffusivityLaw& law,
+                                          const continuum::MixRunParameters& p) {
   std::vector<std::string> warnings;
   const auto* calibrated = dynamic_cast<const closure::CalibratedDiffusivity*>(&law);
   if (!calibrated) return warnings;
@@ -327,14 +331,18 @@ std::vector<std::string> closure_warnings(const closure::DiffusivityLaw& law, co
   state.cohesion_number = p.cohesion_number;
   const auto& range = calibrated->calibration_range();
   if (!calibrated->inside_calibrated_range(state))
-    warnings.push_back(fmt::format("I = {}, C = {} lies outside the calibrated range I in [{}, {}], C in [{}, {}]; "
-                                   "D is extrapolated", p.inertial_number, p.cohesion_number, range.inertial_min,
-                                   range.inertial_max, range.cohesion_min, range.cohesion_max));
+    warnings.push_back(
+        fmt::format("I = {}, C = {} lies outside the calibrated range I in [{}, {}], C in [{}, {}]; "
+                    "D is extrapolated",
+                    p.inertial_number, p.cohesion_number, range.inertial_min, range.inertial_max,
+                    range.cohesion_min, range.cohesion_max));
   const auto& cell = calibrated->calibration_cell();
   if (p.grid.height < (1 - calibration_cell_tolerance) * cell.length_y_min ||
       p.grid.height > (1 + calibration_cell_tolerance) * cell.length_y_max)
-    warnings.push_back(fmt::format("the closure was calibrated in a {} cell; this cell is L_y = {:.4g} d. In 2D the "
-                                   "measured Psi and D grow with the cell size", cell.describe(), p.grid.height));
+    warnings.push_back(
+        fmt::format("the closure was calibrated in a {} cell; this cell is L_y = {:.4g} d. In 2D the "
+                    "measured Psi and D grow with the cell size",
+                    cell.describe(), p.grid.height));
   return warnings;
 }
 
@@ -398,8 +406,9 @@ int run_mix(const MixOptions& o, const std::vector<std::string>& petsc_options) 
                        {"sigma2", result.sigma2},
                        {"sigma2_unit", "d^2"},
                        {"mixing_index", result.mixing_index},
-                       {"definition", "common::fit_mixing_width (periodic two-interface erf, sigma^2) and "
-                                      "M = 1 - var(c)/var(c0) on the x-averaged profile"}};
+                       {"definition",
+                        "common::fit_mixing_width (periodic two-interface erf, sigma^2) and "
+                        "M = 1 - var(c)/var(c0) on the x-averaged profile"}};
   if (p.initial_condition != continuum::InitialCondition::half) {
     auto& mixing = summary["mixing"];
     mixing["definition"] =
@@ -450,28 +459,41 @@ Subcommand add_mix_command(CLI::App& parent) {
       "stripes|band), gamma_dot = I (lengths in d, times in t_i). Unrecognised -options go to PETSc (e.g. "
       "-ts_type bdf).");
   app->allow_extras();
-  app->add_option("--closure", options->closure_file, "closure.json from granmix calibrate (D = d^2 gamma_dot a^2 b / I^0.75)");
-  app->add_option("--closure-law", options->closure_law, "with --closure: paper | free | bagnold")->capture_default_str();
-  app->add_option("--bagnold", options->bagnold, "Bagnold law D = B d^2 gamma_dot (segregation models use 0.042)");
+  app->add_option("--closure", options->closure_file,
+                  "closure.json from granmix calibrate (D = d^2 gamma_dot a^2 b / I^0.75)");
+  app->add_option("--closure-law", options->closure_law,
+                  "with --closure, which law: " + closure::closure_law_choice_help())
+      ->capture_default_str();
+  app->add_option("--bagnold", options->bagnold,
+                  "Bagnold law D = B d^2 gamma_dot (segregation models use 0.042)");
   app->add_option("--diffusivity", options->diffusivity, "constant D [d^2/t_i]");
-  app->add_option("-I,--inertial-number", options->inertial_number, "inertial number I; gamma_dot = I/t_i")->capture_default_str();
+  app->add_option("-I,--inertial-number", options->inertial_number, "inertial number I; gamma_dot = I/t_i")
+      ->capture_default_str();
   app->add_option("-C,--cohesion", options->cohesion_number, "cohesion number C")->capture_default_str();
   app->add_option("--strain", options->strain, "final strain gamma_dot t")->capture_default_str();
-  app->add_option("--grid", options->grid, "cells NXxNY (1xNY: the x-averaged 1D problem)")->capture_default_str();
+  app->add_option("--grid", options->grid, "cells NXxNY (1xNY: the x-averaged 1D problem)")
+      ->capture_default_str();
   app->add_option("--integrator", options->integrator, "petsc | cvode | arkode")->capture_default_str();
   app->add_option("--height", options->height,
                   "L_y [d] (default 39.897 = 40 sqrt(0.7959/0.80), the 40x40-grain DEM cell)");
   app->add_option("--width", options->width, "L_x [d] (default 39.897, as --height)");
-  app->add_option("--like", options->like, "take L_x, L_y from a granmix shear run directory (summary.json inputs.box)");
+  app->add_option("--like", options->like,
+                  "take L_x, L_y from a granmix shear run directory (summary.json inputs.box)");
   app->add_option("--out", options->out, "output directory")->required();
-  app->add_option("--scheme", options->scheme, "advection/remap reconstruction: upwind | minmod | vanleer | mc")
+  app->add_option("--scheme", options->scheme,
+                  "advection/remap reconstruction: upwind | minmod | vanleer | mc")
       ->capture_default_str();
   app->add_option("--boundary", options->boundary, "y boundary: lees-edwards | walls")->capture_default_str();
-  app->add_option("--rtol", options->rtol, "relative tolerance of the time integrator")->capture_default_str();
-  app->add_option("--atol", options->atol, "absolute tolerance of the time integrator")->capture_default_str();
-  app->add_option("--fixed-step", options->fixed_step, "fixed time step [t_i] instead of error control (not cvode)");
-  app->add_option("--record-every", options->record_every, "record sigma^2 and M every this strain")->capture_default_str();
-  app->add_option("--fields-at", options->fields_at, "also save c at these strains (0 and the end always)")->delimiter(',');
+  app->add_option("--rtol", options->rtol, "relative tolerance of the time integrator")
+      ->capture_default_str();
+  app->add_option("--atol", options->atol, "absolute tolerance of the time integrator")
+      ->capture_default_str();
+  app->add_option("--fixed-step", options->fixed_step,
+                  "fixed time step [t_i] instead of error control (not cvode)");
+  app->add_option("--record-every", options->record_every, "record sigma^2 and M every this strain")
+      ->capture_default_str();
+  app->add_option("--fields-at", options->fields_at, "also save c at these strains (0 and the end always)")
+      ->delimiter(',');
   app->add_option("--anisotropy", options->anisotropy, "D_xx / D_yy")->capture_default_str();
   app->add_option(
       "--profile", options->profile_file,

@@ -36,12 +36,15 @@ using nlohmann::json;
 namespace {
 
 std::atomic<bool> stop_requested{false};
-extern "C" void request_stop(int) { stop_requested.store(true); }
+extern "C" void request_stop(int) {
+  stop_requested.store(true);
+}
 
 // A TOML config is a flat table of parameter keys (those of dem/parameters_json.cpp).
 json read_config(const fs::path& path) {
   if (!fs::exists(path)) throw std::invalid_argument("--config: file '" + path.string() + "' does not exist");
-  if (!fs::is_regular_file(path)) throw std::invalid_argument("--config: '" + path.string() + "' is not a file");
+  if (!fs::is_regular_file(path))
+    throw std::invalid_argument("--config: '" + path.string() + "' is not a file");
   std::string text;
   try {
     text = common::read_text_file(path);
@@ -55,11 +58,16 @@ json diffusion_json(const dem::DiffusionSummary& d) {
   // Reported in the paper's units: δv/(γ̇d), Ψ/t_i, D/(γ̇d²) (d = t_i = 1, γ̇ = I).
   const double g = d.shear_rate;
   auto direction = [&](const dem::DirectionalDiffusion& v) {
-    return json{{"delta_v", v.delta_v / g},           {"delta_v_err", v.delta_v_err / g},
-                {"psi", v.psi},                       {"psi_err", v.psi_err},
-                {"psi_cutoff", v.psi_cutoff},         {"psi_reached_zero", v.psi_reached_zero},
-                {"D_einstein", v.D_einstein / g},     {"D_einstein_err", v.D_einstein_err / g},
-                {"D_green_kubo", v.D_green_kubo / g}, {"D_green_kubo_err", v.D_green_kubo_err / g}};
+    return json{{"delta_v", v.delta_v / g},
+                {"delta_v_err", v.delta_v_err / g},
+                {"psi", v.psi},
+                {"psi_err", v.psi_err},
+                {"psi_cutoff", v.psi_cutoff},
+                {"psi_reached_zero", v.psi_reached_zero},
+                {"D_einstein", v.D_einstein / g},
+                {"D_einstein_err", v.D_einstein_err / g},
+                {"D_green_kubo", v.D_green_kubo / g},
+                {"D_green_kubo_err", v.D_green_kubo_err / g}};
   };
   json out = direction(d.y);
   out["D_xx"] = d.x.D_einstein / g;
@@ -67,7 +75,8 @@ json diffusion_json(const dem::DiffusionSummary& d) {
   out["x"] = direction(d.x);
   out["fit_window_strain"] = {d.fit_window_start * g, d.fit_window_end * g};
   out["fit_window_short"] = d.fit_window_short;
-  out["units"] = "delta_v in gamma_dot*d, psi and psi_cutoff in t_i, D in gamma_dot*d^2; x relative to the mean flow";
+  out["units"] =
+      "delta_v in gamma_dot*d, psi and psi_cutoff in t_i, D in gamma_dot*d^2; x relative to the mean flow";
   out["psi_rule"] = "integral of the normalised VACF up to its first zero crossing";
   return out;
 }
@@ -137,7 +146,8 @@ json summary_json(const dem::ShearRun& run, const fs::path& dir, const dem::Diff
   const auto& cell = run.cell();
   const auto& params = run.parameters();
   json inputs = dem::resolved_inputs(params);
-  inputs["box"] = {{"Lx", cell.box().length_x}, {"Ly", rheology.length_y.mean}, {"Ly_err", rheology.length_y.error}};
+  inputs["box"] = {
+      {"Lx", cell.box().length_x}, {"Ly", rheology.length_y.mean}, {"Ly_err", rheology.length_y.error}};
   json summary;
   summary["inputs"] = inputs;
   summary["rheology"] = {{"mu", rheology.friction.mean},
@@ -158,7 +168,8 @@ json summary_json(const dem::ShearRun& run, const fs::path& dir, const dem::Diff
   const double wall = run.wall_seconds();
   const auto steps = cell.steps();
   summary["performance"] = {
-      {"particle_steps_per_second", wall > 0 ? static_cast<double>(steps) * static_cast<double>(cell.particles().size()) / wall : 0.0},
+      {"particle_steps_per_second",
+       wall > 0 ? static_cast<double>(steps) * static_cast<double>(cell.particles().size()) / wall : 0.0},
       {"steps", steps},
       {"wall_seconds", wall},
       {"threads", params.threads},
@@ -172,8 +183,11 @@ json summary_json(const dem::ShearRun& run, const fs::path& dir, const dem::Diff
         local_diffusion_json(local_diffusion->summary(d.fit_window_start, d.fit_window_end));
   }
   if (profiles) summary["profiles"] = profile_json(profiles->summary());
-  summary["files"] = {{"results", "run.h5"}, {"paraview", "run.xmf"}, {"checkpoint", "checkpoint.h5"},
-                      {"inputs", "inputs.json"}, {"directory", dir.string()}};
+  summary["files"] = {{"results", "run.h5"},
+                      {"paraview", "run.xmf"},
+                      {"checkpoint", "checkpoint.h5"},
+                      {"inputs", "inputs.json"},
+                      {"directory", dir.string()}};
   return summary;
 }
 
@@ -213,8 +227,9 @@ void check_resources(const dem::ShearCellParameters& params, const fs::path& dir
   const double memory = estimated_memory_bytes(params);
   const double available = available_memory_bytes();
   if (memory > available)
-    throw std::invalid_argument(fmt::format("--grains {}x{} needs about {:.3g} GB of memory, {:.3g} GB are available",
-                                            params.grains_x, params.grains_y, memory / 1e9, available / 1e9));
+    throw std::invalid_argument(
+        fmt::format("--grains {}x{} needs about {:.3g} GB of memory, {:.3g} GB are available",
+                    params.grains_x, params.grains_y, memory / 1e9, available / 1e9));
   fs::path existing = dir;
   while (!existing.empty() && !fs::exists(existing)) existing = existing.parent_path();
   if (existing.empty()) existing = ".";
@@ -222,8 +237,9 @@ void check_resources(const dem::ShearCellParameters& params, const fs::path& dir
   const auto space = fs::space(existing, error);
   const double disk = estimated_disk_bytes(params);
   if (!error && disk > static_cast<double>(space.available))
-    throw std::invalid_argument(fmt::format("--out {}: the run writes about {:.3g} GB, {:.3g} GB are free there",
-                                            dir.string(), disk / 1e9, static_cast<double>(space.available) / 1e9));
+    throw std::invalid_argument(
+        fmt::format("--out {}: the run writes about {:.3g} GB, {:.3g} GB are free there", dir.string(),
+                    disk / 1e9, static_cast<double>(space.available) / 1e9));
 }
 
 // A run killed while writing leaves NAME.tmp.PID behind (common::write_file_atomically); only one
@@ -257,7 +273,9 @@ struct ShearOptions {
 
 int run_shear(CLI::App& app, const ShearOptions& o) {
   const bool resuming = app.count("--resume") > 0;
-  if (resuming && app.count("--out")) throw std::invalid_argument("--resume and --out are exclusive: a resumed run writes into its own directory");
+  if (resuming && app.count("--out"))
+    throw std::invalid_argument(
+        "--resume and --out are exclusive: a resumed run writes into its own directory");
   if (!resuming && o.out.empty()) throw std::invalid_argument("--out DIR is required (or --resume DIR)");
 
   dem::ShearCellParameters params;
@@ -267,8 +285,11 @@ int run_shear(CLI::App& app, const ShearOptions& o) {
          {"-I", "-C", "--grains", "--strain", "--transient-strain", "--seed", "--config", "--friction-cap",
           "--barostat-time", "--steps-per-contact-time", "--stiffness-ratio", "--skin", "--preparation-time",
           "--checkpoint-every", "--modulation", "--allow-plug"})
-      if (app.count(flag)) throw std::invalid_argument(std::string(flag) + " cannot change a resumed run; it keeps its inputs.json");
-    if (!fs::is_directory(dir)) throw std::invalid_argument("--resume: '" + dir.string() + "' is not a directory");
+      if (app.count(flag))
+        throw std::invalid_argument(std::string(flag) +
+                                    " cannot change a resumed run; it keeps its inputs.json");
+    if (!fs::is_directory(dir))
+      throw std::invalid_argument("--resume: '" + dir.string() + "' is not a directory");
     if (fs::exists(dir / "summary.json")) {
       // A batch that resumes all its runs meets finished ones: nothing to do is a success.
       fmt::print("granmix shear: {} is already finished (summary.json exists); nothing to resume\n",
@@ -276,15 +297,18 @@ int run_shear(CLI::App& app, const ShearOptions& o) {
       return exit_success;
     }
     if (!fs::exists(dir / "inputs.json") || !fs::exists(dir / "checkpoint.h5"))
-      throw std::invalid_argument("--resume: '" + dir.string() + "' has no inputs.json + checkpoint.h5 to resume from");
+      throw std::invalid_argument("--resume: '" + dir.string() +
+                                  "' has no inputs.json + checkpoint.h5 to resume from");
     json inputs;
     try {
       inputs = json::parse(common::read_text_file(dir / "inputs.json"));
     } catch (const json::exception& e) {
-      throw std::invalid_argument("--resume: " + (dir / "inputs.json").string() + " is not valid JSON: " + e.what());
+      throw std::invalid_argument("--resume: " + (dir / "inputs.json").string() +
+                                  " is not valid JSON: " + e.what());
     }
     if (!inputs.is_object() || !inputs.contains("parameters"))
-      throw std::invalid_argument("--resume: " + (dir / "inputs.json").string() + " has no 'parameters' block");
+      throw std::invalid_argument("--resume: " + (dir / "inputs.json").string() +
+                                  " has no 'parameters' block");
     params = dem::parameters_from_json(inputs["parameters"]);
     if (app.count("--threads")) params.threads = o.threads;
   } else {
@@ -313,20 +337,24 @@ int run_shear(CLI::App& app, const ShearOptions& o) {
     if (fs::exists(dir) && !fs::is_directory(dir))
       throw std::invalid_argument("--out: '" + dir.string() + "' exists and is not a directory");
     if (fs::is_directory(dir) && !fs::is_empty(dir) && !o.force)
-      throw std::invalid_argument("--out: '" + dir.string() +
-                                  "' is not empty; use --force to overwrite, or --resume to continue an interrupted run");
+      throw std::invalid_argument(
+          "--out: '" + dir.string() +
+          "' is not empty; use --force to overwrite, or --resume to continue an interrupted run");
   }
   // All input is valid: from here on the directory is written.
   if (resuming) remove_partial_files(dir, o.quiet);
-  auto run = resuming ? std::make_unique<dem::ShearRun>(params, dir / "checkpoint.h5") : std::make_unique<dem::ShearRun>(params);
+  auto run = resuming ? std::make_unique<dem::ShearRun>(params, dir / "checkpoint.h5")
+                      : std::make_unique<dem::ShearRun>(params);
   if (!resuming) {
     if (o.force && fs::is_directory(dir))
-      for (const char* name : {"summary.json", "run.h5", "run.xmf", "checkpoint.h5", "inputs.json"}) fs::remove(dir / name);
+      for (const char* name : {"summary.json", "run.h5", "run.xmf", "checkpoint.h5", "inputs.json"})
+        fs::remove(dir / name);
     fs::create_directories(dir);
     common::write_text_atomically(dir / "inputs.json", dem::resolved_inputs(params).dump(2) + "\n");
   }
 
-  auto diffusion_owner = std::make_unique<dem::DiffusionObserver>(params, dem::default_diffusion_settings(params));
+  auto diffusion_owner =
+      std::make_unique<dem::DiffusionObserver>(params, dem::default_diffusion_settings(params));
   auto mixing_owner = std::make_unique<dem::MixingObserver>(dem::default_mixing_settings(params));
   auto profiles_owner = std::make_unique<dem::ProfileObserver>(params, dem::default_profile_settings(params));
   auto local_owner =
@@ -350,13 +378,16 @@ int run_shear(CLI::App& app, const ShearOptions& o) {
     if (p.phase == dem::RunPhase::preparation)
       bar.update(0.1 * p.preparation_fraction, fmt::format("preparing  t = {:.1f} t_i", p.time));
     else
-      bar.update(0.1 + 0.9 * p.strain / p.total_strain, fmt::format("{:<11} strain {:.2f}/{:.2f}", to_string(p.phase), p.strain, p.total_strain));
+      bar.update(0.1 + 0.9 * p.strain / p.total_strain,
+                 fmt::format("{:<11} strain {:.2f}/{:.2f}", to_string(p.phase), p.strain, p.total_strain));
   };
   const bool finished = run->advance(callbacks, &stop_requested);
   bar.finish();
   if (!finished) {
     run->save_checkpoint(dir / "checkpoint.h5");
-    fmt::print(stderr, "granmix shear: stopped at strain {:.3f}; checkpoint written, continue with: granmix shear --resume {}\n",
+    fmt::print(stderr,
+               "granmix shear: stopped at strain {:.3f}; checkpoint written, continue with: granmix shear "
+               "--resume {}\n",
                run->cell().strain(), dir.string());
     return exit_failure;
   }
@@ -372,19 +403,24 @@ int run_shear(CLI::App& app, const ShearOptions& o) {
 
   const auto& r = summary["rheology"];
   const auto& perf = summary["performance"];
-  fmt::print("granmix shear: I = {} C = {} grains {}x{} strain {} (after {} transient)\n", params.inertial_number,
-             params.cohesion_number, params.grains_x, params.grains_y, params.measure_strain, params.transient_strain);
+  fmt::print("granmix shear: I = {} C = {} grains {}x{} strain {} (after {} transient)\n",
+             params.inertial_number, params.cohesion_number, params.grains_x, params.grains_y,
+             params.measure_strain, params.transient_strain);
   fmt::print("  mu              = {:.4f} ± {:.4f}\n", r["mu"].get<double>(), r["mu_err"].get<double>());
   fmt::print("  phi             = {:.4f} ± {:.4f}\n", r["phi"].get<double>(), r["phi_err"].get<double>());
-  fmt::print("  coordination Z  = {:.3f} ± {:.3f}\n", r["coordination"].get<double>(), r["coordination_err"].get<double>());
-  fmt::print("  sigma_yy / P    = {:.4f} ± {:.4f}\n", r["sigma_yy_over_P"].get<double>(), r["sigma_yy_over_P_err"].get<double>());
+  fmt::print("  coordination Z  = {:.3f} ± {:.3f}\n", r["coordination"].get<double>(),
+             r["coordination_err"].get<double>());
+  fmt::print("  sigma_yy / P    = {:.4f} ± {:.4f}\n", r["sigma_yy_over_P"].get<double>(),
+             r["sigma_yy_over_P_err"].get<double>());
   const auto& d = summary["diffusion"];
-  fmt::print("  delta_v/(γ̇d)    = {:.4f} ± {:.4f}\n", d["delta_v"].get<double>(), d["delta_v_err"].get<double>());
+  fmt::print("  delta_v/(γ̇d)    = {:.4f} ± {:.4f}\n", d["delta_v"].get<double>(),
+             d["delta_v_err"].get<double>());
   fmt::print("  Psi/t_i         = {:.4f} ± {:.4f}\n", d["psi"].get<double>(), d["psi_err"].get<double>());
-  fmt::print("  D_einstein/(γ̇d²) = {:.4f} ± {:.4f}  (fit over strain {:.2f}–{:.2f})\n", d["D_einstein"].get<double>(),
-             d["D_einstein_err"].get<double>(), d["fit_window_strain"][0].get<double>(), d["fit_window_strain"][1].get<double>());
-  fmt::print("  D_green_kubo/(γ̇d²) = {:.4f} ± {:.4f}   D_xx/(γ̇d²) = {:.4f}\n", d["D_green_kubo"].get<double>(),
-             d["D_green_kubo_err"].get<double>(), d["D_xx"].get<double>());
+  fmt::print("  D_einstein/(γ̇d²) = {:.4f} ± {:.4f}  (fit over strain {:.2f}–{:.2f})\n",
+             d["D_einstein"].get<double>(), d["D_einstein_err"].get<double>(),
+             d["fit_window_strain"][0].get<double>(), d["fit_window_strain"][1].get<double>());
+  fmt::print("  D_green_kubo/(γ̇d²) = {:.4f} ± {:.4f}   D_xx/(γ̇d²) = {:.4f}\n",
+             d["D_green_kubo"].get<double>(), d["D_green_kubo_err"].get<double>(), d["D_xx"].get<double>());
   fmt::print("  speed           = {:.3g} particle-steps/s ({} steps, {:.1f} s, {} thread{})\n",
              perf["particle_steps_per_second"].get<double>(), perf["steps"].get<long long>(),
              perf["wall_seconds"].get<double>(), params.threads, params.threads > 1 ? "s" : "");
@@ -401,9 +437,11 @@ int run_shear(CLI::App& app, const ShearOptions& o) {
                  pr["inertial_number_min"].get<double>());
   }
   if (params.modulation == 0.0 && !r["homogeneous"].get<bool>())
-    fmt::print("  WARNING: the shear is not homogeneous (local shear rate {:.2f}–{:.2f} × γ̇ across the cell, a shear "
-               "band?); the diffusion and mixing analysis assume homogeneous shear\n",
-               r["local_shear_rate_min"].get<double>(), r["local_shear_rate_max"].get<double>());
+    fmt::print(
+        "  WARNING: the shear is not homogeneous (local shear rate {:.2f}–{:.2f} × γ̇ across the cell, a "
+        "shear "
+        "band?); the diffusion and mixing analysis assume homogeneous shear\n",
+        r["local_shear_rate_min"].get<double>(), r["local_shear_rate_max"].get<double>());
   fmt::print("  results in {}/ (summary.json, run.h5, run.xmf)\n", dir.string());
   return exit_success;
 }
@@ -411,19 +449,30 @@ int run_shear(CLI::App& app, const ShearOptions& o) {
 }  // namespace
 
 Subcommand add_shear_command(CLI::App& parent) {
-  auto* app = parent.add_subcommand("shear", "Run the Lees–Edwards plane-shear DEM cell (paper §2) and measure its rheology");
+  auto* app = parent.add_subcommand(
+      "shear", "Run the Lees–Edwards plane-shear DEM cell (paper §2) and measure its rheology");
   auto options = std::make_shared<ShearOptions>();
   const dem::ShearCellParameters defaults;
   app->add_option("-I,--inertial-number", options->inertial_number, "inertial number I = γ̇ t_i, in (0, 1]")
       ->default_val(defaults.inertial_number);
-  app->add_option("-C,--cohesion-number", options->cohesion_number, "cohesion number C = f0/(Pd²), in [0, 100]")
+  app->add_option("-C,--cohesion-number", options->cohesion_number,
+                  "cohesion number C = f0/(Pd²), in [0, 100]")
       ->default_val(defaults.cohesion_number);
-  app->add_option("--grains", options->grains, "grains across x high, e.g. 40x40 (paper: 100x100)")->default_str("40x40");
-  app->add_option("--strain", options->strain, "measured strain after the transient")->default_val(defaults.measure_strain);
-  app->add_option("--transient-strain", options->transient_strain, "sheared strain discarded before measuring")
+  app->add_option("--grains", options->grains, "grains across x high, e.g. 40x40 (paper: 100x100)")
+      ->default_str("40x40");
+  app->add_option("--strain", options->strain, "measured strain after the transient")
+      ->default_val(defaults.measure_strain);
+  app->add_option("--transient-strain", options->transient_strain,
+                  "sheared strain discarded before measuring")
       ->default_val(defaults.transient_strain);
   app->add_option("--seed", options->seed, "random seed of the initial packing")
-      ->check(CLI::NonNegativeNumber)  // a negative seed would wrap around in the unsigned seed
+      // A negative seed would wrap around in the unsigned seed; refuse it in one short line (CLI11's
+      // NonNegativeNumber prints its range up to DBL_MAX in full).
+      ->check(CLI::Validator(
+          [](std::string& text) {
+            return text.rfind('-', 0) == 0 ? text + " is invalid; valid: an integer >= 0" : std::string();
+          },
+          "UINT"))
       ->default_val(defaults.seed);
   app->add_option("--threads", options->threads, "OpenMP threads")->default_val(defaults.threads);
   app->add_option("--out", options->out, "output directory");
@@ -431,12 +480,15 @@ Subcommand add_shear_command(CLI::App& parent) {
   app->add_option("--config", options->config, "TOML file of parameter keys (see docs/dem-output.md)");
   app->add_option("--checkpoint-every", options->checkpoint_every, "strain between checkpoints")
       ->default_val(defaults.checkpoint_strain);
-  app->add_option("--friction-cap", options->friction_cap, "normal load capping Coulomb friction: elastic (k_n δ) or total (f_n)")
+  app->add_option("--friction-cap", options->friction_cap,
+                  "normal load capping Coulomb friction: elastic (k_n δ) or total (f_n)")
       ->default_str("elastic");
-  app->add_option("--barostat-time", options->barostat_time, "barostat time τ_p [t_i]")->default_val(defaults.barostat_time);
+  app->add_option("--barostat-time", options->barostat_time, "barostat time τ_p [t_i]")
+      ->default_val(defaults.barostat_time);
   app->add_option("--steps-per-contact-time", options->steps_per_contact_time, "dt = t_c(0.8d pair)/n")
       ->default_val(defaults.steps_per_contact_time);
-  app->add_option("--stiffness-ratio", options->stiffness_ratio, "k_t/k_n")->default_val(defaults.stiffness_ratio);
+  app->add_option("--stiffness-ratio", options->stiffness_ratio, "k_t/k_n")
+      ->default_val(defaults.stiffness_ratio);
   app->add_option("--skin", options->skin, "Verlet skin [d]")->default_val(defaults.skin);
   app->add_option("--preparation-time", options->preparation_time, "compression time at zero shear [t_i]")
       ->default_val(defaults.preparation_time);

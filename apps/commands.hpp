@@ -3,9 +3,14 @@
 // every subcommand: 0 success, 2 bad input (one line naming parameter, value, valid range; nothing
 // written), 3 physical breakdown of a simulation, 1 anything else.
 #include <functional>
+#include <memory>
+#include <string>
 
 namespace CLI {
 class App;
+}
+namespace granmix::closure {
+class DiffusivityLaw;
 }
 
 namespace granmix::apps {
@@ -20,6 +25,10 @@ struct Subcommand {
   CLI::App* app = nullptr;
   std::function<int()> run;
 };
+
+// The law of `--closure FILE --closure-law LAW` (closure/closure_file.hpp), with a bad file reported as
+// `--closure: FILE: what is wrong` (std::invalid_argument, exit 2); the same for every command.
+std::unique_ptr<closure::DiffusivityLaw> load_closure_option(const std::string& file, const std::string& law);
 
 Subcommand add_shear_command(CLI::App& parent);
 Subcommand add_calibrate_command(CLI::App& parent);

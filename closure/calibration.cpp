@@ -1,19 +1,22 @@
 #include "closure/calibration.hpp"
 
-#include "common/number_format.hpp"
-
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <random>
 #include <sstream>
 #include <stdexcept>
 
+#include "common/number_format.hpp"
+
 namespace granmix::closure {
 
 namespace {
 
-std::string number(double value) { return common::format_number(value, 10); }
+std::string number(double value) {
+  return common::format_number(value, 10);
+}
 
 void require_positive_measurement(const CaseMeasurement& c, const char* key, double value) {
   if (!std::isfinite(value) || !(value > 0.0))
@@ -117,6 +120,66 @@ void CalibrationOptions::validate() const {
                                 " is invalid; valid range: >= 0");
   if (!(confidence > 0.0 && confidence < 1.0))
     throw std::invalid_argument("confidence = " + number(confidence) + " is invalid; valid range: (0, 1)");
+}
+
+namespace {
+
+// χ² of the cases' D_einstein/(γ̇d²) against a law's D/(γ̇d²) at their (I, C).
+template <class Law>
+FitQuality diffusivity_misfit(const std::vector<CaseMeasurement>& cases, int fitted_coefficients, Law&& law) {
+  FitQuality q;
+  for (const auto& c : cases) {
+    const double residual = (law(c.inertial_number, c.cohesion_number) - c.d_einstein) / c.d_einstein_err;
+    q.chi_square += residual * residual;
+  }
+  q.degrees_of_freedom = static_cast<int>(cases.size()) - fitted_coefficients;
+  return q;
+}
+
+LawSelection select_law(const Calibration& c) {
+  auto cluster_law = [](const CalibratedLawParameters& p) {
+    return [p](double inertial_number, double cohesion_number) {
+      // eq 10 in units of γ̇d²: α²β I^(1−2a−b)
+      return eq10_diffusivity(1.0, p.alpha.at(cohesion_number), p.beta.at(cohesion_number),
+                              std::pow(inertial_number, 1.0 - 2.0 * p.delta_v_exponent - p.psi_exponent));
+    };
+  };
+  constexpr int paper_coefficients = 4, free_coefficients = 6, bagnold_coefficients = 1;
+  LawSelection s;
+  s.paper = diffusivity_misfit(c.cases, paper_coefficients, cluster_law(c.law(ExponentChoice::paper_fixed)));
+  s.free = diffusivity_misfit(c.cases, free_coefficients, cluster_law(c.law(ExponentChoice::fitted_free)));
+  s.bagnold =
+      diffusivity_misfit(c.cases, bagnold_coefficients, [&](double, double) { return c.bagnold.value; });
+  // Lowest χ²/ν; a law with ν ≤ 0 (as many coefficients as cases) cannot be judged and is not preferred.
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& entry : diffusivity_law_names) {
+    const FitQuality& q = s.quality(entry.kind);
+    if (q.degrees_of_freedom > 0 && q.reduced_chi_square() < best) {
+      best = q.reduced_chi_square();
+      s.preferred = entry.kind;
+    }
+  }
+  return s;
+}
+
+}  // namespace
+
+std::string to_string(DiffusivityLawKind kind) {
+  for (const auto& entry : diffusivity_law_names)
+    if (entry.kind == kind) return entry.name;
+  throw std::logic_error("unnamed diffusivity law");
+}
+
+const FitQuality& LawSelection::quality(DiffusivityLawKind kind) const {
+  switch (kind) {
+    case DiffusivityLawKind::paper_exponents:
+      return paper;
+    case DiffusivityLawKind::free_exponents:
+      return free;
+    case DiffusivityLawKind::bagnold:
+      return bagnold;
+  }
+  throw std::logic_error("unhandled diffusivity law");
 }
 
 CalibratedLawParameters Calibration::law(ExponentChoice choice) const {
@@ -244,6 +307,7 @@ Calibration calibrate(std::vector<CaseMeasurement> cases, const CalibrationOptio
     out.rheology_note = e.what();
   }
   out.cases = std::move(cases);
+  out.law_selection = select_law(out);
   return out;
 }
 

@@ -76,6 +76,32 @@ struct BootstrapIntervals {
   Interval bagnold_b;
 };
 
+// The laws a calibration offers for D (the cluster law, eq 10, with the paper's or the free exponents,
+// and Bagnold's D = b d²γ̇, eq 1), one table for their names, parsing and printing.
+enum class DiffusivityLawKind { paper_exponents, free_exponents, bagnold };
+struct DiffusivityLawName {
+  DiffusivityLawKind kind;
+  const char* name;         // as on the command line and in closure.json
+  const char* description;  // for help texts
+};
+inline constexpr DiffusivityLawName diffusivity_law_names[] = {
+    {DiffusivityLawKind::paper_exponents, "paper", "eq 10 with the paper's exponents 0.5, 0.75"},
+    {DiffusivityLawKind::free_exponents, "free", "eq 10 with the fitted exponents"},
+    {DiffusivityLawKind::bagnold, "bagnold", "D = b d^2 gamma_dot with the fitted b (eq 1)"},
+};
+std::string to_string(DiffusivityLawKind kind);
+
+// How well each law reproduces the cases' own D_einstein, so that a closure can say which of its laws
+// to use by default: χ² = Σ ((D_law − D_E)/σ_E)² over every case with the measured errors, ν = cases −
+// the law's fitted coefficients (paper: α0, α1, β0, β1; free: the same and a, b; Bagnold: b). The laws
+// are fitted to δv and Ψ (eq 8), not to D, so this is a test of each on data it was not fitted to (only
+// Bagnold's b is fitted to D_E itself). `preferred` has the lowest χ²/ν.
+struct LawSelection {
+  FitQuality paper, free, bagnold;
+  DiffusivityLawKind preferred = DiffusivityLawKind::paper_exponents;
+  const FitQuality& quality(DiffusivityLawKind kind) const;
+};
+
 struct Calibration {
   std::vector<CaseMeasurement> cases;
   std::vector<CohesionLevelFit> per_cohesion;  // sorted by C
@@ -86,6 +112,7 @@ struct Calibration {
   LinearFit alpha_free;                        // α(C) line under the free exponent a
   LinearFit beta_free;                         // β(C) line under the free exponent b
   ConstantFit bagnold;                         // b in D = b d²γ̇ (eq 1), from D_einstein
+  LawSelection law_selection;                  // which of the three reproduces D_einstein best
   CalibrationRange range;
   CalibrationCell cell;
   BootstrapIntervals bootstrap;

@@ -79,6 +79,8 @@ struct Reader {
 
 json parse_file(const fs::path& path) {
   if (!fs::exists(path)) throw std::invalid_argument(path.string() + ": file does not exist");
+  if (fs::is_directory(path))
+    throw std::invalid_argument(path.string() + ": is a directory, not a JSON file");
   try {
     return json::parse(common::read_text_file(path));
   } catch (const json::exception& e) {
@@ -124,11 +126,56 @@ CalibratedLawParameters read_calibrated(const Reader& r, const json& doc, Expone
 
 }  // namespace
 
+namespace {
+
+struct ClosureLawChoiceName {
+  ClosureLawChoice choice;
+  const char* name;
+  const char* description;
+};
+constexpr ClosureLawChoiceName closure_law_choice_names[] = {
+    {ClosureLawChoice::best, "best", "the law closure.json records as fitting its cases' D best"},
+    {ClosureLawChoice::calibrated_paper_exponents, diffusivity_law_names[0].name,
+     diffusivity_law_names[0].description},
+    {ClosureLawChoice::calibrated_free_exponents, diffusivity_law_names[1].name,
+     diffusivity_law_names[1].description},
+    {ClosureLawChoice::fitted_bagnold, diffusivity_law_names[2].name, diffusivity_law_names[2].description},
+};
+
+ClosureLawChoice closure_law_choice_of(DiffusivityLawKind kind) {
+  switch (kind) {
+    case DiffusivityLawKind::paper_exponents:
+      return ClosureLawChoice::calibrated_paper_exponents;
+    case DiffusivityLawKind::free_exponents:
+      return ClosureLawChoice::calibrated_free_exponents;
+    case DiffusivityLawKind::bagnold:
+      return ClosureLawChoice::fitted_bagnold;
+  }
+  throw std::logic_error("unhandled diffusivity law");
+}
+
+}  // namespace
+
 ClosureLawChoice closure_law_choice_from_string(const std::string& text) {
-  if (text == "paper") return ClosureLawChoice::calibrated_paper_exponents;
-  if (text == "free") return ClosureLawChoice::calibrated_free_exponents;
-  if (text == "bagnold") return ClosureLawChoice::fitted_bagnold;
-  throw std::invalid_argument("law = '" + text + "' is invalid; valid: paper, free, bagnold");
+  std::string valid;
+  for (const auto& entry : closure_law_choice_names) {
+    if (text == entry.name) return entry.choice;
+    valid += (valid.empty() ? "" : ", ") + std::string(entry.name);
+  }
+  throw std::invalid_argument("closure law = '" + text + "' is invalid; valid: " + valid);
+}
+
+std::string to_string(ClosureLawChoice choice) {
+  for (const auto& entry : closure_law_choice_names)
+    if (entry.choice == choice) return entry.name;
+  throw std::logic_error("unnamed closure law choice");
+}
+
+std::string closure_law_choice_help() {
+  std::string out;
+  for (const auto& entry : closure_law_choice_names)
+    out += (out.empty() ? "" : "; ") + std::string(entry.name) + ": " + entry.description;
+  return out;
 }
 
 std::string closure_json_text(const Calibration& c, const std::vector<std::string>& missing_cases) {
@@ -151,6 +198,23 @@ std::string closure_json_text(const Calibration& c, const std::vector<std::strin
                       {"b_err", c.bagnold.value_err},
                       {"b_ci", interval_json(boot.bagnold_b, n)},
                       {"reduced_chi2", finite_or_null(c.bagnold.quality.reduced_chi_square())}};
+  {
+    const auto& selection = c.law_selection;
+    json laws = json::object();
+    for (const auto& entry : diffusivity_law_names) {
+      const FitQuality& q = selection.quality(entry.kind);
+      laws[entry.name] = {{"chi2", q.chi_square},
+                          {"dof", q.degrees_of_freedom},
+                          {"reduced_chi2", finite_or_null(q.reduced_chi_square())}};
+    }
+    doc["law_selection"] = {
+        {"preferred", to_string(selection.preferred)},
+        {"laws", laws},
+        {"criterion",
+         "lowest chi2/dof of the cases' D_einstein against each law at their (I, C), with the measured "
+         "errors; dof = cases - fitted coefficients (paper 4, free 6, bagnold 1); the default law of "
+         "every command (--closure-law best)"}};
+  }
   json levels = json::array();
   for (std::size_t g = 0; g < c.per_cohesion.size(); ++g) {
     const auto& level = c.per_cohesion[g];
@@ -279,6 +343,35 @@ RheologyLaw load_rheology(const fs::path& path) {
   return law;
 }
 
+namespace {
+
+// `best` replaced by the law the file's law_selection.preferred names; any other choice unchanged.
+ClosureLawChoice resolved_choice(const Reader& r, const json& doc, ClosureLawChoice choice) {
+  if (choice != ClosureLawChoice::best) return choice;
+  std::string valid;
+  for (const auto& entry : diffusivity_law_names)
+    valid += (valid.empty() ? "" : ", ") + std::string(entry.name);
+  if (!doc.contains("law_selection"))
+    r.fail("law_selection",
+           "is missing (the file predates granmix recording which law fits best): refit with `granmix "
+           "calibrate --fit-only SWEEP_DIR`, or choose the law: " +
+               valid);
+  const json& preferred = r.child(r.child(doc, "", "law_selection"), "law_selection", "preferred");
+  const std::string name = preferred.is_string() ? preferred.get<std::string>() : preferred.dump();
+  for (const auto& entry : diffusivity_law_names)
+    if (name == entry.name) return closure_law_choice_of(entry.kind);
+  r.fail("law_selection.preferred", "= " + name + " is invalid; valid: " + valid);
+}
+
+}  // namespace
+
+ClosureLawChoice resolve_closure_law_choice(const fs::path& path, ClosureLawChoice choice) {
+  if (choice != ClosureLawChoice::best) return choice;
+  const json doc = parse_file(path);
+  if (doc.is_object() && doc.contains("law")) return choice;  // a hand-written law has no choice to make
+  return resolved_choice(Reader{path}, doc, choice);
+}
+
 std::unique_ptr<DiffusivityLaw> load_closure(const fs::path& path, ClosureLawChoice choice) {
   const json doc = parse_file(path);
   const Reader r{path};
@@ -303,7 +396,10 @@ std::unique_ptr<DiffusivityLaw> load_closure(const fs::path& path, ClosureLawCho
            "= " + kind +
                " is invalid; valid: constant, bagnold (or no 'law' key for a calibration's closure.json)");
   }
+  choice = resolved_choice(r, doc, choice);
   switch (choice) {
+    case ClosureLawChoice::best:
+      break;  // resolved above
     case ClosureLawChoice::calibrated_paper_exponents:
       return std::make_unique<CalibratedDiffusivity>(read_calibrated(r, doc, ExponentChoice::paper_fixed));
     case ClosureLawChoice::calibrated_free_exponents:

@@ -17,23 +17,34 @@ namespace granmix::closure {
 
 // Which law to build from a calibration's closure.json.
 enum class ClosureLawChoice {
+  best,                        // the law closure.json records as reproducing its cases' D best (χ²)
   calibrated_paper_exponents,  // α(C), β(C) with a = 0.5, b = 0.75 (eq 10)
   calibrated_free_exponents,   // α(C), β(C) with the fitted common exponents a, b
   fitted_bagnold,              // D = b d²γ̇ with the b fitted to the same runs
 };
-// "paper", "free", "bagnold"; throws std::invalid_argument naming the valid choices.
+// The default of every command and function that evaluates a closure file.
+inline constexpr ClosureLawChoice default_closure_law_choice = ClosureLawChoice::best;
+// "best", "paper", "free", "bagnold" (the one table: closure_file.cpp); throws std::invalid_argument
+// naming the valid choices.
 ClosureLawChoice closure_law_choice_from_string(const std::string& text);
+std::string to_string(ClosureLawChoice choice);
+// "best | paper | free | bagnold", with what each means, for help texts.
+std::string closure_law_choice_help();
 
 // The closure.json text of a calibration. `missing_cases` names the requested cases that did not
 // finish (recorded so that a partial sweep says so).
 std::string closure_json_text(const Calibration& calibration,
                               const std::vector<std::string>& missing_cases = {});
 
-// Builds the law a closure file describes. Throws std::invalid_argument naming the file and the
-// missing or bad key (non-finite or out-of-range coefficient, unknown "law", unreadable JSON).
-std::unique_ptr<DiffusivityLaw> load_closure(
-    const std::filesystem::path& path,
-    ClosureLawChoice choice = ClosureLawChoice::calibrated_paper_exponents);
+// Builds the law a closure file describes; `best` reads closure.json's law_selection.preferred (a file
+// written before granmix recorded it names the refit to run). Throws std::invalid_argument naming the file
+// and the missing or bad key (non-finite or out-of-range coefficient, unknown "law", unreadable JSON).
+std::unique_ptr<DiffusivityLaw> load_closure(const std::filesystem::path& path,
+                                             ClosureLawChoice choice = default_closure_law_choice);
+
+// `best` resolved to the law the closure file records as preferred (paper, free or bagnold); any other
+// choice, and any choice for a hand-written law, is returned unchanged. Same errors as load_closure.
+ClosureLawChoice resolve_closure_law_choice(const std::filesystem::path& path, ClosureLawChoice choice);
 
 // The calibrated law's parameters from a calibration's closure.json (same errors as load_closure).
 CalibratedLawParameters load_calibrated_law(const std::filesystem::path& path, ExponentChoice choice);

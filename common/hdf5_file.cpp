@@ -30,12 +30,24 @@ class Handle {
 // Chunks of at most this many values (8 MB of doubles), well below HDF5's 4 GB chunk limit.
 constexpr hsize_t max_chunk_values = hsize_t{1} << 20;
 
+// Writing that fails is a failure of the machine (disk full, permissions): std::runtime_error, exit 1.
 [[noreturn]] void fail(const std::filesystem::path& path, const std::string& what) {
   throw std::runtime_error("HDF5 file " + path.string() + ": " + what);
 }
 
 hid_t check(hid_t id, const std::filesystem::path& path, const std::string& what) {
   if (id < 0) fail(path, what);
+  return id;
+}
+
+// A file that cannot be read as granmix wrote it (damaged, truncated, or not granmix's) is bad input,
+// like malformed JSON: std::invalid_argument, exit 2, wherever it is read (resume, compare, Python).
+[[noreturn]] void fail_reading(const std::filesystem::path& path, const std::string& what) {
+  throw std::invalid_argument("HDF5 file " + path.string() + ": " + what);
+}
+
+hid_t check_reading(hid_t id, const std::filesystem::path& path, const std::string& what) {
+  if (id < 0) fail_reading(path, what);
   return id;
 }
 
@@ -56,7 +68,8 @@ void write_dataset(hid_t file, const std::filesystem::path& path, const std::str
     std::vector<hsize_t> chunk(dims.begin(), dims.end());
     hsize_t row_values = 1;
     for (std::size_t k = 1; k < chunk.size(); ++k) row_values *= chunk[k];
-    chunk[0] = std::max<hsize_t>(1, std::min<hsize_t>(chunk[0], max_chunk_values / std::max<hsize_t>(row_values, 1)));
+    chunk[0] = std::max<hsize_t>(
+        1, std::min<hsize_t>(chunk[0], max_chunk_values / std::max<hsize_t>(row_values, 1)));
     H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data());
     H5Pset_fletcher32(dcpl.get());
   }
@@ -70,24 +83,28 @@ void write_dataset(hid_t file, const std::filesystem::path& path, const std::str
 template <typename T>
 std::vector<T> read_dataset(hid_t file, const std::filesystem::path& path, const std::string& name,
                             hid_t type) {
-  if (H5Lexists(file, name.c_str(), H5P_DEFAULT) <= 0) fail(path, "no dataset " + name);
-  Handle set(check(H5Dopen2(file, name.c_str(), H5P_DEFAULT), path, "cannot open dataset " + name), H5Dclose);
+  if (H5Lexists(file, name.c_str(), H5P_DEFAULT) <= 0) fail_reading(path, "no dataset " + name);
+  Handle set(check_reading(H5Dopen2(file, name.c_str(), H5P_DEFAULT), path, "cannot open dataset " + name),
+             H5Dclose);
   Handle space(H5Dget_space(set.get()), H5Sclose);
   const hssize_t count = H5Sget_simple_extent_npoints(space.get());
-  if (count < 0) fail(path, "bad dataspace for " + name);
+  if (count < 0) fail_reading(path, "bad dataspace for " + name);
   std::vector<T> values(static_cast<std::size_t>(count));
   if (count > 0 && H5Dread(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0)
-    fail(path, "cannot read dataset " + name);
+    fail_reading(path, "cannot read dataset " + name);
   return values;
 }
 
-Handle open_object(hid_t file, const std::filesystem::path& path, const std::string& object) {
-  return Handle(check(H5Oopen(file, object.c_str(), H5P_DEFAULT), path, "no object " + object), H5Oclose);
+Handle open_object(hid_t file, const std::filesystem::path& path, const std::string& object, bool reading) {
+  const hid_t id = H5Oopen(file, object.c_str(), H5P_DEFAULT);
+  return Handle(
+      reading ? check_reading(id, path, "no object " + object) : check(id, path, "no object " + object),
+      H5Oclose);
 }
 
 void write_attribute(hid_t file, const std::filesystem::path& path, const std::string& object,
                      const std::string& key, hid_t type, const void* data) {
-  Handle target = open_object(file, path, object);
+  Handle target = open_object(file, path, object, false);
   if (H5Aexists(target.get(), key.c_str()) > 0) H5Adelete(target.get(), key.c_str());
   Handle space(H5Screate(H5S_SCALAR), H5Sclose);
   Handle attribute(check(H5Acreate2(target.get(), key.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
@@ -99,12 +116,13 @@ void write_attribute(hid_t file, const std::filesystem::path& path, const std::s
 template <typename T>
 T read_attribute(hid_t file, const std::filesystem::path& path, const std::string& object,
                  const std::string& key, hid_t type) {
-  Handle target = open_object(file, path, object);
-  if (H5Aexists(target.get(), key.c_str()) <= 0) fail(path, "no attribute " + key + " on " + object);
-  Handle attribute(check(H5Aopen(target.get(), key.c_str(), H5P_DEFAULT), path, "cannot open attribute " + key),
-                   H5Aclose);
+  Handle target = open_object(file, path, object, true);
+  if (H5Aexists(target.get(), key.c_str()) <= 0) fail_reading(path, "no attribute " + key + " on " + object);
+  Handle attribute(
+      check_reading(H5Aopen(target.get(), key.c_str(), H5P_DEFAULT), path, "cannot open attribute " + key),
+      H5Aclose);
   T value{};
-  if (H5Aread(attribute.get(), type, &value) < 0) fail(path, "cannot read attribute " + key);
+  if (H5Aread(attribute.get(), type, &value) < 0) fail_reading(path, "cannot read attribute " + key);
   return value;
 }
 
@@ -119,9 +137,9 @@ Hdf5File::Hdf5File(const std::filesystem::path& path, Mode mode) : path_(path) {
     file_id_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get());
     if (file_id_ < 0) fail(path, "cannot create");
   } else {
-    if (!std::filesystem::is_regular_file(path)) fail(path, "does not exist or is not a file");
+    if (!std::filesystem::is_regular_file(path)) fail_reading(path, "does not exist or is not a file");
     file_id_ = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-    if (file_id_ < 0) fail(path, "cannot open (not an HDF5 file, or damaged)");
+    if (file_id_ < 0) fail_reading(path, "cannot open (not an HDF5 file, or damaged)");
   }
 }
 
@@ -165,7 +183,8 @@ bool Hdf5File::exists(const std::string& name) const {
 
 std::vector<std::size_t> Hdf5File::shape(const std::string& name) const {
   if (!exists(name)) return {};
-  Handle set(check(H5Dopen2(file_id_, name.c_str(), H5P_DEFAULT), path_, "cannot open " + name), H5Dclose);
+  Handle set(check_reading(H5Dopen2(file_id_, name.c_str(), H5P_DEFAULT), path_, "cannot open " + name),
+             H5Dclose);
   Handle space(H5Dget_space(set.get()), H5Sclose);
   const int rank = H5Sget_simple_extent_ndims(space.get());
   std::vector<hsize_t> dims(static_cast<std::size_t>(rank > 0 ? rank : 0));
@@ -200,8 +219,8 @@ std::int64_t Hdf5File::read_int64_attribute(const std::string& object, const std
 }
 
 std::string Hdf5File::read_string_attribute(const std::string& object, const std::string& key) const {
-  Handle target = open_object(file_id_, path_, object);
-  if (H5Aexists(target.get(), key.c_str()) <= 0) fail(path_, "no attribute " + key + " on " + object);
+  Handle target = open_object(file_id_, path_, object, true);
+  if (H5Aexists(target.get(), key.c_str()) <= 0) fail_reading(path_, "no attribute " + key + " on " + object);
   Handle attribute(H5Aopen(target.get(), key.c_str(), H5P_DEFAULT), H5Aclose);
   Handle type(H5Aget_type(attribute.get()), H5Tclose);
   if (H5Tis_variable_str(type.get()) > 0) {
@@ -210,7 +229,7 @@ std::string Hdf5File::read_string_attribute(const std::string& object, const std
     H5Tset_cset(memory.get(), H5Tget_cset(type.get()));
     char* text = nullptr;
     if (H5Aread(attribute.get(), memory.get(), &text) < 0 || text == nullptr)
-      fail(path_, "cannot read attribute " + key);
+      fail_reading(path_, "cannot read attribute " + key);
     std::string value(text);
     H5free_memory(text);
     return value;
@@ -218,7 +237,8 @@ std::string Hdf5File::read_string_attribute(const std::string& object, const std
   // Fixed-length strings, as files written before 2026-12-17 hold them.
   const std::size_t size = H5Tget_size(type.get());
   std::string value(size, '\0');
-  if (H5Aread(attribute.get(), type.get(), value.data()) < 0) fail(path_, "cannot read attribute " + key);
+  if (H5Aread(attribute.get(), type.get(), value.data()) < 0)
+    fail_reading(path_, "cannot read attribute " + key);
   value.resize(value.find('\0') == std::string::npos ? size : value.find('\0'));
   return value;
 }

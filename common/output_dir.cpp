@@ -34,6 +34,8 @@ void write_text_atomically(const fs::path& path, const std::string& content) {
 }
 
 std::string read_text_file(const fs::path& path) {
+  // A directory opens as an empty stream on Linux; say what it is instead of parsing nothing.
+  if (fs::is_directory(path)) throw std::invalid_argument(path.string() + " is a directory, not a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot read " + path.string());
   std::ostringstream content;

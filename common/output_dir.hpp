@@ -15,7 +15,8 @@ void write_file_atomically(const std::filesystem::path& path,
 // Same, for text content.
 void write_text_atomically(const std::filesystem::path& path, const std::string& content);
 
-// Reads a whole text file; throws std::runtime_error naming the file if it cannot.
+// Reads a whole text file; throws std::invalid_argument for a directory and std::runtime_error naming
+// the file if it cannot be read.
 std::string read_text_file(const std::filesystem::path& path);
 
 // Prepares an output directory before a run writes into it. Throws std::invalid_argument when `dir`

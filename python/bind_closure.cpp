@@ -19,8 +19,8 @@
 
 #include "closure/calibrated_law.hpp"
 #include "closure/closure_file.hpp"
-#include "closure/rheology.hpp"
 #include "closure/diffusivity_law.hpp"
+#include "closure/rheology.hpp"
 #include "common/output_dir.hpp"
 #include "python/bindings.hpp"
 #include "python/closure_arrays.hpp"
@@ -38,7 +38,8 @@ struct Closure {
   // The cluster law (laws "paper" and "free") or null; only it has δv, Ψ and range warnings, as in the CLI.
   const closure::CalibratedDiffusivity* cluster_law = nullptr;
   std::string path;        // empty for a law built in Python
-  std::string law_choice;  // "paper" | "free" | "bagnold" (calibration file) or "constant" | "bagnold"
+  std::string law_choice;  // "paper" | "free" | "bagnold" (calibration file, `best` resolved) or "constant" |
+                           // "bagnold"
   // The calibration's coefficients, range and cell when the file is a calibration's closure.json
   // (also for its fitted Bagnold law, whose b was fitted over the same runs).
   std::optional<closure::CalibratedLawParameters> calibration;
@@ -171,8 +172,10 @@ const closure::CalibratedDiffusivity& require_cluster_law(const Closure& c, cons
 }
 
 std::shared_ptr<Closure> load(const std::filesystem::path& path, const std::optional<std::string>& law) {
-  const std::string choice_text = law.value_or("paper");  // the CLI's default (--law / --closure-law)
-  const auto choice = closure::closure_law_choice_from_string(choice_text);
+  // The CLI's default (--closure-law best), resolved to the law the file records as fitting best.
+  const auto choice = closure::resolve_closure_law_choice(
+      path, law ? closure::closure_law_choice_from_string(*law) : closure::default_closure_law_choice);
+  const std::string choice_text = closure::to_string(choice);
   auto c = std::make_shared<Closure>();
   c->law = closure::load_closure(path, choice);
   // load_closure has already parsed the file, so this parse succeeds.
@@ -196,10 +199,11 @@ std::shared_ptr<Closure> load(const std::filesystem::path& path, const std::opti
 
 const closure::RheologyLaw& require_rheology(const Closure& c, const char* quantity) {
   if (!c.rheology)
-    throw std::invalid_argument(fmt::format(
-        "{}{} needs the rheology mu(I, C), phi(I, C), which this closure does not carry; refit the calibration "
-        "with: granmix calibrate --fit-only DIR",
-        c.path.empty() ? "" : c.path + ": ", quantity));
+    throw std::invalid_argument(
+        fmt::format("{}{} needs the rheology mu(I, C), phi(I, C), which this closure does not carry; refit "
+                    "the calibration "
+                    "with: granmix calibrate --fit-only DIR",
+                    c.path.empty() ? "" : c.path + ": ", quantity));
   return *c.rheology;
 }
 
@@ -328,7 +332,8 @@ text `granmix closure eval` prints.
             const auto& law = require_rheology(c, "packing_fraction");
             return evaluate(c, i, k, [&law](double i, double k) { return law.packing_fraction(i, k); });
           },
-          "I"_a, "C"_a = 0.0, "Packing fraction phi = phi_0 - phi_1 I (coefficients linear in C); rheology only.")
+          "I"_a, "C"_a = 0.0,
+          "Packing fraction phi = phi_0 - phi_1 I (coefficients linear in C); rheology only.")
       .def(
           "inertial_number",
           [](const Closure& c, const py::object& mu, const py::object& k) {
@@ -386,9 +391,11 @@ Loads a closure file: a calibration's closure.json (from `granmix calibrate`, e.
 data/closure_reference.json) or a hand-written comparison law, {"law": "constant", "D": 0.01} or
 {"law": "bagnold", "b": 0.042}.
 
-law: which law to build from a calibration's file: 'paper' (exponents 0.5 and 0.75, the default, as
-the CLI's --law), 'free' (the fitted exponents) or 'bagnold' (the fitted Bagnold b). A hand-written
-file's law is fixed by the file and `law` is ignored, as in the CLI.
+law: which law to build from a calibration's file: 'best' (the default, as the CLI's --closure-law:
+the law the file's law_selection records as reproducing its cases' D_einstein with the lowest
+chi2/dof), 'paper' (exponents 0.5 and 0.75), 'free' (the fitted exponents) or 'bagnold' (the fitted
+Bagnold b). Closure.law names the law built ('best' resolved). A hand-written file's law is fixed by
+the file and `law` is ignored, as in the CLI.
 
 Raises ValueError with the CLI's one-line message for a missing, unreadable or invalid file or an
 unknown law.)doc");

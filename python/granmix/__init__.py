@@ -4,7 +4,7 @@ The diffusivity closure D(I, C), the continuum mixing model and readers for what
 writes, with every result a numpy array:
 
     import granmix
-    closure = granmix.load_closure("data/closure_reference.json")      # law="paper" | "free" | "bagnold"
+    closure = granmix.load_closure("data/closure_reference.json")      # law="best" | "paper" | "free" | "bagnold"
     D = closure.D([0.02, 0.05, 0.1], C=2)                              # ufunc broadcasting
     result = granmix.mix(closure, I=0.05, C=2, strain=10)              # PETSc TS, nothing written
     result.strain, result.sigma2, result.fields[-1]                     # numpy arrays

@@ -145,7 +145,8 @@ def mix(closure=None, *, closure_law=None, bagnold=None, diffusivity=None, diffu
     given, red (c = 1) below L_y/2 at strain 0 unless `initial` says otherwise; lengths in d, times in
     t_i, shear rate = I. The diffusivity, exactly one of:
       closure              a closure file path or a granmix.Closure; D at the uniform (I, C)
-      closure_law          with a closure path: 'paper' (default) | 'free' | 'bagnold'
+      closure_law          with a closure path: 'best' (default: the law the file records as fitting
+                           its D best) | 'paper' | 'free' | 'bagnold'
       bagnold              b of D = b I (paper eq 1; segregation models use 0.042)
       diffusivity          a constant D [d^2/t_i]
       diffusivity_profile  D_yy per row of cells, an array of ny values [d^2/t_i] (row j centred at

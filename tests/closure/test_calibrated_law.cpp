@@ -174,6 +174,49 @@ TEST_F(ClosureFile, RoundTripGivesTheCalibratedLaws) {
   EXPECT_NEAR(bagnold->diffusivity(state), cal.bagnold.value * 0.07, round_off);
 }
 
+// `best` (the default) builds the law the file's law_selection names; a file without it (written before
+// granmix recorded it) is refused with the refit to run, and a hand-written law is what it says.
+TEST_F(ClosureFile, BestLawIsTheOneTheFileRecords) {
+  testing::TrueLaw shallow;  // exponents near this DEM's own, so the free law fits best
+  shallow.delta_v_exponent = 0.4;
+  shallow.psi_exponent = 0.55;
+  std::mt19937_64 rng(9);
+  CalibrationOptions options;
+  options.bootstrap_resamples = 0;
+  const auto cal = calibrate(testing::synthetic_sweep(shallow, testing::SweepDesign{}, rng), options);
+  ASSERT_EQ(cal.law_selection.preferred, DiffusivityLawKind::free_exponents);
+  const std::string text = closure_json_text(cal);
+  const auto path = write("closure.json", text);
+  EXPECT_EQ(resolve_closure_law_choice(path, ClosureLawChoice::best),
+            ClosureLawChoice::calibrated_free_exponents);
+  const auto state = dem_state(0.03, 7.0);
+  const CalibratedDiffusivity free_law(cal.law(ExponentChoice::fitted_free));
+  EXPECT_NEAR(load_closure(path)->diffusivity(state), free_law.diffusivity(state),
+              round_off * free_law.diffusivity(state));
+  EXPECT_EQ(resolve_closure_law_choice(path, ClosureLawChoice::calibrated_paper_exponents),
+            ClosureLawChoice::calibrated_paper_exponents);
+
+  const auto at = text.find("\"law_selection\"");
+  ASSERT_NE(at, std::string::npos);
+  const auto older = write("older.json", text.substr(0, at) + "\"law_selection_was_not_here\"" +
+                                             text.substr(at + std::string("\"law_selection\"").size()));
+  try {
+    load_closure(older);
+    ADD_FAILURE() << "a closure without law_selection was accepted for --closure-law best";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("older.json"), std::string::npos) << m;
+    EXPECT_NE(m.find("'law_selection' is missing"), std::string::npos) << m;
+    EXPECT_NE(m.find("--fit-only"), std::string::npos) << m;
+  }
+  EXPECT_NO_THROW(load_closure(older, ClosureLawChoice::calibrated_paper_exponents));
+  const auto constant = write("c.json", R"({"law": "constant", "D": 0.01})");
+  EXPECT_EQ(resolve_closure_law_choice(constant, ClosureLawChoice::best), ClosureLawChoice::best);
+  EXPECT_EQ(closure_law_choice_from_string(to_string(ClosureLawChoice::fitted_bagnold)),
+            ClosureLawChoice::fitted_bagnold);
+  EXPECT_THROW(closure_law_choice_from_string("Free"), std::invalid_argument);
+}
+
 TEST_F(ClosureFile, HandWrittenComparisonLaws) {
   EXPECT_DOUBLE_EQ(
       load_closure(write("c.json", R"({"law": "constant", "D": 0.01})"))->diffusivity(dem_state(0.1, 0)),
@@ -188,7 +231,7 @@ TEST_F(ClosureFile, HandWrittenComparisonLaws) {
 TEST_F(ClosureFile, ErrorsNameTheFileAndTheKey) {
   auto message_of = [&](const fs::path& path) {
     try {
-      load_closure(path);
+      load_closure(path, ClosureLawChoice::calibrated_paper_exponents);
     } catch (const std::invalid_argument& e) {
       return std::string(e.what());
     }

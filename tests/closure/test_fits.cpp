@@ -115,6 +115,37 @@ TEST(Calibration, BagnoldConstantFlagsItsMisfit) {
   EXPECT_GT(cal.bagnold.value, 0.0);
 }
 
+// The default law of a closure is the one whose D reproduces the cases' D_einstein best (χ²/ν): for a
+// sweep drawn with exponents a = 0.4, b = 0.55 (near this DEM's own) the free-exponent law, whose χ²/ν is
+// then far below the paper law's; for a sweep whose D_einstein is constant in units of γ̇d² (Bagnold's
+// law, whatever δv and Ψ do), Bagnold's, with χ²/ν near 1 since its b is fitted to exactly those points.
+TEST(Calibration, LawSelectionPrefersTheLawTheDataFollow) {
+  TrueLaw shallow;
+  shallow.delta_v_exponent = 0.4;
+  shallow.psi_exponent = 0.55;
+  std::mt19937_64 rng(17);
+  const auto free_data = calibrate(synthetic_sweep(shallow, SweepDesign{}, rng), without_bootstrap());
+  EXPECT_EQ(free_data.law_selection.preferred, DiffusivityLawKind::free_exponents);
+  // Paper-exponent D is off by I^(2·0.1 + 0.2) = I^0.4, a factor 4.8 across I = 0.02..0.5.
+  constexpr double clear_preference = 10.0;
+  EXPECT_GT(free_data.law_selection.paper.reduced_chi_square(),
+            clear_preference * free_data.law_selection.free.reduced_chi_square());
+
+  auto cases = synthetic_sweep(TrueLaw{}, SweepDesign{}, rng);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  constexpr double bagnold_b = 0.2, relative_error = 0.05;
+  for (auto& c : cases) {
+    c.d_einstein = bagnold_b * (1.0 + relative_error * normal(rng));
+    c.d_einstein_err = relative_error * bagnold_b;
+  }
+  const auto bagnold_data = calibrate(cases, without_bootstrap());
+  EXPECT_EQ(bagnold_data.law_selection.preferred, DiffusivityLawKind::bagnold);
+  // χ²/ν of ν = 19 honest points: 1 ± 0.32 (σ = sqrt(2/ν)); 0.3..2 is beyond 2σ below and 3σ above.
+  EXPECT_GT(bagnold_data.law_selection.bagnold.reduced_chi_square(), 0.3);
+  EXPECT_LT(bagnold_data.law_selection.bagnold.reduced_chi_square(), 2.0);
+  EXPECT_EQ(bagnold_data.law_selection.bagnold.degrees_of_freedom, static_cast<int>(cases.size()) - 1);
+}
+
 struct Coverage {
   int inside = 0, total = 0;
   void add(double estimate, double error, double exact) {

@@ -28,14 +28,15 @@ TEST(Hdf5File, RoundTripsDatasetsAndAttributes) {
   EXPECT_EQ(file.read_double_attribute("group", "pi"), 3.5);
   EXPECT_EQ(file.read_int64_attribute("/", "count"), 42);
   EXPECT_FALSE(file.exists("missing/thing"));
-  EXPECT_THROW(file.read_doubles("missing"), std::runtime_error);
+  EXPECT_THROW(file.read_doubles("missing"), std::invalid_argument);
   std::filesystem::remove(path);
 }
 
+// A file that is not what granmix wrote is bad input (exit 2), not a machine failure.
 TEST(Hdf5File, NonHdf5FileIsRefusedWithError) {
   const auto path = std::filesystem::temp_directory_path() / "granmix_test_not_hdf5.h5";
   granmix::common::write_text_atomically(path, "this is not HDF5");
-  EXPECT_THROW(Hdf5File(path, Hdf5File::Mode::read_only), std::runtime_error);
+  EXPECT_THROW(Hdf5File(path, Hdf5File::Mode::read_only), std::invalid_argument);
   std::filesystem::remove(path);
 }
 

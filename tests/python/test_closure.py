@@ -25,7 +25,7 @@ POINTS = [(0.02, 0.0), (0.05, 2.0), (0.1, 5.0), (0.5, 10.0), (0.005, 0.0), (0.7,
 
 
 def cli_values(run_cli, closure_file, inertial, cohesion, law):
-    completed = run_cli("closure", "eval", "--closure", closure_file, "-I", inertial, "-C", cohesion, "--law", law,
+    completed = run_cli("closure", "eval", "--closure", closure_file, "-I", inertial, "-C", cohesion, "--closure-law", law,
                         check=True)
     values = {}
     for key, label in (("D", "D"), ("delta_v", "delta_v"), ("psi", "Psi")):
@@ -35,7 +35,7 @@ def cli_values(run_cli, closure_file, inertial, cohesion, law):
     return values, completed
 
 
-@pytest.mark.parametrize("law", ["paper", "free", "bagnold"])
+@pytest.mark.parametrize("law", ["best", "paper", "free", "bagnold"])
 def test_values_match_the_cli(run_cli, reference_closure, law):
     closure = granmix.load_closure(reference_closure, law=law)
     for inertial, cohesion in POINTS:
@@ -78,8 +78,10 @@ def test_cluster_law_obeys_equations_8_to_10(reference_closure, law):
 def test_metadata_is_the_files(reference_closure):
     with open(reference_closure) as f:
         doc = json.load(f)
-    closure = granmix.load_closure(reference_closure)
-    assert closure.law == "paper" and closure.calibrated and closure.path == reference_closure
+    closure = granmix.load_closure(reference_closure)  # law 'best': the one the file records, by chi2/dof
+    laws = doc["law_selection"]["laws"]
+    assert closure.law == min(laws, key=lambda name: laws[name]["reduced_chi2"]) == doc["law_selection"]["preferred"]
+    assert closure.calibrated and closure.path == reference_closure
     r, cell = closure.range, closure.cell
     assert (r.I_min, r.I_max, r.C_min, r.C_max) == tuple(doc["range"][k] for k in ("I_min", "I_max", "C_min", "C_max"))
     assert (cell.grains_x, cell.grains_y, cell.Ly_min, cell.Ly_max) == tuple(

@@ -32,10 +32,12 @@ def bad_files(tmp_path_factory):
 @pytest.mark.parametrize("case", ["missing", "directory", "truncated", "negative_constant", "unknown_law", "no_range"])
 def test_bad_closure_files(run_cli, bad_files, case):
     path = bad_files[case]
-    expected = cli_error_message(run_cli("closure", "eval", "--closure", path, "-I", "0.1"), "closure")
+    cli = cli_error_message(run_cli("closure", "eval", "--closure", path, "-I", "0.1"), "closure")
+    # The CLI names its flag (--closure: PATH: ...); Python's argument is the path itself.
+    assert cli.startswith("--closure: ")
     with pytest.raises(ValueError) as error:
         granmix.load_closure(path)
-    assert str(error.value) == expected
+    assert str(error.value) == cli.removeprefix("--closure: ")
 
 
 def test_unknown_law_choice(run_cli, reference_closure):
@@ -101,7 +103,8 @@ def test_bad_mix_input(run_cli, reference_closure, tmp_path, kwargs, cli_args):
     kwargs = {k: names.get(v, v) if isinstance(v, str) else v for k, v in kwargs.items()}
     cli_args = [names.get(a, a) for a in cli_args]
     out = tmp_path / "out"
-    expected = cli_error_message(run_cli("mix", *cli_args, "--out", out), "mix")
+    # A bad closure file: the CLI names its flag (--closure: PATH: ...), Python the path itself.
+    expected = cli_error_message(run_cli("mix", *cli_args, "--out", out), "mix").removeprefix("--closure: ")
     assert not out.exists()  # the CLI writes nothing on bad input; the package writes nothing at all
     with pytest.raises(ValueError) as error:
         granmix.mix(**kwargs)

@@ -56,7 +56,9 @@ rows=()
 while IFS= read -r line; do
   [[ -z $line || $line == \#* ]] && continue
   IFS='|' read -r kind argtext expect <<<"$line"
-  kind=$(echo "$kind" | xargs) argtext=$(echo "$argtext" | xargs) expect=$(echo "$expect" | xargs)
+  kind=$(echo "$kind" | xargs) argtext=$(echo "$argtext" | xargs)
+  expect=$(sed 's/^ *//; s/ *$//' <<<"$expect")  # literal (quotes kept), but for $W
+  expect_here=${expect//\$W/$W}
   eval "args=($argtext)"
   # A refusal is immediate; a case still running after this long is being run, not refused.
   timeout "$case_timeout_s" "$granmix" "${args[@]}" </dev/null >"$log/stdout" 2>"$log/stderr"
@@ -68,7 +70,7 @@ while IFS= read -r line; do
   problems=()
   [[ $rc -eq 2 ]] || problems+=("exit code $rc")
   [[ $lines -eq 1 ]] || problems+=("$lines lines on stderr")
-  grep -qF -- "$expect" "$log/stderr" || problems+=("stderr lacks '$expect'")
+  grep -qF -- "$expect_here" "$log/stderr" || problems+=("stderr lacks '$expect'")
   cmp -s "$log/before" "$log/after" || problems+=("fixture folder changed: $(diff "$log/before" "$log/after" | grep '^[<>]' | head -3 | tr '\n' ' ')")
   if ((${#problems[@]})); then
     failures=$((failures + 1))

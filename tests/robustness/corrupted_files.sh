@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
-# Corrupted files are refused with a clear one-line error, never a crash: `granmix shear --resume` of
-# an interrupted run whose checkpoint.h5 is truncated (0 bytes, 10%, 50%, all but the last byte) or
-# whose inputs.json is truncated or lacks its parameters must exit with a small non-zero code, one
-# line on stderr naming the file, and no summary.json. Random single-byte flips of checkpoint.h5
-# must not crash (no signal, no sanitizer abort); datasets carry Fletcher-32 checksums and the
-# metadata the 1.8-format checksums; flips in unused bytes go unnoticed and are counted and printed, see docs/robustness.md.
+# Corrupted files are bad input, refused with a clear one-line error and exit code 2 (as malformed JSON
+# or a bad flag), never a crash: `granmix shear --resume` of an interrupted run whose checkpoint.h5 is
+# truncated (0 bytes, 10%, 50%, all but the last byte) or whose inputs.json is truncated or lacks its
+# parameters must exit 2, print one line on stderr naming the file, and write no summary.json. Random
+# single-byte flips of checkpoint.h5 must either be refused the same way (datasets carry Fletcher-32
+# checksums and the metadata the 1.8-format checksums) or, when they hit bytes nothing reads, give a
+# run identical to resuming the undamaged checkpoint (summary.json equal but for timings), never a
+# crash or a silently different result; see docs/robustness.md.
 #   bash corrupted_files.sh GRANMIX
 set -uo pipefail
 granmix=$(realpath "$1")
@@ -30,7 +32,7 @@ expect_refusal() {
   local rc=$?
   local lines
   lines=$(wc -l <"$work/$name.err")
-  if ((rc == 0 || rc > 3)) || ((lines != 1)) || ! grep -q "$names" "$work/$name.err" || [[ -f $work/$name/summary.json ]]; then
+  if ((rc != 2)) || ((lines != 1)) || ! grep -q "$names" "$work/$name.err" || [[ -f $work/$name/summary.json ]]; then
     fail "$name: exit $rc, $lines lines: $(head -c 300 "$work/$name.err")"
   else
     echo "refused ($name): exit $rc: $(sed "s|$work|...|g" "$work/$name.err")"
@@ -56,6 +58,22 @@ d = json.load(open(sys.argv[1])); d["parameters"]["grains_x"] = "twelve"; json.d
 PY
 expect_refusal inputs_bad_value grains_x
 
+# The reference for flips that nothing reads: the undamaged checkpoint resumed.
+variant reference
+timeout 120 "$granmix" shear --resume "$work/reference" --quiet >/dev/null 2>"$work/reference.err" ||
+  { echo "FAIL: resuming the undamaged run failed: $(head -c 300 "$work/reference.err")"; exit 1; }
+# same_result DIR: DIR/summary.json equals the reference's, but for wall-clock timings and file names.
+same_result() {
+  /usr/bin/python3 - "$work/reference/summary.json" "$1/summary.json" <<'PY'
+import json, sys
+a, b = (json.load(open(path)) for path in sys.argv[1:3])
+for doc in (a, b):
+    doc.pop("performance", None)
+    doc.pop("files", None)
+sys.exit(0 if a == b else 1)
+PY
+}
+
 # Random single-byte flips (seeded, so a failure replays).
 RANDOM=${GRANMIX_FLIP_SEED:-5}
 detected=0 undetected=0 crashes=0
@@ -76,13 +94,14 @@ PY
     [[ -n ${GRANMIX_KEEP_CRASH:-} ]] && cp -r "$work/flip" "$GRANMIX_KEEP_CRASH"
   elif ((rc == 0)); then
     undetected=$((undetected + 1))
-  elif (($(wc -l <"$work/flip.err") != 1)); then
-    fail "bit flip at byte $offset: exit $rc with $(wc -l <"$work/flip.err") lines on stderr"
+    same_result "$work/flip" || fail "bit flip at byte $offset: resumed without noticing, but the result differs from the undamaged run's"
+  elif ((rc != 2)) || (($(wc -l <"$work/flip.err") != 1)); then
+    fail "bit flip at byte $offset: exit $rc (a damaged file is bad input: 2) with $(wc -l <"$work/flip.err") lines on stderr: $(head -c 300 "$work/flip.err")"
   else
     detected=$((detected + 1))
   fi
 done
-echo "$flips single-byte flips of a ${size}-byte checkpoint.h5: $detected refused (exit 1-3, one line)," \
-     "$undetected resumed without noticing, $crashes crashed"
+echo "$flips single-byte flips of a ${size}-byte checkpoint.h5: $detected refused (exit 2, one line)," \
+     "$undetected resumed without noticing (each with the undamaged run's result), $crashes crashed"
 if ((failures)); then echo "$failures corrupted-file cases failed"; exit 1; fi
 echo "all corrupted files refused or survived without a crash"
