@@ -25,6 +25,7 @@
 #include "closure/calibration.hpp"
 #include "closure/closure_file.hpp"
 #include "closure/paper_law.hpp"
+#include "common/mpi_launch.hpp"
 #include "common/output_dir.hpp"
 #include "common/version.hpp"
 
@@ -422,16 +423,11 @@ void validate(const SweepOptions& o) {
     throw std::invalid_argument(fmt::format("--strain = {} is invalid; valid range: > 0", *o.strain));
 }
 
-// MPI only when launched by mpirun (OpenMPI sets OMPI_COMM_WORLD_SIZE; PMIx launchers set PMIX_RANK).
-bool launched_under_mpi() {
-  return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMIX_RANK") || std::getenv("PMI_SIZE");
-}
-
 struct MpiSession {
   int rank = 0, size = 1;
   bool active = false;
   MpiSession() {
-    if (!launched_under_mpi()) return;
+    if (!common::launched_under_mpi()) return;  // MPI only when launched by mpirun
     MPI_Init(nullptr, nullptr);
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     MPI_Comm_size(MPI_COMM_WORLD, &size);

@@ -25,7 +25,7 @@ constexpr int max_iterations = 200;
 constexpr double initial_damping = 1e-3;
 constexpr double damping_factor = 10.0;
 constexpr double max_damping = 1e12;
-constexpr double step_tolerance = 1e-12;       // relative parameter change that counts as converged
+constexpr double step_tolerance = 1e-12;  // relative parameter change that counts as converged
 // With no downhill step left, the fit counts as converged when the Gauss–Newton step would lower the
 // cost by less than this fraction (round-off of a cost summed over ~100 bins is ~1e-14 of it).
 constexpr double predicted_decrease_tolerance = 1e-10;
@@ -69,15 +69,33 @@ void evaluate_model(std::size_t bins, double height, double sigma, double lower_
   const double s = std::sqrt(2.0) * sigma;
   const double inverse_sqrt_pi = 1.0 / std::sqrt(std::numbers::pi);
   const int images = 2 + static_cast<int>(std::ceil(erf_saturation_widths * sigma / height));
-  // Per edge: F(z), erf z and exp(−z²) of one interface image; bin k spans edges k and k + 1.
+  // Per edge: F(z), erf z and exp(−z²) of one interface image; bin k spans edges k and k + 1. Only the
+  // edges with |z| < erf_saturated_argument need erf and exp: below them erf z = −1, exp(−z²) = 0 and
+  // F(z) = −z, above them +1, 0 and z, so a bin with both edges on one side takes the constant ∓½
+  // (F difference ±bin/s) and no derivative. The window is 12 s wide: a small part of the height while
+  // σ is small, and far images of a wide profile fall outside it altogether.
   std::vector<double> F(bins + 1), erf_z(bins + 1), gauss(bins + 1);
+  const double half_window = erf_saturated_argument * s;
   for (int interface = 0; interface < 2; ++interface) {
     const double sign = interface == 0 ? 1.0 : -1.0;  // c = ½erf(·−y_lo) − ½erf(·−y_hi)
     const double y_interface = interface == 0 ? lower_interface : upper_interface;
     std::vector<double>* d_position = interface == 0 ? &out.d_lower : &out.d_upper;
     for (int n = -images; n <= images; ++n) {
       const double y0 = y_interface + n * height;
-      for (std::size_t e = 0; e <= bins; ++e) {
+      // Edges e_first..e_last (inclusive) lie inside the window; clamp to the edge range [0, bins].
+      const double first = std::ceil((y0 - half_window) / bin), last = std::floor((y0 + half_window) / bin);
+      const auto e_first = static_cast<std::size_t>(std::clamp(first, 0.0, static_cast<double>(bins) + 1.0));
+      const auto e_last_plus_one =
+          static_cast<std::size_t>(std::clamp(last + 1.0, 0.0, static_cast<double>(bins) + 1.0));
+      // Bins wholly below the window (both edges at z <= −6) take −½ sign, wholly above +½ sign.
+      const std::size_t below_end = e_first == 0 ? 0 : e_first - 1;  // bins [0, below_end)
+      const std::size_t above_begin =
+          std::min(std::max(e_last_plus_one, below_end), bins);  // [above_begin, bins)
+      for (std::size_t k = 0; k < below_end; ++k) out.value[k] -= sign * 0.5;
+      for (std::size_t k = above_begin; k < bins; ++k) out.value[k] += sign * 0.5;
+      if (below_end >= above_begin) continue;
+      // Bins [below_end, above_begin) touch the window: exact F at their edges.
+      for (std::size_t e = below_end; e <= above_begin; ++e) {
         const double z = (bin * static_cast<double>(e) - y0) / s;
         if (std::abs(z) >= erf_saturated_argument) {
           erf_z[e] = std::copysign(1.0, z);
@@ -88,7 +106,7 @@ void evaluate_model(std::size_t bins, double height, double sigma, double lower_
         }
         F[e] = z * erf_z[e] + gauss[e] * inverse_sqrt_pi;
       }
-      for (std::size_t k = 0; k < bins; ++k) {
+      for (std::size_t k = below_end; k < above_begin; ++k) {
         out.value[k] += sign * 0.5 * s * (F[k + 1] - F[k]) / bin;
         if (!derivatives) continue;
         (*d_position)[k] += sign * 0.5 * (erf_z[k] - erf_z[k + 1]) / bin;
@@ -196,8 +214,8 @@ MixingWidthFit fit_from(std::span<const double> data, double height, std::array<
 
 }  // namespace
 
-std::vector<double> periodic_erf_profile(std::size_t bins, double height, double sigma, double lower_interface,
-                                         double upper_interface) {
+std::vector<double> periodic_erf_profile(std::size_t bins, double height, double sigma,
+                                         double lower_interface, double upper_interface) {
   ModelValues values;
   evaluate_model(bins, height, sigma, lower_interface, upper_interface, values, false);
   return values.value;
@@ -213,8 +231,22 @@ MixingWidthFit fit_mixing_width(std::span<const double> red_fraction, double hei
     if (!(value >= -profile_value_slack && value <= 1.0 + profile_value_slack))
       throw std::invalid_argument("mixing profile value " + std::to_string(value) +
                                   " is invalid; valid range: [0, 1]");
-  MixingWidthFit best;
-  best.rms_residual = std::numeric_limits<double>::infinity();
+  // First start: the width the profile's own interfacial content gives. For one erf interface of
+  // width σ, ∫ c(1 − c) dy = σ/√π, so two interfaces give σ ≈ (√π/2) Σ c(1 − c) Δy (an underestimate
+  // once the interfaces overlap, still on the right branch). From there Levenberg–Marquardt converges
+  // in a few iterations; only if it does not are the fixed starting widths tried, and the best wins.
+  const double bin = height / static_cast<double>(red_fraction.size());
+  double interfacial = 0.0;
+  for (double value : red_fraction) {
+    const double c = std::clamp(value, 0.0, 1.0);
+    interfacial += c * (1.0 - c) * bin;
+  }
+  const double moment_sigma =
+      std::clamp(0.5 * std::sqrt(std::numbers::pi) * interfacial, starting_width_fractions.front() * height,
+                 max_width_fraction * height);
+  MixingWidthFit best =
+      fit_from(red_fraction, height, {std::log(moment_sigma), lower_start, lower_start + 0.5 * height});
+  if (best.converged) return best;
   for (double fraction : starting_width_fractions) {
     const auto fit = fit_from(red_fraction, height,
                               {std::log(fraction * height), lower_start, lower_start + 0.5 * height});

@@ -17,7 +17,8 @@ namespace granmix::continuum::detail {
 namespace {
 
 void check(PetscErrorCode code, const char* call) {
-  if (code != 0) throw std::runtime_error(std::string("PETSc call failed (error ") + std::to_string(code) + "): " + call);
+  if (code != 0)
+    throw std::runtime_error(std::string("PETSc call failed (error ") + std::to_string(code) + "): " + call);
 }
 #define GRANMIX_PETSC(call) check((call), #call)
 
@@ -50,7 +51,8 @@ class PetscIntegrator final : public TimeIntegrator {
       PetscScalar* values = nullptr;
       GRANMIX_PETSC(VecGetArray(state_, &values));
       const std::size_t offset = static_cast<std::size_t>(first_row_) * grid.nx;
-      for (std::size_t k = 0; k < static_cast<std::size_t>(rows_) * grid.nx; ++k) values[k] = initial_field[offset + k];
+      for (std::size_t k = 0; k < static_cast<std::size_t>(rows_) * grid.nx; ++k)
+        values[k] = initial_field[offset + k];
       GRANMIX_PETSC(VecRestoreArray(state_, &values));
     }
     const PetscInt local_cells = static_cast<PetscInt>(rows_) * grid.nx;
@@ -64,12 +66,14 @@ class PetscIntegrator final : public TimeIntegrator {
     GRANMIX_PETSC(TSSetTime(ts_, 0.0));
     GRANMIX_PETSC(TSSetMaxSteps(ts_, static_cast<PetscInt>(settings.max_steps)));
     GRANMIX_PETSC(TSSetExactFinalTime(ts_, TS_EXACTFINALTIME_MATCHSTEP));
-    GRANMIX_PETSC(TSSetTolerances(ts_, settings.absolute_tolerance, nullptr, settings.relative_tolerance, nullptr));
+    GRANMIX_PETSC(
+        TSSetTolerances(ts_, settings.absolute_tolerance, nullptr, settings.relative_tolerance, nullptr));
     const double first_step = settings.fixed_step > 0.0   ? settings.fixed_step
                               : settings.initial_step > 0 ? settings.initial_step
                                                           : IntegratorSettings::initial_step_fallback;
     GRANMIX_PETSC(TSSetTimeStep(ts_, first_step));
-    GRANMIX_PETSC(TSSetMaxSNESFailures(ts_, -1));  // a failed stage solve shrinks the step instead of aborting
+    GRANMIX_PETSC(
+        TSSetMaxSNESFailures(ts_, -1));  // a failed stage solve shrinks the step instead of aborting
     if (settings.fixed_step > 0.0) {
       TSAdapt adapt = nullptr;
       GRANMIX_PETSC(TSGetAdapt(ts_, &adapt));
@@ -84,16 +88,24 @@ class PetscIntegrator final : public TimeIntegrator {
     GRANMIX_PETSC(SNESLineSearchSetType(line_search, SNESLINESEARCHBASIC));
     KSP ksp = nullptr;
     GRANMIX_PETSC(SNESGetKSP(snes, &ksp));
-    // Exact linear solves (LU; SuperLU_dist across ranks): mass conservation to round-off needs them.
-    // (MUMPS in PETSc 3.18 gave wrong solves after COO value updates of the same pattern: the 2-rank
-    // test went unstable with it.)
-    GRANMIX_PETSC(KSPSetType(ksp, KSPPREONLY));
-    PC pc = nullptr;
-    GRANMIX_PETSC(KSPGetPC(ksp, &pc));
-    GRANMIX_PETSC(PCSetType(pc, PCLU));
+    // The linear solver by problem size (default_linear_solver). LU across ranks is SuperLU_dist (MUMPS
+    // in PETSc 3.18 gave wrong solves after COO value updates of the same pattern: the 2-rank test went
+    // unstable with it); ILU(0) across ranks is per rank, inside block Jacobi.
     PetscMPIInt ranks = 1;
     MPI_Comm_size(communicator, &ranks);
-    if (ranks > 1) GRANMIX_PETSC(PCFactorSetMatSolverType(pc, MATSOLVERSUPERLU_DIST));
+    PC pc = nullptr;
+    GRANMIX_PETSC(KSPGetPC(ksp, &pc));
+    linear_solver_ = default_linear_solver(grid);
+    if (linear_solver_ == LinearSolver::direct_lu) {
+      GRANMIX_PETSC(KSPSetType(ksp, KSPPREONLY));
+      GRANMIX_PETSC(PCSetType(pc, PCLU));
+      if (ranks > 1) GRANMIX_PETSC(PCFactorSetMatSolverType(pc, MATSOLVERSUPERLU_DIST));
+    } else {
+      GRANMIX_PETSC(KSPSetType(ksp, KSPGMRES));
+      GRANMIX_PETSC(KSPSetTolerances(ksp, krylov_relative_tolerance, krylov_absolute_tolerance, PETSC_DEFAULT,
+                                     PETSC_DEFAULT));
+      GRANMIX_PETSC(PCSetType(pc, ranks > 1 ? PCBJACOBI : PCILU));  // block Jacobi's blocks default to ILU(0)
+    }
     GRANMIX_PETSC(TSSetFromOptions(ts_));  // -ts_type, -ts_adapt_*, -snes_*, -ksp_*, -pc_* override
 
     TSType type = nullptr;
@@ -180,7 +192,20 @@ class PetscIntegrator final : public TimeIntegrator {
     return stats;
   }
 
-  std::string description() const override { return "PETSc TS " + type_name_; }
+  std::string description() const override {
+    KSP ksp = nullptr;
+    SNES snes = nullptr;
+    KSPType ksp_type = nullptr;
+    PC pc = nullptr;
+    PCType pc_type = nullptr;
+    check(TSGetSNES(ts_, &snes), "TSGetSNES");
+    check(SNESGetKSP(snes, &ksp), "SNESGetKSP");
+    check(KSPGetType(ksp, &ksp_type), "KSPGetType");
+    check(KSPGetPC(ksp, &pc), "KSPGetPC");
+    check(PCGetType(pc, &pc_type), "PCGetType");
+    // What runs, after the options database: e.g. "PETSc TS arkimex, KSP gmres + PC ilu".
+    return "PETSc TS " + type_name_ + ", KSP " + ksp_type + " + PC " + pc_type;
+  }
 
  private:
   // tendency = selected terms of dc/dt at (t, U), on the owned rows.
@@ -228,13 +253,14 @@ class PetscIntegrator final : public TimeIntegrator {
     const PetscScalar* padded = nullptr;
     PetscCall(VecGetArrayRead(self->local_, &padded));
     const std::size_t nx = self->operator_.grid().nx;
-    self->operator_.jacobian(self->implicit_group_, t, std::span<const double>(padded, (self->rows_ + 2) * nx),
-                             self->first_row_, self->rows_, self->entries_);
+    self->operator_.jacobian(self->implicit_group_, t,
+                             std::span<const double>(padded, (self->rows_ + 2) * nx), self->first_row_,
+                             self->rows_, self->entries_);
     PetscCall(VecRestoreArrayRead(self->local_, &padded));
     const PetscInt begin = static_cast<PetscInt>(self->first_row_) * self->operator_.grid().nx;
     const PetscInt end = begin + static_cast<PetscInt>(self->rows_) * self->operator_.grid().nx;
-    PetscCall(self->newton_matrix_.assemble(P, self->entries_, jacobian_pattern_key(self->operator_, t), begin, end,
-                                            -1.0, shift));
+    PetscCall(self->newton_matrix_.assemble(P, self->entries_, jacobian_pattern_key(self->operator_, t),
+                                            begin, end, -1.0, shift));
     self->assembled_shift_ = shift;
     PetscFunctionReturn(0);
   }
@@ -254,6 +280,7 @@ class PetscIntegrator final : public TimeIntegrator {
   bool has_explicit_ = true;
   bool has_implicit_ = true;
   NewtonMatrix newton_matrix_;
+  LinearSolver linear_solver_ = LinearSolver::direct_lu;
   bool constant_jacobian_ = false;
   double assembled_shift_ = -1.0;  // shifts are positive: -1 means nothing assembled yet
   long jacobian_evaluations_ = 0;
@@ -264,7 +291,8 @@ class PetscIntegrator final : public TimeIntegrator {
 
 std::unique_ptr<TimeIntegrator> make_petsc_integrator(const TransportProblem& problem,
                                                       const IntegratorSettings& settings,
-                                                      std::span<const double> initial_field, MPI_Comm communicator) {
+                                                      std::span<const double> initial_field,
+                                                      MPI_Comm communicator) {
   return std::make_unique<PetscIntegrator>(problem, settings, initial_field, communicator);
 }
 

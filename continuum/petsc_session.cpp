@@ -4,6 +4,8 @@
 
 #include <stdexcept>
 
+#include "common/mpi_launch.hpp"
+
 namespace granmix::continuum {
 
 PetscSession::PetscSession(const std::vector<std::string>& options) {
@@ -13,14 +15,19 @@ PetscSession::PetscSession(const std::vector<std::string>& options) {
   arguments_.push_back(nullptr);
   int argc = static_cast<int>(storage_.size());
   char** argv = arguments_.data();
-  if (PetscInitialize(&argc, &argv, nullptr, nullptr) != 0) throw std::runtime_error("PetscInitialize failed");
+  common::prefer_singleton_mpi_defaults();
+  if (PetscInitialize(&argc, &argv, nullptr, nullptr) != 0)
+    throw std::runtime_error("PetscInitialize failed");
 }
 
 PetscSession::PetscSession(int* argc, char*** argv) {
+  common::prefer_singleton_mpi_defaults();
   if (PetscInitialize(argc, argv, nullptr, nullptr) != 0) throw std::runtime_error("PetscInitialize failed");
 }
 
-PetscSession::~PetscSession() { PetscFinalize(); }
+PetscSession::~PetscSession() {
+  PetscFinalize();
+}
 
 int PetscSession::rank() {
   PetscMPIInt rank = 0;

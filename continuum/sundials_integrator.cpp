@@ -23,7 +23,9 @@ namespace granmix::continuum::detail {
 namespace {
 
 void check_flag(int flag, const char* call) {
-  if (flag < 0) throw std::runtime_error(std::string("SUNDIALS call failed (flag ") + std::to_string(flag) + "): " + call);
+  if (flag < 0)
+    throw std::runtime_error(std::string("SUNDIALS call failed (flag ") + std::to_string(flag) +
+                             "): " + call);
 }
 #define GRANMIX_SUNDIALS(call) check_flag((call), #call)
 
@@ -36,6 +38,9 @@ void check_petsc(PetscErrorCode code, const char* call) {
 // the total mass moves by the linear residual: with the exact-LU preconditioner one or two iterations
 // reach it.
 constexpr double linear_tolerance_factor = 1e-4;
+// With the ILU(0) preconditioner of large grids the (left-)preconditioned residual that GMRES tests
+// understates the true one, so the factor is smaller: CVODE mass drift 1.2e-12 at 256² with 1e-4, 5e-14 here.
+constexpr double linear_tolerance_factor_ilu = 1e-6;
 // Krylov subspace dimension (SUNDIALS default 5 is too small when the preconditioner is approximate).
 constexpr int krylov_dimension = 30;
 
@@ -53,6 +58,9 @@ class SundialsIntegrator final : public TimeIntegrator {
     std::copy(initial_field.begin(), initial_field.end(), N_VGetArrayPointer(state_));
     linear_solver_ = SUNLinSol_SPGMR(state_, SUN_PREC_LEFT, krylov_dimension, context_);
     if (linear_solver_ == nullptr) throw std::runtime_error("SUNLinSol_SPGMR failed");
+    preconditioner_ = default_linear_solver(grid);
+    const double epsilon_linear =
+        preconditioner_ == LinearSolver::direct_lu ? linear_tolerance_factor : linear_tolerance_factor_ilu;
 
     if (settings.kind == IntegratorKind::cvode) {
       implicit_group_ = TermGroup::all;
@@ -66,25 +74,29 @@ class SundialsIntegrator final : public TimeIntegrator {
       GRANMIX_SUNDIALS(CVodeSetLinearSolver(memory_, linear_solver_, nullptr));
       GRANMIX_SUNDIALS(CVodeSetPreconditioner(memory_, &SundialsIntegrator::preconditioner_setup,
                                               &SundialsIntegrator::preconditioner_solve));
-      GRANMIX_SUNDIALS(CVodeSetEpsLin(memory_, linear_tolerance_factor));
+      GRANMIX_SUNDIALS(CVodeSetEpsLin(memory_, epsilon_linear));
     } else {
       implicit_group_ = TermGroup::diffusion;
-      memory_ = ARKStepCreate(&SundialsIntegrator::rhs_advection, &SundialsIntegrator::rhs_diffusion, 0.0, state_,
-                              context_);
+      memory_ = ARKStepCreate(&SundialsIntegrator::rhs_advection, &SundialsIntegrator::rhs_diffusion, 0.0,
+                              state_, context_);
       if (memory_ == nullptr) throw std::runtime_error("ARKStepCreate failed");
       GRANMIX_SUNDIALS(ARKStepSetUserData(memory_, this));
-      GRANMIX_SUNDIALS(ARKStepSStolerances(memory_, settings.relative_tolerance, settings.absolute_tolerance));
+      GRANMIX_SUNDIALS(
+          ARKStepSStolerances(memory_, settings.relative_tolerance, settings.absolute_tolerance));
       GRANMIX_SUNDIALS(ARKStepSetMaxNumSteps(memory_, settings.max_steps));
-      if (settings.fixed_step > 0.0) GRANMIX_SUNDIALS(ARKStepSetFixedStep(memory_, settings.fixed_step));
-      else if (settings.initial_step > 0.0) GRANMIX_SUNDIALS(ARKStepSetInitStep(memory_, settings.initial_step));
+      if (settings.fixed_step > 0.0)
+        GRANMIX_SUNDIALS(ARKStepSetFixedStep(memory_, settings.fixed_step));
+      else if (settings.initial_step > 0.0)
+        GRANMIX_SUNDIALS(ARKStepSetInitStep(memory_, settings.initial_step));
       GRANMIX_SUNDIALS(ARKStepSetLinearSolver(memory_, linear_solver_, nullptr));
       GRANMIX_SUNDIALS(ARKStepSetPreconditioner(memory_, &SundialsIntegrator::preconditioner_setup,
                                                 &SundialsIntegrator::preconditioner_solve));
-      GRANMIX_SUNDIALS(ARKStepSetEpsLin(memory_, linear_tolerance_factor));
+      GRANMIX_SUNDIALS(ARKStepSetEpsLin(memory_, epsilon_linear));
       // A linear implicit part needs one Newton iteration; declaring it avoids ARKODE's nonlinear
       // convergence test, which cannot pass at round-off-level tolerances.
       if (operator_.is_linear(TermGroup::diffusion))
-        GRANMIX_SUNDIALS(ARKStepSetLinear(memory_, operator_.jacobian_depends_on_time(TermGroup::diffusion) ? 1 : 0));
+        GRANMIX_SUNDIALS(
+            ARKStepSetLinear(memory_, operator_.jacobian_depends_on_time(TermGroup::diffusion) ? 1 : 0));
     }
 
     GRANMIX_PETSC(MatCreate(PETSC_COMM_SELF, &newton_matrix_));
@@ -94,7 +106,9 @@ class SundialsIntegrator final : public TimeIntegrator {
     GRANMIX_PETSC(KSPSetType(factorisation_, KSPPREONLY));
     PC pc = nullptr;
     GRANMIX_PETSC(KSPGetPC(factorisation_, &pc));
-    GRANMIX_PETSC(PCSetType(pc, PCLU));
+    // The preconditioner of SUNDIALS' GMRES by problem size (default_linear_solver): the exact LU
+    // (GMRES then converges in one iteration) or ILU(0) (a few iterations, no fill-in).
+    GRANMIX_PETSC(PCSetType(pc, preconditioner_ == LinearSolver::direct_lu ? PCLU : PCILU));
     GRANMIX_PETSC(KSPSetOptionsPrefix(factorisation_, "sundials_pc_"));
     GRANMIX_PETSC(KSPSetFromOptions(factorisation_));
     GRANMIX_PETSC(VecCreateSeqWithArray(PETSC_COMM_SELF, 1, cells, nullptr, &rhs_view_));
@@ -106,8 +120,10 @@ class SundialsIntegrator final : public TimeIntegrator {
     VecDestroy(&rhs_view_);
     KSPDestroy(&factorisation_);
     MatDestroy(&newton_matrix_);
-    if (settings_.kind == IntegratorKind::cvode) CVodeFree(&memory_);
-    else ARKStepFree(&memory_);
+    if (settings_.kind == IntegratorKind::cvode)
+      CVodeFree(&memory_);
+    else
+      ARKStepFree(&memory_);
     SUNLinSolFree(linear_solver_);
     N_VDestroy(state_);
     SUNContext_Free(&context_);
@@ -159,7 +175,9 @@ class SundialsIntegrator final : public TimeIntegrator {
   }
 
   std::string description() const override {
-    return settings_.kind == IntegratorKind::cvode ? "SUNDIALS CVODE BDF" : "SUNDIALS ARKODE ARKStep ImEx";
+    return std::string(settings_.kind == IntegratorKind::cvode ? "SUNDIALS CVODE BDF"
+                                                               : "SUNDIALS ARKODE ARKStep ImEx") +
+           ", GMRES preconditioned by " + (preconditioner_ == LinearSolver::direct_lu ? "LU" : "ILU(0)");
   }
 
  private:
@@ -198,8 +216,8 @@ class SundialsIntegrator final : public TimeIntegrator {
   }
 
   // Assembles and factorises M = I − γ J_approx(t).
-  static int preconditioner_setup(realtype t, N_Vector y, N_Vector, booleantype, booleantype* jacobian_current,
-                                  realtype gamma, void* data) {
+  static int preconditioner_setup(realtype t, N_Vector y, N_Vector, booleantype,
+                                  booleantype* jacobian_current, realtype gamma, void* data) {
     auto* self = static_cast<SundialsIntegrator*>(data);
     const auto padded = self->pad(t, y, false);
     self->operator_.jacobian(self->implicit_group_, t, padded, 0, self->operator_.grid().ny, self->entries_);
@@ -213,8 +231,8 @@ class SundialsIntegrator final : public TimeIntegrator {
     return 0;
   }
 
-  static int preconditioner_solve(realtype, N_Vector, N_Vector, N_Vector r, N_Vector z, realtype, realtype, int,
-                                  void* data) {
+  static int preconditioner_solve(realtype, N_Vector, N_Vector, N_Vector r, N_Vector z, realtype, realtype,
+                                  int, void* data) {
     auto* self = static_cast<SundialsIntegrator*>(data);
     if (VecPlaceArray(self->rhs_view_, N_VGetArrayPointer(r)) != 0) return -1;
     if (VecPlaceArray(self->solution_view_, N_VGetArrayPointer(z)) != 0) return -1;
@@ -235,7 +253,8 @@ class SundialsIntegrator final : public TimeIntegrator {
   std::vector<double> padded_;
   std::vector<MatrixEntry> entries_;
   Mat newton_matrix_ = nullptr;
-  KSP factorisation_ = nullptr;
+  KSP factorisation_ = nullptr;  // the preconditioner solve (LU or ILU(0))
+  LinearSolver preconditioner_ = LinearSolver::direct_lu;
   Vec rhs_view_ = nullptr;
   Vec solution_view_ = nullptr;
   NewtonMatrix newton_assembly_;

@@ -132,9 +132,9 @@ def test_petsc_errors_become_exceptions_and_the_next_run_works():
         granmix.mix(**small, petsc_options={"ts_max_snes_failures": "many"})
     # The options of a failed run do not leak into the next one, which succeeds.
     result = granmix.mix(**small)
-    assert result.integrator == "PETSc TS arkimex" and np.all(np.isfinite(result.sigma2))
+    assert result.integrator.startswith("PETSc TS arkimex, ") and np.all(np.isfinite(result.sigma2))
     bdf = granmix.mix(**small, petsc_options={"-ts_type": "bdf"})
-    assert bdf.integrator == "PETSc TS bdf"
+    assert bdf.integrator.startswith("PETSc TS bdf, ")
     # An option nothing reads is reported, not silently ignored.
     with pytest.warns(granmix.GranmixWarning, match=r"PETSc option -ts_tpye was not used"):
         granmix.mix(**small, petsc_options={"ts_tpye": "bdf"})

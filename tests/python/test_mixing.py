@@ -48,7 +48,7 @@ def test_sigma2_grows_as_2Dt_for_a_constant_D(integrator, petsc_options):
     assert abs(errors[1]) < SLOPE_RTOL_NY256, errors
     assert ERROR_RATIO_RANGE[0] < errors[0] / errors[1] < ERROR_RATIO_RANGE[1], errors
     if petsc_options:
-        assert result.integrator == "PETSc TS bdf"
+        assert result.integrator.startswith("PETSc TS bdf, ")  # and the KSP + PC that ran
 
 
 def test_result_arrays_are_consistent():
