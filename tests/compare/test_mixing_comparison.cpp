@@ -7,10 +7,11 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "closure/diffusivity_law.hpp"
 #include "common/hdf5_file.hpp"
 #include "common/mixing.hpp"
-#include "compare/mixing_comparison.hpp"
 #include "common/output_dir.hpp"
+#include "compare/mixing_comparison.hpp"
 
 using namespace granmix::common;
 using namespace granmix::compare;
@@ -27,7 +28,8 @@ struct Series {
   std::vector<double> strain, sigma2, index, profiles;
 };
 
-Series make_series(int bins, double diffusivity, double strain_step, int grains_per_bin, std::mt19937_64* rng) {
+Series make_series(int bins, double diffusivity, double strain_step, int grains_per_bin,
+                   std::mt19937_64* rng) {
   Series s;
   for (double strain = 0; strain <= 20.0 + 1e-9; strain += strain_step) {
     const double t = strain / shear_rate;
@@ -63,8 +65,8 @@ TEST(MixingComparison, SyntheticRunsReturnTheirDiffusivities) {
   std::mt19937_64 rng(17);
   {
     nlohmann::json summary;
-    summary["inputs"]["parameters"] = {{"inertial_number", shear_rate}, {"cohesion_number", 0.0}, {"grains_x", 40},
-                                       {"grains_y", 40}};
+    summary["inputs"]["parameters"] = {
+        {"inertial_number", shear_rate}, {"cohesion_number", 0.0}, {"grains_x", 40}, {"grains_y", 40}};
     summary["inputs"]["box"] = {{"Ly", height}};
     write_text_atomically(root / "dem" / "summary.json", summary.dump());
     Hdf5File file(root / "dem" / "run.h5", Hdf5File::Mode::create_truncate);
@@ -88,17 +90,28 @@ TEST(MixingComparison, SyntheticRunsReturnTheirDiffusivities) {
   }
   const auto dem = load_dem_mixing(root / "dem");
   const auto continuum = load_continuum_mixing(root / "continuum");
-  const auto c = compare_mixing(dem, continuum, 0.1);
+  constexpr double fitted_bagnold_b = 0.1;  // a calibration's fitted b in D = b γ̇d²
+  const auto c = compare_mixing(dem, continuum, fitted_bagnold_b);
   // Units of the comparison: γ̇d².
   EXPECT_NEAR(c.D_mix_dem, true_diffusivity / shear_rate, allowed_sigmas * c.D_mix_dem_err);
   // Sanity of the error: σ² from 2d-wide bins is noisy, the sub-window estimate is conservative.
   EXPECT_LT(c.D_mix_dem_err, 0.25 * true_diffusivity / shear_rate);
   // The continuum series is exact: its D comes back to the fit's round-off (1e-3 relative covers
   // the mixing-width fit tolerance on 64 cells).
-  EXPECT_NEAR(c.D_mix_continuum, continuum_diffusivity / shear_rate, 1e-3 * continuum_diffusivity / shear_rate);
-  EXPECT_NEAR(c.relative_error, c.D_mix_continuum / c.D_mix_dem - 1.0, 1e-12);
-  EXPECT_NEAR(c.bagnold_relative_error, 0.042 / c.D_mix_dem - 1.0, 1e-12);
-  EXPECT_NEAR(c.bagnold_fitted_relative_error, 0.1 / c.D_mix_dem - 1.0, 1e-12);
+  EXPECT_NEAR(c.D_mix_continuum, continuum_diffusivity / shear_rate,
+              1e-3 * continuum_diffusivity / shear_rate);
+  // The relative errors against what the runs were built from: continuum D/D_DEM − 1 = 0.018/0.015 − 1
+  // = 0.2, Bagnold's b/(D_DEM/γ̇d²) − 1 with b = 0.042 and the fitted 0.1. Only the DEM side is noisy: an
+  // estimate D(1 + ε) moves x/D − 1 by (x/D)·ε, so each is allowed (x/D) times the DEM's 3σ.
+  const double dem_exact = true_diffusivity / shear_rate;  // γ̇d²
+  const double dem_relative_band = allowed_sigmas * c.D_mix_dem_err / c.D_mix_dem;
+  auto expect_relative_error = [&](double measured, double other) {
+    EXPECT_NEAR(measured, other / dem_exact - 1.0, other / dem_exact * dem_relative_band) << other;
+  };
+  expect_relative_error(c.relative_error, continuum_diffusivity / shear_rate);
+  expect_relative_error(c.bagnold_relative_error,
+                        granmix::closure::BagnoldDiffusivity::segregation_model_coefficient);
+  expect_relative_error(c.bagnold_fitted_relative_error, fitted_bagnold_b);
   // OU with T = 1 t_i: Fickian (exponent < 1.1) after ≈ 11 T = 1.1 strain at γ̇ = 0.1.
   EXPECT_GT(c.fickian_from_strain, 1.0);
   EXPECT_LT(c.fickian_from_strain, 1.3);

@@ -1,5 +1,6 @@
-// 1 and 2 MPI ranks agree: the PETSc back end decomposes the rows over PETSC_COMM_WORLD; every rank
-// also solves the whole problem alone (PETSC_COMM_SELF) and compares. Run under mpirun -n 1 and -n 2.
+// 2 MPI ranks agree with one: the PETSc back end decomposes the rows over PETSC_COMM_WORLD; every rank
+// also solves the whole problem alone (PETSC_COMM_SELF) and compares. Run under mpirun -n 2 (or more; the
+// test refuses one rank, where it would compare a run with itself).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -21,7 +22,8 @@ constexpr double rank_agreement_tolerance = 1e-12;
 // step sequence and the answers then differ at the tolerance level (1.8e-6 at rtol 1e-7, observed).
 // Fixed steps compare the discretisation itself.
 void expect_ranks_agree(const TransportProblem& problem, std::span<const double> initial, double end_time,
-                        double fixed_step = 0.0) {
+                        double fixed_step = 0.0, double tolerance = rank_agreement_tolerance) {
+  ASSERT_GT(PetscSession::size(), 1) << "run under mpirun -n 2 or more: one rank compares a run with itself";
   auto settings = tight(IntegratorKind::petsc, 1e-7, 1e-9);
   settings.fixed_step = fixed_step;
   const auto distributed = run(problem, settings, initial, end_time, MPI_COMM_WORLD);
@@ -32,7 +34,7 @@ void expect_ranks_agree(const TransportProblem& problem, std::span<const double>
                 PetscSession::size(), difference, distributed.statistics.steps, alone.statistics.steps,
                 *std::max_element(distributed.field.begin(), distributed.field.end()),
                 *std::max_element(alone.field.begin(), alone.field.end()));
-  EXPECT_LE(difference, rank_agreement_tolerance);
+  EXPECT_LE(difference, tolerance);
 }
 
 TEST(MpiDecomposition, TwoDimensionalShearedDiscAgrees) {
@@ -43,6 +45,17 @@ TEST(MpiDecomposition, TwoDimensionalShearedDiscAgrees) {
   // adaptive comparison reported in docs/verification-continuum.md.
   problem.reconstruction = Reconstruction::upwind;
   expect_ranks_agree(problem, red_disc(grid, 0.4, 0.05, 0.25), 0.5, 0.01);
+}
+
+// Above 512 cells the stages are solved by GMRES (ILU(0) alone, block Jacobi + ILU(0) across ranks) to a
+// relative residual of 1e-12: the preconditioners differ, so the solutions agree to the Krylov tolerance
+// carried through 50 fixed steps, not to round-off (measured 6.0e-13 on 2 ranks): 1e-11.
+constexpr double krylov_rank_agreement_tolerance = 1e-11;
+TEST(MpiDecomposition, TwoDimensionalKrylovSolveAgrees) {
+  const CellGrid grid{24, 36, 1.0, 1.0};  // 864 cells: GMRES + ILU(0)
+  auto problem = TransportProblem::uniform(grid, 1.0, 2e-3);
+  problem.reconstruction = Reconstruction::upwind;
+  expect_ranks_agree(problem, red_disc(grid, 0.4, 0.05, 0.25), 0.5, 0.01, krylov_rank_agreement_tolerance);
 }
 
 TEST(MpiDecomposition, OneDimensionalStepAgrees) {

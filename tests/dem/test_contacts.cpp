@@ -25,13 +25,14 @@ ShearCellParameters collision_parameters() {
 double measured_restitution(const ShearCellParameters& params, double radius_a, double radius_b) {
   const double approach_speed = 0.1;  // [d/t_i], well below the elastic wave speed √(k_n/m) d
   const double gap = 0.01;
-  auto particles = make_particles({{5.0, 5.0, 0.5 * approach_speed, 0.0, 0.0, radius_a},
-                                   {5.0 + radius_a + radius_b + gap, 5.0, -0.5 * approach_speed, 0.0, 0.0, radius_b}});
+  auto particles =
+      make_particles({{5.0, 5.0, 0.5 * approach_speed, 0.0, 0.0, radius_a},
+                      {5.0 + radius_a + radius_b + gap, 5.0, -0.5 * approach_speed, 0.0, 0.0, radius_b}});
   ShearCell cell(params, std::move(particles), make_box(20.0, 20.0));
   cell.set_barostat(false);
   // Run until the grains have separated again (contact lasts ≈ t_c ≈ 0.02 t_i).
-  const auto steps = static_cast<std::int64_t>((gap / approach_speed + 10.0 * cell.derived().contact_time_min) /
-                                               cell.time_step());
+  const auto steps = static_cast<std::int64_t>(
+      (gap / approach_speed + 10.0 * cell.derived().contact_time_min) / cell.time_step());
   cell.run(steps);
   const auto& p = cell.particles();
   EXPECT_EQ(cell.neighbor_list().pairs().tangential_stretch.size(), 1u);
@@ -86,9 +87,16 @@ TEST(Contacts, ElasticFrictionlessCollisionsConserveEnergy) {
     return m.kinetic_energy + m.rotational_energy + m.elastic_energy;
   };
   const double initial = energy();
-  cell.run(2000);
+  // In chunks, to see that grains did collide (elastic energy stored at some point), so the energy
+  // check covers contacts and not only free flight.
+  constexpr int chunks = 20;
+  double max_elastic = 0.0;
+  for (int chunk = 0; chunk < chunks; ++chunk) {
+    cell.run(2000 / chunks);
+    max_elastic = std::max(max_elastic, cell.measure().elastic_energy);
+  }
   EXPECT_NEAR(energy(), initial, tolerance_relative * initial);
-  EXPECT_GT(cell.measure().coordination + 1.0, 1.0);  // sanity: the run did step
+  EXPECT_GT(max_elastic, 0.0) << "no contact formed: the test did not exercise the contact law";
 }
 
 // A disc sliding without spin on a (locally flat) fixed grain, held on by adhesion, ends rolling
@@ -129,7 +137,8 @@ TEST(Contacts, AdhesiveGrainsRestAtOverlapF0OverKn) {
   auto params = collision_parameters();
   params.cohesion_number = 5.0;
   const double ra = 0.45, rb = 0.55;
-  auto particles = make_particles({{5.0, 5.0, 0.0, 0.0, 0.0, ra}, {5.0 + ra + rb - 1e-4, 5.0, 0.0, 0.0, 0.0, rb}});
+  auto particles =
+      make_particles({{5.0, 5.0, 0.0, 0.0, 0.0, ra}, {5.0 + ra + rb - 1e-4, 5.0, 0.0, 0.0, 0.0, rb}});
   ShearCell cell(params, std::move(particles), make_box(20.0, 20.0));
   cell.set_barostat(false);
   cell.run(static_cast<std::int64_t>(5.0 / cell.time_step()));  // ≈ 200 damping times

@@ -1,23 +1,33 @@
 // Parameter validation and the JSON form of the resolved inputs.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <nlohmann/json.hpp>
+#include <numbers>
 
 #include "dem/parameters_json.hpp"
 
 using namespace granmix::dem;
 
-TEST(Parameters, DefaultsAreThePapersAndValid) {
+// The defaults are valid and give what DESIGN.md §1 derives for the paper's law: t_c of the 0.8 d pair ≈
+// 0.016 t_i, a time step of t_c/25, and a dashpot whose damping ratio returns the restitution through
+// the free damped oscillator's e = exp(−πζ/√(1 − ζ²)) (the inverse of the map the code uses). The cell
+// of 40x40 grains is about square at the flowing packing fraction (L_x within 5% of √(N⟨A⟩/φ) for
+// φ = 0.75..0.82, the range the reference calibration measured).
+TEST(Parameters, DefaultsAreValidAndGiveTheDesignsContact) {
   const ShearCellParameters params;
   EXPECT_NO_THROW(params.validate());
-  EXPECT_EQ(params.normal_stiffness, 1e4);
-  EXPECT_EQ(params.restitution, 0.5);
-  EXPECT_EQ(params.friction, 0.5);
-  EXPECT_EQ(params.stiffness_ratio, 0.5);
-  EXPECT_EQ(params.diameter_min, 0.8);
-  EXPECT_EQ(params.diameter_max, 1.2);
-  // t_c of the 0.8d pair ≈ 0.016 t_i (DESIGN.md §1).
-  EXPECT_NEAR(derive(params).contact_time_min, 0.0161, 0.0002);
+  const auto d = derive(params);
+  EXPECT_NEAR(d.contact_time_min, 0.0161, 0.0002);
+  EXPECT_DOUBLE_EQ(d.time_step, d.contact_time_min / params.steps_per_contact_time);
+  const double zeta = d.damping_ratio;
+  EXPECT_NEAR(std::exp(-std::numbers::pi * zeta / std::sqrt(1.0 - zeta * zeta)), params.restitution, 1e-12);
+  const double a = params.diameter_min, b = params.diameter_max;
+  const double mean_area = std::numbers::pi / 4.0 * (a * a + a * b + b * b) / 3.0;  // ⟨πd²/4⟩, d ~ U[a, b]
+  for (double phi : {0.75, 0.82}) {
+    const double square_side = std::sqrt(params.grains_x * params.grains_y * mean_area / phi);
+    EXPECT_NEAR(d.length_x, square_side, 0.05 * square_side) << phi;
+  }
 }
 
 TEST(Parameters, JsonRoundTripKeepsEveryKey) {
