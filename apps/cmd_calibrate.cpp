@@ -47,7 +47,8 @@ struct SweepOptions {
   std::optional<std::uint64_t> seed;
   int jobs = 1;
   int threads_per_case = 1;
-  std::string out, sweep_file, fit_only, shear_executable;
+  std::string out, sweep_file, fit_only, shear_executable, cell_size_law_file;
+  std::optional<closure::CellSizeLaw> cell_size_law;  // read from cell_size_law_file before anything runs
   int bootstrap = closure::CalibrationOptions{}.bootstrap_resamples;
   std::uint64_t bootstrap_seed = closure::CalibrationOptions{}.bootstrap_seed;
   bool no_figures = false, quiet = false;
@@ -291,7 +292,8 @@ int fit_and_report(const std::vector<CaseSpec>& cases, const SweepOptions& o, co
   closure::CalibrationOptions options;
   options.bootstrap_resamples = o.bootstrap;
   options.bootstrap_seed = o.bootstrap_seed;
-  const auto cal = closure::calibrate(finished, options);
+  auto cal = closure::calibrate(finished, options);
+  cal.cell_size_law = o.cell_size_law;
   common::write_text_atomically(dir / "closure.json", closure::closure_json_text(cal, missing));
   const int n = cal.bootstrap.resamples;
   fmt::print("calibrate: fitted {} of {} cases ({}; I in [{}, {}], C in [{}, {}])\n", finished.size(),
@@ -328,6 +330,13 @@ int fit_and_report(const std::vector<CaseSpec>& cases, const SweepOptions& o, co
                           cal.law_selection.quality(entry.kind).reduced_chi_square());
     fmt::print("  D_einstein against each law, chi2/dof: {} -> default law (--closure-law best): {}\n", laws,
                closure::to_string(cal.law_selection.preferred));
+  }
+  if (cal.cell_size_law) {
+    std::string levels;
+    for (const auto& e : cal.cell_size_law->exponents)
+      levels += fmt::format("{}C = {:g}: p = {:.3g} ± {:.2g}", levels.empty() ? "" : ", ", e.cohesion_number,
+                            e.exponent, e.exponent_err);
+    fmt::print("  carries the cell-size law D ∝ N^p(C) from {} ({})\n", o.cell_size_law_file, levels);
   }
   fmt::print("  closure written to {}\n", (dir / "closure.json").string());
   std::fflush(stdout);
@@ -441,6 +450,13 @@ struct MpiSession {
 };
 
 int run_calibrate(CLI::App& app, SweepOptions o) {
+  if (!o.cell_size_law_file.empty()) {
+    try {
+      o.cell_size_law = closure::load_cell_size_law(o.cell_size_law_file);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("--cell-size-law: ") + e.what());
+    }
+  }
   const bool fit_only = !o.fit_only.empty();
   if (fit_only && !o.out.empty()) throw std::invalid_argument("--fit-only DIR and --out DIR are exclusive");
   const fs::path dir = fit_only ? fs::path(o.fit_only) : fs::path(o.out);
@@ -551,6 +567,10 @@ Subcommand add_calibrate_command(CLI::App& parent) {
   app->add_option("--sweep", o->sweep_file,
                   "TOML sweep file (keys as the flags, e.g. inertial_numbers = [0.02, 0.05])");
   app->add_option("--fit-only", o->fit_only, "refit the finished cases of an existing sweep DIR (no DEM)");
+  app->add_option(
+      "--cell-size-law", o->cell_size_law_file,
+      "JSON file with a cell_size_law block (data/cell_size_law.json, validation/finite_size.py): "
+      "the closure carries it, so D can be used at another cell size");
   app->add_option("--bootstrap", o->bootstrap, "bootstrap resamples over cases (0: none)")
       ->default_val(o->bootstrap);
   app->add_option("--bootstrap-seed", o->bootstrap_seed, "bootstrap random seed")

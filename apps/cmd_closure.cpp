@@ -4,6 +4,8 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <memory>
+#include <optional>
 
 #include "apps/commands.hpp"
 #include "closure/calibrated_law.hpp"
@@ -27,6 +29,7 @@ struct EvalOptions {
   std::string closure_file, law = closure::to_string(closure::default_closure_law_choice);
   double inertial_number = 0, cohesion_number = 0;
   double grain_diameter = 1, density = 1, pressure = 1;
+  std::optional<double> cell_grains;  // grains across the cell D is wanted for (cell-size law)
 };
 
 int run_eval(const EvalOptions& o) {
@@ -49,6 +52,9 @@ int run_eval(const EvalOptions& o) {
              inertial_time);
   const auto* calibrated = dynamic_cast<const closure::CalibratedDiffusivity*>(law.get());
   if (!calibrated) {
+    if (o.cell_grains)
+      throw std::invalid_argument(
+          "--cell-grains applies to a calibrated closure (its cell-size law); this one is " + law->name());
     const double d = law->diffusivity(state);
     fmt::print("  D            = {:.6g}  (D/(gamma_dot d^2) = {:.6g})\n", d, d / scale);
     return exit_success;
@@ -65,6 +71,27 @@ int run_eval(const EvalOptions& o) {
   fmt::print("  cluster lifetime T = Psi = {:.6g}  (T gamma_dot = {:.6g})\n", v.cluster_lifetime,
              v.cluster_lifetime * state.shear_rate);
   fmt::print("  calibrated in a {} cell\n", calibrated->calibration_cell().describe());
+  if (o.cell_grains) {
+    // Carried to another cell by the closure's cell-size law (closure/cell_size_law.hpp).
+    const closure::CellSizeScaledDiffusivity scaled(
+        std::make_unique<closure::CalibratedDiffusivity>(*calibrated), *o.cell_grains);
+    const auto& size_law = scaled.cell_size_law();
+    const double factor = scaled.factor(o.cohesion_number), factor_err = scaled.factor_err(o.cohesion_number);
+    fmt::print(
+        "  in a {:g}x{:g} cell: D = {:.6g} ± {:.2g}  (D/(gamma_dot d^2) = {:.6g}; factor (N/{})^p = {:.4g} ± "
+        "{:.2g}, p(C = {:g}) = {:.3g} ± {:.2g}, cell_size_law from {})\n",
+        *o.cell_grains, *o.cell_grains, v.diffusivity * factor, v.diffusivity * factor_err,
+        v.diffusivity * factor / scale, calibrated->calibration_cell().grains_y, factor, factor_err,
+        o.cohesion_number, size_law.exponent_at(o.cohesion_number),
+        size_law.exponent_err_at(o.cohesion_number), size_law.source);
+    if (!size_law.covers(o.cohesion_number, *o.cell_grains))
+      fmt::print(
+          stderr,
+          "granmix closure eval: warning: the cell-size law was measured for C in [{:g}, {:g}] and cells of "
+          "{:g}..{:g} grains at I = {:g}; this use extrapolates it\n",
+          size_law.exponents.front().cohesion_number, size_law.exponents.back().cohesion_number,
+          size_law.grains_min, size_law.grains_max, size_law.exponents.front().inertial_number);
+  }
   if (!v.inside_calibrated_range) {
     const auto& r = calibrated->calibration_range();
     fmt::print(stderr,
@@ -92,6 +119,9 @@ Subcommand add_closure_command(CLI::App& parent) {
   eval->add_option("--closure-law,--law", o->law,
                    "which law of the closure file: " + closure::closure_law_choice_help())
       ->capture_default_str();
+  eval->add_option("--cell-grains", o->cell_grains,
+                   "also give D in a square cell of this many grains across, by the closure's cell-size law "
+                   "(D ∝ N^p(C), docs/finite-size.md)");
   eval->add_option("--diameter", o->grain_diameter, "grain diameter d")->default_val(1.0);
   eval->add_option("--density", o->density, "grain density rho")->default_val(1.0);
   eval->add_option("--pressure", o->pressure, "pressure P")->default_val(1.0);

@@ -35,6 +35,7 @@ struct MixOptions {
   std::string grid = "1x256";
   std::string integrator = "petsc";
   std::optional<double> height, width;
+  std::optional<double> cell_grains;  // grains across the cell predicted for (closure's cell-size law)
   std::string like;
   std::string out;
   std::string scheme = "mc", boundary = "lees-edwards";
@@ -223,7 +224,13 @@ continuum::CellGrid parse_grid(const std::string& text) {
 }
 
 // Cell size of a `granmix shear` run: DIR/summary.json keys inputs.box.Lx and inputs.box.Ly [d].
-std::pair<double, double> cell_size_of_run(const std::string& directory) {
+// The cell of a `granmix shear` run: L_x, L_y [d] (inputs.box) and grains across y.
+struct RunCell {
+  double width = 0.0, height = 0.0;
+  int grains_y = 0;
+};
+
+RunCell cell_of_run(const std::string& directory) {
   const auto path = std::filesystem::path(directory) / "summary.json";
   if (!std::filesystem::exists(path))
     throw std::invalid_argument("--like = '" + directory + "' is invalid: " + path.string() +
@@ -234,22 +241,25 @@ std::pair<double, double> cell_size_of_run(const std::string& directory) {
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument("--like: " + path.string() + " is not valid JSON (" + e.what() + ")");
   }
-  const auto read = [&](const char* key) {
+  const auto read = [&](const char* block, const char* key) {
     const auto* node = &summary;
-    for (const char* part : {"inputs", "box", key}) {
+    for (const char* part : {"inputs", block, key}) {
       if (!node->is_object() || !node->contains(part))
-        throw std::invalid_argument("--like: " + path.string() + " has no key inputs.box." + key);
+        throw std::invalid_argument(
+            fmt::format("--like: {} has no key inputs.{}.{}", path.string(), block, key));
       node = &(*node)[part];
     }
     if (!node->is_number() || !(node->get<double>() > 0.0))
-      throw std::invalid_argument("--like: " + path.string() + " inputs.box." + key +
-                                  " is not a positive number");
+      throw std::invalid_argument(
+          fmt::format("--like: {} inputs.{}.{} is not a positive number", path.string(), block, key));
     return node->get<double>();
   };
-  return {read("Lx"), read("Ly")};
+  return {read("box", "Lx"), read("box", "Ly"), static_cast<int>(read("parameters", "grains_y"))};
 }
 
-std::unique_ptr<closure::DiffusivityLaw> make_law(const MixOptions& o) {
+// `cell_grains`: the cell the prediction is for (--cell-grains, or the --like run's); a calibrated
+// closure that carries a cell-size law is carried to it (an explicit --cell-grains requires one).
+std::unique_ptr<closure::DiffusivityLaw> make_law(const MixOptions& o, std::optional<double> cell_grains) {
   const int chosen = (o.closure_file.empty() ? 0 : 1) + (o.bagnold ? 1 : 0) + (o.diffusivity ? 1 : 0) +
                      (o.profile_file.empty() ? 0 : 1);
   if (chosen != 1)
@@ -258,7 +268,26 @@ std::unique_ptr<closure::DiffusivityLaw> make_law(const MixOptions& o) {
         "--profile FILE (" +
         std::to_string(chosen) + " given)");
   if (!o.profile_file.empty()) return nullptr;  // D_yy(y) from the profile file
-  if (!o.closure_file.empty()) return load_closure_option(o.closure_file, o.closure_law);
+  if (o.cell_grains && o.closure_file.empty())
+    throw std::invalid_argument("--cell-grains applies to a calibrated --closure (its cell-size law)");
+  if (!o.closure_file.empty()) {
+    auto law = load_closure_option(o.closure_file, o.closure_law);
+    auto* calibrated = dynamic_cast<closure::CalibratedDiffusivity*>(law.get());
+    if (o.cell_grains && !calibrated)
+      throw std::invalid_argument("--cell-grains applies to a calibrated closure; " + o.closure_file +
+                                  " is " + law->name());
+    if (!cell_grains || !calibrated) return law;
+    if (!calibrated->parameters().cell_size_law) {
+      if (!o.cell_grains) return law;  // from --like: the cell warning says what is missing
+      throw std::invalid_argument(
+          "--cell-grains: " + o.closure_file +
+          " carries no cell_size_law; refit it with `granmix calibrate --fit-only DIR "
+          "--cell-size-law data/cell_size_law.json`");
+    }
+    law.release();
+    return std::make_unique<closure::CellSizeScaledDiffusivity>(
+        std::unique_ptr<closure::CalibratedDiffusivity>(calibrated), *cell_grains);
+  }
   if (o.bagnold) return std::make_unique<closure::BagnoldDiffusivity>(*o.bagnold);
   return std::make_unique<closure::ConstantDiffusivity>(*o.diffusivity);
 }
@@ -316,43 +345,19 @@ nlohmann::json resolved_inputs(const MixOptions& o, const continuum::MixRunParam
   return inputs;
 }
 
-// A calibrated closure is a statement about the (I, C) range and the DEM cell it came from (in 2D, Ψ
-// and D grow with the cell size): say so when it is used outside them. Cell heights within this
-// fraction of the calibrated L_y range count as the same cell.
-constexpr double calibration_cell_tolerance = 0.1;
-
-std::vector<std::string> closure_warnings(const closure::DiffusivityLaw& law,
-                                          const continuum::MixRunParameters& p) {
-  std::vector<std::string> warnings;
-  const auto* calibrated = dynamic_cast<const closure::CalibratedDiffusivity*>(&law);
-  if (!calibrated) return warnings;
-  closure::LocalFlowState state;
-  state.shear_rate = p.inertial_number;
-  state.cohesion_number = p.cohesion_number;
-  const auto& range = calibrated->calibration_range();
-  if (!calibrated->inside_calibrated_range(state))
-    warnings.push_back(
-        fmt::format("I = {}, C = {} lies outside the calibrated range I in [{}, {}], C in [{}, {}]; "
-                    "D is extrapolated",
-                    p.inertial_number, p.cohesion_number, range.inertial_min, range.inertial_max,
-                    range.cohesion_min, range.cohesion_max));
-  const auto& cell = calibrated->calibration_cell();
-  if (p.grid.height < (1 - calibration_cell_tolerance) * cell.length_y_min ||
-      p.grid.height > (1 + calibration_cell_tolerance) * cell.length_y_max)
-    warnings.push_back(
-        fmt::format("the closure was calibrated in a {} cell; this cell is L_y = {:.4g} d. In 2D the "
-                    "measured Psi and D grow with the cell size",
-                    cell.describe(), p.grid.height));
-  return warnings;
-}
-
 int run_mix(const MixOptions& o, const std::vector<std::string>& petsc_options) {
   // Everything is validated before PETSc starts or anything is written.
   continuum::MixRunParameters p;
   p.grid = parse_grid(o.grid);
   if (!o.like.empty() && (o.height || o.width))
     throw std::invalid_argument("--like and --height/--width: give one or the other");
-  if (!o.like.empty()) std::tie(p.grid.width, p.grid.height) = cell_size_of_run(o.like);
+  std::optional<double> cell_grains = o.cell_grains;
+  if (!o.like.empty()) {
+    const auto run = cell_of_run(o.like);
+    p.grid.width = run.width;
+    p.grid.height = run.height;
+    if (!cell_grains) cell_grains = run.grains_y;  // the cell the prediction is compared with
+  }
   if (o.height) p.grid.height = *o.height;
   if (o.width) p.grid.width = *o.width;
   p.inertial_number = o.inertial_number;
@@ -371,13 +376,13 @@ int run_mix(const MixOptions& o, const std::vector<std::string>& petsc_options) 
   p.band_centres = o.bands;
   p.band_width = o.band_width;
   p.validate();  // parameters are checked before the law (the Python binding's order too)
-  const auto law = make_law(o);
+  const auto law = make_law(o, cell_grains);
   std::vector<double> diffusivity_profile;
   if (!o.profile_file.empty()) {
     diffusivity_profile = apply_profile_file(read_profile_file(o.profile_file, p.grid.height), p);
     p.validate();  // with the φ and u_x profiles
   }
-  const auto warnings = law ? closure_warnings(*law, p) : std::vector<std::string>{};
+  const auto warnings = law ? continuum::closure_warnings(*law, p) : std::vector<std::string>{};
   if (o.out.empty()) throw std::invalid_argument("--out is required");
   const std::filesystem::path out(o.out);
   common::prepare_output_dir(out, "summary.json", o.force);
@@ -477,6 +482,9 @@ Subcommand add_mix_command(CLI::App& parent) {
   app->add_option("--height", options->height,
                   "L_y [d] (default 39.897 = 40 sqrt(0.7959/0.80), the 40x40-grain DEM cell)");
   app->add_option("--width", options->width, "L_x [d] (default 39.897, as --height)");
+  app->add_option("--cell-grains", options->cell_grains,
+                  "with a calibrated --closure: carry D to a square cell of N grains across by the closure's "
+                  "cell-size law, D ∝ N^p(C) (docs/finite-size.md; with --like, N is the run's)");
   app->add_option("--like", options->like,
                   "take L_x, L_y from a granmix shear run directory (summary.json inputs.box)");
   app->add_option("--out", options->out, "output directory")->required();

@@ -1,16 +1,18 @@
 #include "closure/calibrated_law.hpp"
 
-#include "common/number_format.hpp"
-
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+
+#include "common/number_format.hpp"
 
 namespace granmix::closure {
 
 namespace {
 
-std::string number(double value) { return common::format_number(value, 10); }
+std::string number(double value) {
+  return common::format_number(value, 10);
+}
 
 void require_finite(const std::string& key, double value) {
   if (!std::isfinite(value))
@@ -64,6 +66,7 @@ std::string to_string(ExponentChoice choice) {
 }
 
 void CalibratedLawParameters::validate() const {
+  if (cell_size_law) cell_size_law->validate();
   require_finite("alpha.a0", alpha.intercept);
   require_finite("alpha.a1", alpha.slope);
   require_finite("beta.b0", beta.intercept);
@@ -158,6 +161,36 @@ std::string CalibratedDiffusivity::name() const {
       << signed_term(p.alpha.slope) << " C, beta = " << p.beta.intercept << signed_term(p.beta.slope)
       << " C, a = " << p.delta_v_exponent << ", b = " << p.psi_exponent << " (" << to_string(p.exponents)
       << "; " << p.cell.describe() << ")";
+  return out.str();
+}
+
+CellSizeScaledDiffusivity::CellSizeScaledDiffusivity(std::unique_ptr<CalibratedDiffusivity> law,
+                                                     double grains)
+    : law_(std::move(law)), grains_(grains) {
+  if (!law_->parameters().cell_size_law)
+    throw std::invalid_argument(
+        "the closure carries no cell_size_law, so it cannot be carried to another cell size; refit it with "
+        "`granmix calibrate --fit-only DIR --cell-size-law data/cell_size_law.json`");
+  if (!(grains_ > 0.0) || !std::isfinite(grains_))
+    throw std::invalid_argument("cell grains = " + std::to_string(grains_) + " is invalid; valid range: > 0");
+}
+
+double CellSizeScaledDiffusivity::factor(double cohesion_number) const {
+  return cell_size_law().factor(cohesion_number, grains_ratio());
+}
+
+double CellSizeScaledDiffusivity::factor_err(double cohesion_number) const {
+  return cell_size_law().factor_err(cohesion_number, grains_ratio());
+}
+
+double CellSizeScaledDiffusivity::diffusivity(const LocalFlowState& state) const {
+  return law_->diffusivity(state) * factor(state.cohesion_number);
+}
+
+std::string CellSizeScaledDiffusivity::name() const {
+  std::ostringstream out;
+  out << law_->name() << " x (N/" << law_->calibration_cell().grains_y << ")^p(C) for N = " << grains_
+      << " grains across (cell_size_law)";
   return out.str();
 }
 

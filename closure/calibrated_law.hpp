@@ -6,8 +6,11 @@
 // t_i = d sqrt(ρ/P) and I = γ̇ t_i. The law refuses I ≤ 0 and C < 0, and says when it is evaluated
 // outside the (I, C) range it was calibrated on. In 2D the measured Ψ and D grow with the cell size, so
 // the law carries the cell it was calibrated in.
+#include <memory>
+#include <optional>
 #include <string>
 
+#include "closure/cell_size_law.hpp"
 #include "closure/diffusivity_law.hpp"
 #include "closure/paper_law.hpp"
 
@@ -62,6 +65,8 @@ struct CalibratedLawParameters {
   ExponentChoice exponents = ExponentChoice::paper_fixed;
   CalibrationRange range;
   CalibrationCell cell;
+  // How D carries to another cell size (cell_size_law.hpp), when the closure was given one.
+  std::optional<CellSizeLaw> cell_size_law;
 
   // Throws std::invalid_argument naming the key, value and valid range: finite coefficients, α and β
   // positive over the calibrated C range, exponents finite.
@@ -117,6 +122,26 @@ class CalibratedDiffusivity final : public DiffusivityLaw {
 
  private:
   CalibratedLawParameters parameters_;
+};
+
+// The calibrated law carried to a square cell of `grains` across by the cell-size law it carries
+// (cell_size_law.hpp): D = D_cal · (N/N_cal)^p(C), N_cal = the calibration cell's grains_y. Throws
+// std::invalid_argument when the law carries no cell-size law or N <= 0.
+class CellSizeScaledDiffusivity final : public DiffusivityLaw {
+ public:
+  CellSizeScaledDiffusivity(std::unique_ptr<CalibratedDiffusivity> law, double grains);
+  double diffusivity(const LocalFlowState& state) const override;
+  std::string name() const override;
+  double factor(double cohesion_number) const;      // (N/N_cal)^p(C)
+  double factor_err(double cohesion_number) const;  // from σ_p
+  double grains() const { return grains_; }
+  double grains_ratio() const { return grains_ / law_->calibration_cell().grains_y; }
+  const CalibratedDiffusivity& calibrated() const { return *law_; }
+  const CellSizeLaw& cell_size_law() const { return *law_->parameters().cell_size_law; }
+
+ private:
+  std::unique_ptr<CalibratedDiffusivity> law_;
+  double grains_;
 };
 
 }  // namespace granmix::closure

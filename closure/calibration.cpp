@@ -194,6 +194,7 @@ CalibratedLawParameters Calibration::law(ExponentChoice choice) const {
   p.psi_exponent = fixed ? CalibratedLawParameters::paper_psi_exponent : psi_shared.exponent;
   p.range = range;
   p.cell = cell;
+  p.cell_size_law = cell_size_law;
   return p;
 }
 

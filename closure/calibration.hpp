@@ -115,6 +115,9 @@ struct Calibration {
   LawSelection law_selection;                  // which of the three reproduces D_einstein best
   CalibrationRange range;
   CalibrationCell cell;
+  // The finite-size law measured elsewhere (validation/finite_size.py) that the closure carries, so it
+  // can be used at another cell size; set by the caller (`granmix calibrate --cell-size-law FILE`).
+  std::optional<CellSizeLaw> cell_size_law;
   BootstrapIntervals bootstrap;
   CalibrationOptions options;
   // μ(I, C) and φ(I, C) of the same cases (rheology.hpp); empty when the cases cannot constrain it

@@ -88,6 +88,42 @@ json parse_file(const fs::path& path) {
   }
 }
 
+json cell_size_law_json(const CellSizeLaw& law) {
+  json levels = json::array();
+  for (const auto& e : law.exponents)
+    levels.push_back(
+        {{"C", e.cohesion_number}, {"I", e.inertial_number}, {"p", e.exponent}, {"p_err", e.exponent_err}});
+  return {
+      {"form", "D(N) = D(N_cal) (N/N_cal)^p(C), N grains across a square cell; p linear in C between levels"},
+      {"exponents", levels},
+      {"grains", {law.grains_min, law.grains_max}},
+      {"source", law.source}};
+}
+
+CellSizeLaw read_cell_size_law(const Reader& r, const json& block) {
+  CellSizeLaw law;
+  const json& levels = r.child(block, "cell_size_law", "exponents");
+  if (!levels.is_array()) r.fail("cell_size_law.exponents", "must be an array");
+  for (std::size_t k = 0; k < levels.size(); ++k) {
+    const std::string key = "cell_size_law.exponents[" + std::to_string(k) + "]";
+    law.exponents.push_back({r.finite(levels[k], key, "C"), r.finite(levels[k], key, "I"),
+                             r.finite(levels[k], key, "p"), r.finite(levels[k], key, "p_err")});
+  }
+  const json& grains = r.child(block, "cell_size_law", "grains");
+  if (!grains.is_array() || grains.size() != 2 || !grains[0].is_number() || !grains[1].is_number())
+    r.fail("cell_size_law.grains", "must be [min, max], grains across");
+  law.grains_min = grains[0].get<double>();
+  law.grains_max = grains[1].get<double>();
+  const json& source = r.child(block, "cell_size_law", "source");
+  law.source = source.is_string() ? source.get<std::string>() : source.dump();
+  try {
+    law.validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(r.file.string() + ": " + e.what());
+  }
+  return law;
+}
+
 LinearInCohesion read_line(const Reader& r, const json& node, const std::string& parent,
                            const char* intercept_key, const char* slope_key) {
   const json& block = r.child(node, "", parent);
@@ -116,6 +152,8 @@ CalibratedLawParameters read_calibrated(const Reader& r, const json& doc, Expone
   const json& cell = r.child(doc, "", "calibration_cell");
   p.cell = {r.integer(cell, "calibration_cell", "grains_x"), r.integer(cell, "calibration_cell", "grains_y"),
             r.finite(cell, "calibration_cell", "Ly_min"), r.finite(cell, "calibration_cell", "Ly_max")};
+  if (doc.contains("cell_size_law") && !doc.at("cell_size_law").is_null())
+    p.cell_size_law = read_cell_size_law(r, doc.at("cell_size_law"));
   try {
     p.validate();
   } catch (const std::invalid_argument& e) {
@@ -215,6 +253,12 @@ std::string closure_json_text(const Calibration& c, const std::vector<std::strin
          "errors; dof = cases - fitted coefficients (paper 4, free 6, bagnold 1); the default law of "
          "every command (--closure-law best)"}};
   }
+  if (c.cell_size_law) doc["cell_size_law"] = cell_size_law_json(*c.cell_size_law);
+  // The paper's own fits (closure/paper_law.hpp), for figures and readers that compare with them.
+  doc["paper"] = {{"alpha", {{"a0", paper::alpha0}, {"a1", paper::alpha1}}},
+                  {"beta", {{"b0", paper::beta0}, {"b1", paper::beta1}}},
+                  {"exponents", {{"delta_v", paper::delta_v_exponent}, {"psi", paper::psi_exponent}}},
+                  {"source", "Macaulay & Rognon, eqs 8 and 10"}};
   json levels = json::array();
   for (std::size_t g = 0; g < c.per_cohesion.size(); ++g) {
     const auto& level = c.per_cohesion[g];
@@ -364,6 +408,12 @@ ClosureLawChoice resolved_choice(const Reader& r, const json& doc, ClosureLawCho
 }
 
 }  // namespace
+
+CellSizeLaw load_cell_size_law(const fs::path& path) {
+  const json doc = parse_file(path);
+  const Reader r{path};
+  return read_cell_size_law(r, r.child(doc, "", "cell_size_law"));
+}
 
 ClosureLawChoice resolve_closure_law_choice(const fs::path& path, ClosureLawChoice choice) {
   if (choice != ClosureLawChoice::best) return choice;

@@ -46,6 +46,10 @@ std::unique_ptr<DiffusivityLaw> load_closure(const std::filesystem::path& path,
 // choice, and any choice for a hand-written law, is returned unchanged. Same errors as load_closure.
 ClosureLawChoice resolve_closure_law_choice(const std::filesystem::path& path, ClosureLawChoice choice);
 
+// The `cell_size_law` block of a JSON file (data/cell_size_law.json from validation/finite_size.py, or a
+// closure.json that carries one). Same errors as load_closure.
+CellSizeLaw load_cell_size_law(const std::filesystem::path& path);
+
 // The calibrated law's parameters from a calibration's closure.json (same errors as load_closure).
 CalibratedLawParameters load_calibrated_law(const std::filesystem::path& path, ExponentChoice choice);
 

@@ -12,4 +12,4 @@ granmix_add_library(continuum
   mixing_run.cpp)
 target_link_libraries(granmix_continuum
   PUBLIC granmix::closure granmix::common MPI::MPI_CXX
-  PRIVATE PkgConfig::PETSC SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial SUNDIALS::sunlinsolspgmr)
+  PRIVATE fmt::fmt PkgConfig::PETSC SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial SUNDIALS::sunlinsolspgmr)

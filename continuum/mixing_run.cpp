@@ -1,6 +1,6 @@
 #include "continuum/mixing_run.hpp"
 
-#include "common/number_format.hpp"
+#include <fmt/core.h>
 
 #include <algorithm>
 #include <chrono>
@@ -9,14 +9,18 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "closure/calibrated_law.hpp"
 #include "common/hdf5_file.hpp"
 #include "common/mixing.hpp"
+#include "common/number_format.hpp"
 #include "common/output_dir.hpp"
 
 namespace granmix::continuum {
 
 namespace {
-std::string number(double value) { return common::format_number(value, 17); }
+std::string number(double value) {
+  return common::format_number(value, 17);
+}
 // var(c0) of the half-red initial step: c is 1 on half the cells and 0 on the other half.
 constexpr double half_red_initial_variance = 0.25;
 // Strains closer than this fraction of a record interval are the same record time.
@@ -251,14 +255,16 @@ MixRunResult run_mixing(const MixRunParameters& parameters, std::span<const doub
 
   // Record strains: every record_every_strain, the requested field strains, and the end.
   std::vector<double> strains;
-  const long records = static_cast<long>(std::floor(parameters.strain / parameters.record_every_strain + 1e-9));
+  const long records =
+      static_cast<long>(std::floor(parameters.strain / parameters.record_every_strain + 1e-9));
   for (long k = 0; k <= records; ++k) strains.push_back(k * parameters.record_every_strain);
   strains.push_back(parameters.strain);
   strains.insert(strains.end(), parameters.field_strains.begin(), parameters.field_strains.end());
   std::sort(strains.begin(), strains.end());
   const double merge = strain_merge_fraction * parameters.record_every_strain;
-  strains.erase(std::unique(strains.begin(), strains.end(), [&](double a, double b) { return b - a < merge; }),
-                strains.end());
+  strains.erase(
+      std::unique(strains.begin(), strains.end(), [&](double a, double b) { return b - a < merge; }),
+      strains.end());
   const auto is_field_strain = [&](double s) {
     if (s == 0.0 || std::abs(s - parameters.strain) < merge) return true;
     return std::any_of(parameters.field_strains.begin(), parameters.field_strains.end(),
@@ -366,18 +372,62 @@ void write_fields(const std::filesystem::path& directory, const MixRunParameters
   for (std::size_t k = 0; k < result.snapshots.size(); ++k) {
     xmf << "   <Grid Name=\"c_" << k << "\" GridType=\"Uniform\">\n"
         << "    <Time Value=\"" << number(result.snapshots[k].strain) << "\"/>\n"
-        << "    <Topology TopologyType=\"2DCoRectMesh\" Dimensions=\"" << grid.ny + 1 << " " << grid.nx + 1 << "\"/>\n"
+        << "    <Topology TopologyType=\"2DCoRectMesh\" Dimensions=\"" << grid.ny + 1 << " " << grid.nx + 1
+        << "\"/>\n"
         << "    <Geometry GeometryType=\"ORIGIN_DXDY\">\n"
         << "     <DataItem Dimensions=\"2\" Format=\"XML\">0 0</DataItem>\n"
         << "     <DataItem Dimensions=\"2\" Format=\"XML\">" << number(grid.dy()) << " " << number(grid.dx())
         << "</DataItem>\n    </Geometry>\n"
         << "    <Attribute Name=\"c\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
         << "     <DataItem Dimensions=\"" << grid.ny << " " << grid.nx
-        << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">fields.h5:/fields/c_" << k << "</DataItem>\n"
+        << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">fields.h5:/fields/c_" << k
+        << "</DataItem>\n"
         << "    </Attribute>\n   </Grid>\n";
   }
   xmf << "  </Grid>\n </Domain>\n</Xdmf>\n";
   common::write_text_atomically(directory / "fields.xmf", xmf.str());
+}
+
+std::vector<std::string> closure_warnings(const closure::DiffusivityLaw& law, const MixRunParameters& p) {
+  std::vector<std::string> warnings;
+  const auto* scaled = dynamic_cast<const closure::CellSizeScaledDiffusivity*>(&law);
+  const auto* calibrated =
+      scaled ? &scaled->calibrated() : dynamic_cast<const closure::CalibratedDiffusivity*>(&law);
+  if (!calibrated) return warnings;
+  closure::LocalFlowState state;
+  state.shear_rate = p.inertial_number;
+  state.cohesion_number = p.cohesion_number;
+  const auto& range = calibrated->calibration_range();
+  if (!calibrated->inside_calibrated_range(state))
+    warnings.push_back(
+        fmt::format("I = {}, C = {} lies outside the calibrated range I in [{}, {}], C in [{}, {}]; "
+                    "D is extrapolated",
+                    p.inertial_number, p.cohesion_number, range.inertial_min, range.inertial_max,
+                    range.cohesion_min, range.cohesion_max));
+  const auto& cell = calibrated->calibration_cell();
+  if (scaled) {
+    const auto& size_law = scaled->cell_size_law();
+    if (!size_law.covers(p.cohesion_number, scaled->grains()))
+      warnings.push_back(
+          fmt::format("D is carried from the {} calibration cell to {:g} grains across by a cell-size law "
+                      "measured for C in "
+                      "[{:g}, {:g}] and {:g}..{:g} grains at I = {:g}; this extrapolates it",
+                      cell.describe(), scaled->grains(), size_law.exponents.front().cohesion_number,
+                      size_law.exponents.back().cohesion_number, size_law.grains_min, size_law.grains_max,
+                      size_law.exponents.front().inertial_number));
+    return warnings;
+  }
+  if (p.grid.height < (1 - calibration_cell_tolerance) * cell.length_y_min ||
+      p.grid.height > (1 + calibration_cell_tolerance) * cell.length_y_max)
+    warnings.push_back(fmt::format(
+        "the closure was calibrated in a {} cell; this cell is L_y = {:.4g} d. In 2D the "
+        "measured Psi and D grow with the cell size{}",
+        cell.describe(), p.grid.height,
+        calibrated->parameters().cell_size_law
+            ? "; the closure carries a cell-size law: give the cell's grains across (--cell-grains N; "
+              "Python cell_grains=N) to carry D to it"
+            : ""));
+  return warnings;
 }
 
 }  // namespace granmix::continuum

@@ -34,12 +34,12 @@ std::string to_string(InitialCondition condition);
 
 struct MixRunParameters {
   CellGrid grid{1, 256, dem_40x40_cell_side, dem_40x40_cell_side};
-  double inertial_number = 0.1;      // I; γ̇ = I [1/t_i]
-  double cohesion_number = 0.0;      // C
-  double strain = 20.0;              // γ̇ t at the end
-  double record_every_strain = 0.5;  // mixing width/index recorded every this much strain
-  std::vector<double> field_strains; // fields saved at these strains (0 and the end are always saved)
-  double anisotropy = 1.0;           // D_xx / D_yy
+  double inertial_number = 0.1;       // I; γ̇ = I [1/t_i]
+  double cohesion_number = 0.0;       // C
+  double strain = 20.0;               // γ̇ t at the end
+  double record_every_strain = 0.5;   // mixing width/index recorded every this much strain
+  std::vector<double> field_strains;  // fields saved at these strains (0 and the end are always saved)
+  double anisotropy = 1.0;            // D_xx / D_yy
   YBoundary y_boundary = YBoundary::lees_edwards;
   Reconstruction reconstruction = Reconstruction::monotonized_central;
   IntegratorSettings integrator;
@@ -86,7 +86,7 @@ struct MixRunResult {
   // σ² [d²]: for half, the fitted erf width; for stripes/band, the mean over bands of
   // variance − variance at strain 0 (2Dt for Fickian spreading, like the fit's σ²).
   std::vector<double> strain, sigma2, mixing_index;
-  std::vector<std::vector<double>> profiles;          // x-averaged c(y) at each recorded strain
+  std::vector<std::vector<double>> profiles;  // x-averaged c(y) at each recorded strain
   // stripes/band: per record, per band (band_moments); empty for half.
   std::vector<std::vector<double>> band_drift;     // [d]
   std::vector<std::vector<double>> band_variance;  // [d²]
@@ -109,6 +109,15 @@ MixRunResult run_mixing(const MixRunParameters& parameters, const closure::Diffu
 // Throws std::invalid_argument unless there is one value per row, each > 0 and finite.
 MixRunResult run_mixing(const MixRunParameters& parameters, std::span<const double> diffusivity_profile,
                         MPI_Comm communicator, const std::function<void(double)>& progress = {});
+
+// What a calibrated closure says about its use here (`granmix mix` prints them, the Python package
+// raises them as granmix.ClosureRangeWarning): (I, C) outside the calibrated range; a cell height
+// outside the calibration cell's L_y range by more than calibration_cell_tolerance (in 2D Ψ and D grow
+// with the cell size), unless the law is carried to the cell by its cell-size law, which is then
+// flagged when used beyond what it was measured for. Empty for other laws.
+inline constexpr double calibration_cell_tolerance = 0.1;
+std::vector<std::string> closure_warnings(const closure::DiffusivityLaw& law,
+                                          const MixRunParameters& parameters);
 
 // Writes DIR/fields.h5 (layout: docs/continuum-output.md) and DIR/fields.xmf (XDMF for ParaView), each
 // atomically.

@@ -114,38 +114,6 @@ class RunPetscScope {
   std::string error_message_;
 };
 
-// ---- the closure warnings of `granmix mix` ----------------------------------------------------
-
-// Same rule and text as apps/cmd_mix.cpp closure_warnings (tests/python/test_mixing.py checks the text
-// against the CLI's): a calibrated closure states the (I, C) range and the DEM cell it came from, and
-// cell heights within this fraction of the calibrated L_y range count as the same cell.
-constexpr double calibration_cell_tolerance = 0.1;
-
-std::vector<std::string> closure_warnings(const closure::DiffusivityLaw& law,
-                                          const continuum::MixRunParameters& p) {
-  std::vector<std::string> warnings;
-  const auto* calibrated = dynamic_cast<const closure::CalibratedDiffusivity*>(&law);
-  if (!calibrated) return warnings;
-  closure::LocalFlowState state;
-  state.shear_rate = p.inertial_number;
-  state.cohesion_number = p.cohesion_number;
-  const auto& range = calibrated->calibration_range();
-  if (!calibrated->inside_calibrated_range(state))
-    warnings.push_back(
-        fmt::format("I = {}, C = {} lies outside the calibrated range I in [{}, {}], C in [{}, {}]; "
-                    "D is extrapolated",
-                    p.inertial_number, p.cohesion_number, range.inertial_min, range.inertial_max,
-                    range.cohesion_min, range.cohesion_max));
-  const auto& cell = calibrated->calibration_cell();
-  if (p.grid.height < (1 - calibration_cell_tolerance) * cell.length_y_min ||
-      p.grid.height > (1 + calibration_cell_tolerance) * cell.length_y_max)
-    warnings.push_back(
-        fmt::format("the closure was calibrated in a {} cell; this cell is L_y = {:.4g} d. In 2D the "
-                    "measured Psi and D grow with the cell size",
-                    cell.describe(), p.grid.height));
-  return warnings;
-}
-
 // ---- results as numpy arrays ------------------------------------------------------------------
 
 py::array_t<double> to_array(const std::vector<double>& values) {
@@ -222,8 +190,9 @@ std::vector<double> row_profile(const py::object& object, const char* key, const
   if (object.is_none()) return {};
   const auto array = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(object);
   if (!array || array.ndim() != 1 || array.shape(0) != ny)
-    throw std::invalid_argument(fmt::format("{} has shape {}; valid: one {} per row of cells, shape ({},)", key,
-                                            py::str(object.attr("shape")).cast<std::string>(), what, ny));
+    throw std::invalid_argument(fmt::format("{} has shape {}; valid: one {} per row of cells, shape ({},)",
+                                            key, py::str(object.attr("shape")).cast<std::string>(), what,
+                                            ny));
   return {array.data(), array.data() + ny};
 }
 
@@ -234,8 +203,10 @@ py::dict run_mixing(const py::object& closure_object, const std::optional<std::s
                     const std::vector<double>& fields_at, double anisotropy, const std::string& boundary,
                     const std::string& scheme, const std::string& integrator, double rtol, double atol,
                     double fixed_step, const PetscOptionList& petsc_options, const py::object& progress,
-                    int warning_stack_level, const py::object& packing_object, const py::object& velocity_object,
-                    const std::string& initial, const std::vector<double>& bands, double band_width) {
+                    int warning_stack_level, const py::object& packing_object,
+                    const py::object& velocity_object, const std::string& initial,
+                    const std::vector<double>& bands, double band_width, std::optional<double> cell_grains,
+                    bool cell_grains_given) {
   // Everything is validated before PETSc starts, in the CLI's order and with its messages.
   continuum::MixRunParameters p;
   p.grid = {nx, ny, width, height};
@@ -264,7 +235,15 @@ py::dict run_mixing(const py::object& closure_object, const std::optional<std::s
   std::vector<std::string> warnings;
   if (!law_object.is_none()) {
     law = law_of(law_object);
-    warnings = closure_warnings(*law, p);
+    // Carried to cell_grains by the closure's cell-size law, as `granmix mix --cell-grains` / --like.
+    const auto* calibrated = dynamic_cast<const closure::CalibratedDiffusivity*>(law.get());
+    if (cell_grains_given && !calibrated)
+      throw std::invalid_argument(
+          "cell_grains applies to a calibrated closure (its cell-size law); this one is " + law->name());
+    if (cell_grains && calibrated && (cell_grains_given || calibrated->parameters().cell_size_law))
+      law = std::make_shared<closure::CellSizeScaledDiffusivity>(
+          std::make_unique<closure::CalibratedDiffusivity>(*calibrated), *cell_grains);
+    warnings = continuum::closure_warnings(*law, p);
   } else {
     profile = row_profile(profile_object, "diffusivity_profile", "D [d^2/t_i]", ny);
   }
@@ -308,8 +287,10 @@ py::dict run_mixing(const py::object& closure_object, const std::optional<std::s
   out["band_drift"] = to_array(result.band_drift, bands_recorded);
   out["band_variance"] = to_array(result.band_variance, bands_recorded);
   out["band_centres"] = to_array(p.band_centres);
-  out["band_width"] = p.initial_condition == continuum::InitialCondition::half ? 0.0 : p.resolved_band_width();
-  out["packing_fraction"] = to_array(p.packing_fraction.empty() ? std::vector<double>(ny, 1.0) : p.packing_fraction);
+  out["band_width"] =
+      p.initial_condition == continuum::InitialCondition::half ? 0.0 : p.resolved_band_width();
+  out["packing_fraction"] =
+      to_array(p.packing_fraction.empty() ? std::vector<double>(ny, 1.0) : p.packing_fraction);
   const py::object path = law_object.is_none() ? py::object(py::none()) : law_object.attr("path");
   out["closure_file"] = path;
   out["closure_law"] = path.is_none() ? py::object(py::none()) : law_object.attr("law");
@@ -323,7 +304,7 @@ void bind_mixing(py::module_& m) {
         "nx"_a, "ny"_a, "width"_a, "height"_a, "I"_a, "C"_a, "strain"_a, "record_every"_a, "fields_at"_a,
         "anisotropy"_a, "boundary"_a, "scheme"_a, "integrator"_a, "rtol"_a, "atol"_a, "fixed_step"_a,
         "petsc_options"_a, "progress"_a, "warning_stacklevel"_a, "packing_fraction"_a, "velocity_x"_a,
-        "initial"_a, "bands"_a, "band_width"_a,
+        "initial"_a, "bands"_a, "band_width"_a, "cell_grains"_a, "cell_grains_given"_a,
         "Runs continuum::run_mixing; use granmix.mix, which documents the arguments.");
   m.def("_finalize_petsc", &finalise_petsc,
         "PetscFinalize now (registered with atexit at the first run); no run is possible afterwards.");

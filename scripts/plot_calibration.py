@@ -4,9 +4,11 @@
 usage: /usr/bin/python3 scripts/plot_calibration.py DIR   (writes DIR/figures/*.png)
 
 Figure 2: D_einstein/(gamma_dot d^2) against I per cohesion level, with the calibrated law (eq 10,
-          fixed exponents) and Bagnold's fitted constant (eq 1).
+          fixed exponents, solid), the paper's own fit (eq 10 with its alpha(C), beta(C), dashed) and
+          Bagnold's fitted constant (eq 1).
 Figure 3: delta_v/(gamma_dot d) and Psi/t_i against I with the -0.5 and -0.75 reference slopes; insets
-          alpha(C) and beta(C) with their linear fits (eq 8).
+          alpha(C) and beta(C) with their linear fits (eq 8) and the paper's lines (dashed).
+The paper's coefficients are read from closure.json's "paper" block (written from closure/paper_law.hpp).
 Figure 4: D_einstein against the Green-Kubo product delta_v^2 Psi, both in gamma_dot d^2, with the
           unity line (eqs 6, 7).
 """
@@ -32,7 +34,8 @@ def by_cohesion(cases):
 
 
 def law(closure, inertial, cohesion):
-    """Eq 10 with the paper's exponents: D/(gamma_dot d^2) = alpha(C)^2 beta(C) I^(1-2a-b) = alpha^2 beta I^-0.75."""
+    """Eq 10 with the paper's exponents: D/(gamma_dot d^2) = alpha(C)^2 beta(C) I^(1-2a-b) = alpha^2 beta I^-0.75.
+    `closure`: closure.json (the calibrated alpha, beta) or its "paper" block (the paper's)."""
     a, b = closure["alpha"], closure["beta"]
     alpha = a["a0"] + a["a1"] * cohesion
     beta = b["b0"] + b["b1"] * cohesion
@@ -58,13 +61,18 @@ def main(directory):
         ax.errorbar(i, [k["D_einstein"] for k in cases], yerr=[k["D_einstein_err"] for k in cases], fmt="o",
                     color=colour, label=f"C = {c:g}", capsize=2)
         ax.plot(i_line, law(closure, i_line, c), "-", color=colour, lw=1)
+        if "paper" in closure:
+            ax.plot(i_line, law(closure["paper"], i_line, c), "--", color=colour, lw=0.8)
+    if "paper" in closure:
+        ax.plot([], [], "k--", lw=0.8, label="paper (eq 10)")
     bag = closure["bagnold_b"]
     ax.axhline(bag["b"], color="grey", ls=":", label=f'Bagnold b = {bag["b"]:.3g}')
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("inertial number I")
     ax.set_ylabel(r"$D/(\dot\gamma d^2)$")
-    ax.set_title(f"Figure 2: diffusivity ({cell_text}); lines: eq 10", fontsize=9)
+    ax.set_title(f"Figure 2: diffusivity ({cell_text})\nlines: eq 10, this fit (solid), the paper's (dashed)",
+                 fontsize=8)
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(figures / "figure2_diffusivity.png", dpi=150)
@@ -98,6 +106,10 @@ def main(directory):
         p0, p1 = (line["a0"], line["a1"]) if coefficient == "alpha" else (line["b0"], line["b1"])
         c_line = np.linspace(min(c_values), max(c_values), 10)
         inset.plot(c_line, p0 + p1 * c_line, "-", color="C3", lw=1)
+        if "paper" in closure:
+            paper_line = closure["paper"][coefficient]
+            q0, q1 = (paper_line["a0"], paper_line["a1"]) if coefficient == "alpha" else (paper_line["b0"], paper_line["b1"])
+            inset.plot(c_line, q0 + q1 * c_line, "--", color="grey", lw=1)
         inset.set_xlabel("C", fontsize=7)
         inset.set_ylabel(r"$\alpha$" if coefficient == "alpha" else r"$\beta$", fontsize=7)
         inset.tick_params(labelsize=6)

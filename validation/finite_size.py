@@ -86,11 +86,16 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out-json", default=os.path.join(ROOT, "data/studies/finite_size_fits.json"))
     parser.add_argument("--figures", default=os.path.join(ROOT, "docs/figures"))
+    parser.add_argument("--out-law", default=os.path.join(ROOT, "data/cell_size_law.json"),
+                        help="the cell-size law a closure carries (granmix calibrate --cell-size-law FILE)")
     args = parser.parse_args()
     data = cases()
     if not data:
         sys.exit("finite_size.py: no archived cases (validation/archive_cases.py finite-size validation/runs/fs)")
-    groups = sorted({(i, c) for i, c, _, _ in data})
+    # A series needs at least two cell sizes to say anything about L (the paper-scale sweep's cases
+    # at other (I, C) are archived beside them with one size each).
+    groups = sorted(g for g in {(i, c) for i, c, _, _ in data}
+                    if len({L for i, c, L, _ in data if (i, c) == g}) >= 2)
     fits = {}
     os.makedirs(args.figures, exist_ok=True)
     fig, axes = plt.subplots(2, 3, figsize=(14, 8))
@@ -171,6 +176,19 @@ def main():
     with open(tmp, "w") as f:
         json.dump(fits, f, indent=1)
     os.replace(tmp, args.out_json)
+    # The cell-size law: p of D_E ∝ L^p per (I, C) series with at least 3 sizes, sorted by C (one I).
+    series = [v for v in fits.values() if "power_L" in v["D_E/(γ̇d²)"]]
+    levels = sorted(({"C": v["C"], "I": v["I"], "p": v["D_E/(γ̇d²)"]["power_L"]["p"],
+                      "p_err": v["D_E/(γ̇d²)"]["power_L"]["p_err"]} for v in series), key=lambda e: e["C"])
+    law = {"cell_size_law": {
+        "form": "D(N) = D(N_cal) (N/N_cal)^p(C), N grains across a square cell; p linear in C between levels",
+        "exponents": levels,
+        "grains": [min(min(v["L"]) for v in series), max(max(v["L"]) for v in series)],
+        "source": "validation/finite_size.py, power-law fits of D_einstein (docs/finite-size.md)"}}
+    tmp = args.out_law + ".tmp"
+    with open(tmp, "w") as f:
+        json.dump(law, f, indent=1)
+    os.replace(tmp, args.out_law)
     print(f"\nfits in {os.path.relpath(args.out_json, ROOT)}; figures finite_size_quantities.png, finite_size_vacf.png")
 
 

@@ -18,6 +18,7 @@ done
 "$granmix" calibrate --inertial-numbers 0.02,0.05,0.1,0.2,0.5 --cohesion-numbers 0,2,5,10 \
   --grains 40x40 --strain 20 --jobs 2 --out "$sweep"
 
+# It carries the cell-size law of the finite-size study (data/cell_size_law.json, validation/finite_size.py).
 # The shipped closure leaves out cases whose shear is not homogeneous (summary.json
 # rheology.homogeneous false: local shear rates outside [0.5, 2] γ̇ across the cell), outside the
 # homogeneous flow the law describes (the paper reports bands above C = 10). In the 2026-12-17 sweep
@@ -34,7 +35,7 @@ for case in "$sweep"/cases/*; do
 done
 cp "$sweep/sweep.json" "$homogeneous/"
 # exit 1 = fitted, with the left-out case reported missing
-"$granmix" calibrate --fit-only "$homogeneous" || [[ $? -eq 1 ]]
+"$granmix" calibrate --fit-only "$homogeneous" --cell-size-law data/cell_size_law.json || [[ $? -eq 1 ]]
 mkdir -p data/closure_reference_figures
 cp "$homogeneous/closure.json" data/closure_reference.json
 cp "$homogeneous"/figures/*.png data/closure_reference_figures/

@@ -91,7 +91,8 @@ def _parse_grid(grid):
 
 
 def _cell_size_of_run(directory):
-    """(L_x, L_y) [d] of a `granmix shear` run: summary.json inputs.box, with the CLI's --like messages."""
+    """(L_x, L_y [d], grains_y) of a `granmix shear` run: summary.json inputs.box and inputs.parameters,
+    with the CLI's --like messages."""
     path = os.path.join(os.fspath(directory), "summary.json")
     if not os.path.isfile(path):
         raise ValueError(f"--like = '{os.fspath(directory)}' is invalid: {path} does not exist")
@@ -101,17 +102,17 @@ def _cell_size_of_run(directory):
     except ValueError as e:
         raise ValueError(f"--like: {path} is not valid JSON ({e})") from None
 
-    def read(key):
+    def read(block, key):
         node = summary
-        for part in ("inputs", "box", key):
+        for part in ("inputs", block, key):
             if not isinstance(node, dict) or part not in node:
-                raise ValueError(f"--like: {path} has no key inputs.box.{key}")
+                raise ValueError(f"--like: {path} has no key inputs.{block}.{key}")
             node = node[part]
         if isinstance(node, bool) or not isinstance(node, (int, float)) or not node > 0:
-            raise ValueError(f"--like: {path} inputs.box.{key} is not a positive number")
+            raise ValueError(f"--like: {path} inputs.{block}.{key} is not a positive number")
         return float(node)
 
-    return read("Lx"), read("Ly")
+    return read("box", "Lx"), read("box", "Ly"), read("parameters", "grains_y")
 
 
 def _petsc_option_list(options):
@@ -138,7 +139,8 @@ def mix(closure=None, *, closure_law=None, bagnold=None, diffusivity=None, diffu
         I=0.1, C=0.0, strain=20.0, grid=(1, 256), height=None, width=None, like=None,
         integrator="petsc", scheme="mc", boundary="lees-edwards", rtol=1e-6, atol=1e-9,
         fixed_step=0.0, record_every=0.5, fields_at=(), anisotropy=1.0, petsc_options=None,
-        progress=None, packing_fraction=None, velocity_x=None, initial="half", bands=(), band_width=0.0):
+        progress=None, packing_fraction=None, velocity_x=None, initial="half", bands=(), band_width=0.0,
+        cell_grains=None):
     """Runs the continuum mixing model of `granmix mix` and returns a granmix.MixResult.
 
     d(phi c)/dt + div(phi c u) = div(phi D grad c) with u = (I (y - L_y/2), 0) and phi = 1 unless
@@ -156,7 +158,10 @@ def mix(closure=None, *, closure_law=None, bagnold=None, diffusivity=None, diffu
       strain               final strain (end time strain / I [t_i])
       grid                 (nx, ny) or "NXxNY"; nx = 1 is the x-averaged 1D problem in y
       height, width        L_y, L_x [d] (default granmix.dem_40x40_cell_side = 39.897, the 40x40 DEM cell)
-      like                 a `granmix shear` run directory: L_x, L_y from its summary.json
+      like                 a `granmix shear` run directory: L_x, L_y from its summary.json (and
+                           cell_grains, unless given)
+      cell_grains          with a calibrated closure that carries a cell-size law: carry D to a square
+                           cell of this many grains across, D = D_cal (N/N_cal)^p(C) (docs/finite-size.md)
       integrator           'petsc' (PETSc TS, ARKIMEX unless petsc_options say otherwise) | 'cvode' | 'arkode'
       scheme               advection/remap reconstruction 'upwind' | 'minmod' | 'vanleer' | 'mc'
       boundary             y boundary 'lees-edwards' | 'walls'
@@ -184,11 +189,14 @@ def mix(closure=None, *, closure_law=None, bagnold=None, diffusivity=None, diffu
     the petsc integrator decomposes the grid over the K ranks and every rank gets the whole result.
     """
     nx, ny = _parse_grid(grid)
+    cell_grains_given = cell_grains is not None
     if like is not None and (height is not None or width is not None):
         raise ValueError("--like and --height/--width: give one or the other")
     cell_width = cell_height = _granmix.dem_40x40_cell_side
     if like is not None:
-        cell_width, cell_height = _cell_size_of_run(like)
+        cell_width, cell_height, run_grains = _cell_size_of_run(like)
+        if cell_grains is None:
+            cell_grains = run_grains  # the cell the prediction is compared with, as the CLI
     if height is not None:
         cell_height = float(height)
     if width is not None:
@@ -208,7 +216,8 @@ def mix(closure=None, *, closure_law=None, bagnold=None, diffusivity=None, diffu
         fixed_step=float(fixed_step), petsc_options=options, progress=progress, warning_stacklevel=2,
         packing_fraction=None if packing_fraction is None else np.asarray(packing_fraction, dtype=float),
         velocity_x=None if velocity_x is None else np.asarray(velocity_x, dtype=float), initial=initial,
-        bands=[float(b) for b in bands], band_width=float(band_width))
+        bands=[float(b) for b in bands], band_width=float(band_width),
+        cell_grains=None if cell_grains is None else float(cell_grains), cell_grains_given=cell_grains_given)
 
     inputs = {
         "law": raw["law"],

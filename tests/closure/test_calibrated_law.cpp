@@ -271,5 +271,61 @@ TEST_F(ClosureFile, CaseSummaryWithoutDiffusionIsIncomplete) {
   }
 }
 
+// The cell-size law (cell_size_law.hpp): p(C) linear between the measured levels and constant beyond,
+// the factor (N/N_cal)^p with its error from σ_p, and a closure that carries it round-trips through
+// closure.json and scales D by exactly that factor.
+TEST_F(ClosureFile, CellSizeLawCarriesDToAnotherCell) {
+  CellSizeLaw size_law;
+  size_law.exponents = {{0.0, 0.1, 0.43, 0.02}, {5.0, 0.1, 0.31, 0.03}};
+  size_law.grains_min = 20;
+  size_law.grains_max = 140;
+  size_law.source = "test";
+  ASSERT_NO_THROW(size_law.validate());
+  EXPECT_DOUBLE_EQ(size_law.exponent_at(2.5), 0.5 * (0.43 + 0.31));
+  EXPECT_DOUBLE_EQ(size_law.exponent_at(10.0), 0.31);  // held beyond the last level
+  EXPECT_DOUBLE_EQ(size_law.exponent_err_at(-1.0), 0.02);
+  EXPECT_NEAR(size_law.factor(0.0, 2.5), std::pow(2.5, 0.43), 1e-15);
+  EXPECT_NEAR(size_law.factor_err(0.0, 2.5), std::pow(2.5, 0.43) * std::log(2.5) * 0.02, 1e-15);
+  EXPECT_DOUBLE_EQ(size_law.factor(3.0, 1.0), 1.0);  // the calibration cell itself
+  EXPECT_TRUE(size_law.covers(5.0, 140));
+  EXPECT_FALSE(size_law.covers(5.1, 100));
+  EXPECT_FALSE(size_law.covers(0.0, 200));
+  auto unsorted = size_law;
+  std::swap(unsorted.exponents[0], unsorted.exponents[1]);
+  EXPECT_THROW(unsorted.validate(), std::invalid_argument);
+
+  std::mt19937_64 rng(5);
+  CalibrationOptions options;
+  options.bootstrap_resamples = 0;
+  auto cal = calibrate(testing::synthetic_sweep(testing::TrueLaw{}, testing::SweepDesign{}, rng), options);
+  cal.cell_size_law = size_law;
+  const auto path = write("sized.json", closure_json_text(cal));
+  auto law = load_closure(path, ClosureLawChoice::calibrated_paper_exponents);
+  auto* calibrated = dynamic_cast<CalibratedDiffusivity*>(law.get());
+  ASSERT_NE(calibrated, nullptr);
+  ASSERT_TRUE(calibrated->parameters().cell_size_law.has_value());
+  EXPECT_DOUBLE_EQ(calibrated->parameters().cell_size_law->exponent_at(5.0), 0.31);
+  const auto state = dem_state(0.1, 2.0);
+  const double in_calibration_cell = law->diffusivity(state);
+  law.release();
+  const CellSizeScaledDiffusivity scaled(std::unique_ptr<CalibratedDiffusivity>(calibrated), 100.0);
+  // The synthetic sweep's cell is 40x40: N/N_cal = 2.5, p(C = 2) = 0.43 + 0.4 (0.31 − 0.43).
+  EXPECT_NEAR(scaled.diffusivity(state), in_calibration_cell * std::pow(2.5, 0.43 - 0.4 * 0.12),
+              round_off * in_calibration_cell);
+
+  // A closure without the law cannot be carried, and says how to give it one.
+  cal.cell_size_law.reset();
+  auto plain =
+      load_closure(write("plain.json", closure_json_text(cal)), ClosureLawChoice::calibrated_paper_exponents);
+  auto* plain_calibrated = dynamic_cast<CalibratedDiffusivity*>(plain.get());
+  plain.release();
+  try {
+    CellSizeScaledDiffusivity(std::unique_ptr<CalibratedDiffusivity>(plain_calibrated), 100.0);
+    ADD_FAILURE() << "a closure without cell_size_law was carried to another cell";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("--cell-size-law"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace granmix::closure

@@ -1,6 +1,7 @@
 """granmix.mix: Fickian growth sigma^2 = 2 D t for a constant D, D profiles, and the closure warnings of
 `granmix mix`."""
 
+import json
 import warnings
 
 import numpy as np
@@ -126,3 +127,21 @@ def test_closure_runs_use_the_closure_and_warn_like_the_cli(run_cli, reference_c
     assert [str(w.message) for w in record] == expected
     assert result.warnings == expected
     assert record[0].filename == __file__  # the warning points at the caller of granmix.mix
+
+
+def test_cell_grains_carries_d_by_the_closures_size_law(reference_closure):
+    """D in a cell of N grains across = D in the calibration cell x (N/N_cal)^p(C), with p from the
+    closure's cell_size_law (read here with json); a law that is not a calibrated closure is refused."""
+    with open(reference_closure) as f:
+        doc = json.load(f)
+    size_law = doc["cell_size_law"]["exponents"]
+    assert size_law[0]["C"] == 0.0
+    calibration_grains = doc["calibration_cell"]["grains_y"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", granmix.ClosureRangeWarning)
+        plain = granmix.mix(reference_closure, I=0.1, C=0.0, strain=1.0, grid=(1, 32))
+        carried = granmix.mix(reference_closure, I=0.1, C=0.0, strain=1.0, grid=(1, 32), cell_grains=100)
+    assert carried.diffusivity == pytest.approx(
+        plain.diffusivity * (100 / calibration_grains) ** size_law[0]["p"], rel=1e-12)
+    with pytest.raises(ValueError, match="cell_grains applies to a calibrated closure"):
+        granmix.mix(diffusivity=0.01, cell_grains=100, strain=1.0, grid=(1, 32))
