@@ -16,6 +16,7 @@
 #include "common/output_dir.hpp"
 #include "common/version.hpp"
 #include "compare/mixing_comparison.hpp"
+#include "continuum/time_integrator.hpp"
 
 namespace granmix::apps {
 
@@ -163,7 +164,9 @@ void add_predict_options(CLI::App* app, PredictOptions& o) {
   app->add_option("--seed", o.seed, "DEM packing seed")->capture_default_str();
   app->add_option("--threads", o.threads, "DEM OpenMP threads")->capture_default_str();
   app->add_option("--grid", o.grid, "continuum grid NXxNY")->capture_default_str();
-  app->add_option("--integrator", o.integrator, "continuum integrator: petsc | cvode | arkode")
+  app->add_option("--integrator", o.integrator,
+                  "continuum integrator: " + common::enum_valid_values<continuum::IntegratorKind>(
+                                                 continuum::integrator_kind_names, " | "))
       ->capture_default_str();
   app->add_option("--closure-law", o.closure_law,
                   "which law of the closure file: " + closure::closure_law_choice_help())

@@ -478,7 +478,10 @@ Subcommand add_mix_command(CLI::App& parent) {
   app->add_option("--strain", options->strain, "final strain gamma_dot t")->capture_default_str();
   app->add_option("--grid", options->grid, "cells NXxNY (1xNY: the x-averaged 1D problem)")
       ->capture_default_str();
-  app->add_option("--integrator", options->integrator, "petsc | cvode | arkode")->capture_default_str();
+  app->add_option(
+         "--integrator", options->integrator,
+         common::enum_valid_values<continuum::IntegratorKind>(continuum::integrator_kind_names, " | "))
+      ->capture_default_str();
   app->add_option("--height", options->height,
                   "L_y [d] (default 39.897 = 40 sqrt(0.7959/0.80), the 40x40-grain DEM cell)");
   app->add_option("--width", options->width, "L_x [d] (default 39.897, as --height)");
@@ -489,9 +492,13 @@ Subcommand add_mix_command(CLI::App& parent) {
                   "take L_x, L_y from a granmix shear run directory (summary.json inputs.box)");
   app->add_option("--out", options->out, "output directory")->required();
   app->add_option("--scheme", options->scheme,
-                  "advection/remap reconstruction: upwind | minmod | vanleer | mc")
+                  "advection/remap reconstruction: " + common::enum_valid_values<continuum::Reconstruction>(
+                                                           continuum::reconstruction_names, " | "))
       ->capture_default_str();
-  app->add_option("--boundary", options->boundary, "y boundary: lees-edwards | walls")->capture_default_str();
+  app->add_option(
+         "--boundary", options->boundary,
+         "y boundary: " + common::enum_valid_values<continuum::YBoundary>(continuum::y_boundary_names, " | "))
+      ->capture_default_str();
   app->add_option("--rtol", options->rtol, "relative tolerance of the time integrator")
       ->capture_default_str();
   app->add_option("--atol", options->atol, "absolute tolerance of the time integrator")

@@ -35,22 +35,11 @@ double overlap(double a, double b, double lo, double hi) {
 }  // namespace
 
 InitialCondition parse_initial_condition(const std::string& name) {
-  if (name == "half") return InitialCondition::half;
-  if (name == "stripes") return InitialCondition::stripes;
-  if (name == "band") return InitialCondition::band;
-  throw std::invalid_argument("--initial = '" + name + "' is invalid; valid values: half, stripes, band");
+  return common::parse_enum<InitialCondition>(initial_condition_names, "--initial", name);
 }
 
 std::string to_string(InitialCondition condition) {
-  switch (condition) {
-    case InitialCondition::half:
-      return "half";
-    case InitialCondition::stripes:
-      return "stripes";
-    case InitialCondition::band:
-      return "band";
-  }
-  return "?";
+  return common::enum_name<InitialCondition>(initial_condition_names, condition);
 }
 
 double MixRunParameters::resolved_band_width() const {

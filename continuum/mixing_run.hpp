@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "closure/diffusivity_law.hpp"
+#include "common/enum_names.hpp"
 #include "continuum/time_integrator.hpp"
 #include "continuum/transport_problem.hpp"
 
@@ -29,6 +30,10 @@ inline constexpr double dem_40x40_cell_side = 39.897;
 //  band:    one such band (a thin one approximates the propagator of a grain starting at y_b).
 // Band cells hold the exact overlap fraction of the band (periodic across y = 0 with Lees–Edwards).
 enum class InitialCondition { half, stripes, band };
+inline constexpr common::EnumName<InitialCondition> initial_condition_names[] = {
+    {InitialCondition::half, "half"},
+    {InitialCondition::stripes, "stripes"},
+    {InitialCondition::band, "band"}};
 InitialCondition parse_initial_condition(const std::string& name);  // "half", "stripes", "band"
 std::string to_string(InitialCondition condition);
 

@@ -1,33 +1,26 @@
 #include "continuum/time_integrator.hpp"
 
-#include "common/number_format.hpp"
-
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
+#include "common/number_format.hpp"
 #include "continuum/detail/integrator_backends.hpp"
 
 namespace granmix::continuum {
 
 namespace {
-std::string number(double value) { return common::format_number(value, 17); }
+std::string number(double value) {
+  return common::format_number(value, 17);
+}
 }  // namespace
 
 IntegratorKind parse_integrator_kind(const std::string& name) {
-  if (name == "petsc") return IntegratorKind::petsc;
-  if (name == "cvode") return IntegratorKind::cvode;
-  if (name == "arkode") return IntegratorKind::arkode;
-  throw std::invalid_argument("integrator = '" + name + "' is invalid; valid values: petsc, cvode, arkode");
+  return common::parse_enum<IntegratorKind>(integrator_kind_names, "integrator", name);
 }
 
 std::string to_string(IntegratorKind kind) {
-  switch (kind) {
-    case IntegratorKind::petsc: return "petsc";
-    case IntegratorKind::cvode: return "cvode";
-    case IntegratorKind::arkode: return "arkode";
-  }
-  return "?";
+  return common::enum_name<IntegratorKind>(integrator_kind_names, kind);
 }
 
 void IntegratorSettings::validate() const {
@@ -43,7 +36,8 @@ void IntegratorSettings::validate() const {
   if (!(initial_step >= 0.0) || !std::isfinite(initial_step))
     throw std::invalid_argument("initial_step = " + number(initial_step) + " is invalid; valid range: >= 0");
   if (max_steps < 1)
-    throw std::invalid_argument("max_steps = " + std::to_string(max_steps) + " is invalid; valid range: >= 1");
+    throw std::invalid_argument("max_steps = " + std::to_string(max_steps) +
+                                " is invalid; valid range: >= 1");
 }
 
 std::unique_ptr<TimeIntegrator> make_time_integrator(const TransportProblem& problem,
@@ -60,7 +54,8 @@ std::unique_ptr<TimeIntegrator> make_time_integrator(const TransportProblem& pro
   int ranks = 1;
   MPI_Comm_size(communicator, &ranks);
   if (ranks != 1)
-    throw std::invalid_argument("integrator = " + to_string(settings.kind) + " with " + std::to_string(ranks) +
+    throw std::invalid_argument("integrator = " + to_string(settings.kind) + " with " +
+                                std::to_string(ranks) +
                                 " MPI ranks is invalid; valid: 1 rank (use petsc for MPI runs)");
   return detail::make_sundials_integrator(problem, settings, initial_field);
 }

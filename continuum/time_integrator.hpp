@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "common/enum_names.hpp"
 #include "continuum/transport_problem.hpp"
 
 namespace granmix::continuum {
@@ -19,6 +20,8 @@ namespace granmix::continuum {
 //  cvode:  SUNDIALS CVODE, BDF, everything implicit, Newton–GMRES with an exact-LU preconditioner.
 //  arkode: SUNDIALS ARKODE ARKStep ImEx (advection explicit, diffusion implicit), same linear solver.
 enum class IntegratorKind { petsc, cvode, arkode };
+inline constexpr common::EnumName<IntegratorKind> integrator_kind_names[] = {
+    {IntegratorKind::petsc, "petsc"}, {IntegratorKind::cvode, "cvode"}, {IntegratorKind::arkode, "arkode"}};
 IntegratorKind parse_integrator_kind(const std::string& name);
 std::string to_string(IntegratorKind kind);
 
@@ -42,9 +45,9 @@ struct IntegratorSettings {
 };
 
 struct IntegratorStatistics {
-  long steps = 0;             // accepted steps
-  long rejected_steps = 0;    // steps rejected by error control or nonlinear-solver failure
-  long rhs_evaluations = 0;   // TransportOperator evaluations (any term group; includes Jacobian-vector DQ)
+  long steps = 0;            // accepted steps
+  long rejected_steps = 0;   // steps rejected by error control or nonlinear-solver failure
+  long rhs_evaluations = 0;  // TransportOperator evaluations (any term group; includes Jacobian-vector DQ)
   long jacobian_evaluations = 0;
   long nonlinear_iterations = 0;
   long linear_iterations = 0;

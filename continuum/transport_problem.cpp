@@ -1,21 +1,24 @@
 #include "continuum/transport_problem.hpp"
 
-#include "common/number_format.hpp"
-
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
+#include "common/number_format.hpp"
+
 namespace granmix::continuum {
 
 namespace {
-std::string number(double value) { return common::format_number(value, 17); }
+std::string number(double value) {
+  return common::format_number(value, 17);
+}
 // Fewer cells than this along y cannot hold the two-face diffusion stencil on each MPI rank.
 constexpr int min_cells_y = 2;
 }  // namespace
 
 void CellGrid::validate() const {
-  if (nx < 1) throw std::invalid_argument("grid nx = " + std::to_string(nx) + " is invalid; valid range: >= 1");
+  if (nx < 1)
+    throw std::invalid_argument("grid nx = " + std::to_string(nx) + " is invalid; valid range: >= 1");
   if (ny < min_cells_y)
     throw std::invalid_argument("grid ny = " + std::to_string(ny) + " is invalid; valid range: >= 2");
   if (!(width > 0.0) || !std::isfinite(width))
@@ -25,31 +28,19 @@ void CellGrid::validate() const {
 }
 
 Reconstruction parse_reconstruction(const std::string& name) {
-  if (name == "upwind") return Reconstruction::upwind;
-  if (name == "minmod") return Reconstruction::minmod;
-  if (name == "vanleer") return Reconstruction::van_leer;
-  if (name == "mc") return Reconstruction::monotonized_central;
-  throw std::invalid_argument("scheme = '" + name + "' is invalid; valid values: upwind, minmod, vanleer, mc");
+  return common::parse_enum<Reconstruction>(reconstruction_names, "scheme", name);
 }
 
 std::string to_string(Reconstruction scheme) {
-  switch (scheme) {
-    case Reconstruction::upwind: return "upwind";
-    case Reconstruction::minmod: return "minmod";
-    case Reconstruction::van_leer: return "vanleer";
-    case Reconstruction::monotonized_central: return "mc";
-  }
-  return "?";
+  return common::enum_name<Reconstruction>(reconstruction_names, scheme);
 }
 
 YBoundary parse_y_boundary(const std::string& name) {
-  if (name == "lees-edwards") return YBoundary::lees_edwards;
-  if (name == "walls") return YBoundary::walls;
-  throw std::invalid_argument("boundary = '" + name + "' is invalid; valid values: lees-edwards, walls");
+  return common::parse_enum<YBoundary>(y_boundary_names, "boundary", name);
 }
 
 std::string to_string(YBoundary boundary) {
-  return boundary == YBoundary::lees_edwards ? "lees-edwards" : "walls";
+  return common::enum_name<YBoundary>(y_boundary_names, boundary);
 }
 
 TransportProblem TransportProblem::uniform(const CellGrid& grid, double shear_rate, double diffusivity) {
@@ -80,7 +71,8 @@ void TransportProblem::validate() const {
                                   " values; valid: one per row, ny = " + std::to_string(grid.ny));
     for (double value : profile)
       if (!(value > 0.0) || !std::isfinite(value))
-        throw std::invalid_argument(std::string(key) + " value " + number(value) + " is invalid; valid range: > 0");
+        throw std::invalid_argument(std::string(key) + " value " + number(value) +
+                                    " is invalid; valid range: > 0");
   };
   check_profile(diffusivity_yy, "diffusivity_yy");
   check_profile(diffusivity_xx, "diffusivity_xx");

@@ -12,16 +12,18 @@
 #include <string>
 #include <vector>
 
+#include "common/enum_names.hpp"
+
 namespace granmix::continuum {
 
 // Cell-centred structured grid. Cell (i, j) spans [i dx, (i+1) dx) × [j dy, (j+1) dy); fields are stored
 // row-major, index j * nx + i (rows of constant y are contiguous, which is what the y-decomposition
 // over MPI ranks splits).
 struct CellGrid {
-  int nx = 1;            // cells along x (1: the 1D problem in y)
-  int ny = 64;           // cells along y
-  double width = 1.0;    // L_x [d]
-  double height = 1.0;   // L_y [d]
+  int nx = 1;           // cells along x (1: the 1D problem in y)
+  int ny = 64;          // cells along y
+  double width = 1.0;   // L_x [d]
+  double height = 1.0;  // L_y [d]
 
   double dx() const { return width / nx; }
   double dy() const { return height / ny; }
@@ -35,7 +37,12 @@ struct CellGrid {
 // Reconstruction of face values for advection (along x) and for the Lees–Edwards remap (along x).
 // upwind: piecewise constant (first order); the others: MUSCL piecewise-linear with a TVD limiter.
 enum class Reconstruction { upwind, minmod, van_leer, monotonized_central };
-Reconstruction parse_reconstruction(const std::string& name);  // "upwind", "minmod", "vanleer", "mc"
+inline constexpr common::EnumName<Reconstruction> reconstruction_names[] = {
+    {Reconstruction::upwind, "upwind"},
+    {Reconstruction::minmod, "minmod"},
+    {Reconstruction::van_leer, "vanleer"},
+    {Reconstruction::monotonized_central, "mc"}};
+Reconstruction parse_reconstruction(const std::string& name);
 std::string to_string(Reconstruction scheme);
 
 // Boundaries in y (x is always periodic).
@@ -43,7 +50,9 @@ std::string to_string(Reconstruction scheme);
 //                cell of the paper; with γ̇ = 0 it is plain periodic.
 //  walls:        no-flux walls at y = 0 and y = L_y.
 enum class YBoundary { lees_edwards, walls };
-YBoundary parse_y_boundary(const std::string& name);  // "lees-edwards", "walls"
+inline constexpr common::EnumName<YBoundary> y_boundary_names[] = {{YBoundary::lees_edwards, "lees-edwards"},
+                                                                   {YBoundary::walls, "walls"}};
+YBoundary parse_y_boundary(const std::string& name);
 std::string to_string(YBoundary boundary);
 
 // A source term s(x, y, t) [1/t_i] added to the right-hand side dc/dt as it is (a source S of the

@@ -13,16 +13,20 @@
 #include <cmath>
 #include <numbers>
 
+#include "common/enum_names.hpp"
+
 namespace granmix::dem {
 
 enum class FrictionCap { elastic, total };
+inline constexpr common::EnumName<FrictionCap> friction_cap_names[] = {{FrictionCap::elastic, "elastic"},
+                                                                       {FrictionCap::total, "total"}};
 
 struct LinearSpringDashpot {
-  double normal_stiffness = 1e4;  // k_n/(Pd)
+  double normal_stiffness = 1e4;      // k_n/(Pd)
   double tangential_stiffness = 5e3;  // k_t/(Pd)
-  double damping_ratio = 0.0;     // ζ, from restitution_to_damping_ratio
-  double friction = 0.5;          // μ
-  double adhesion = 0.0;          // f0/(Pd²) = C
+  double damping_ratio = 0.0;         // ζ, from restitution_to_damping_ratio
+  double friction = 0.5;              // μ
+  double adhesion = 0.0;              // f0/(Pd²) = C
   FrictionCap friction_cap = FrictionCap::elastic;
 };
 
@@ -76,7 +80,8 @@ inline ContactForce contact_force(const LinearSpringDashpot& law, const ContactK
 }
 
 // Elastic energy stored in one contact [Pd³]: normal and tangential springs.
-inline double contact_elastic_energy(const LinearSpringDashpot& law, double overlap, double tangential_stretch) {
+inline double contact_elastic_energy(const LinearSpringDashpot& law, double overlap,
+                                     double tangential_stretch) {
   return 0.5 * law.normal_stiffness * overlap * overlap +
          0.5 * law.tangential_stiffness * tangential_stretch * tangential_stretch;
 }

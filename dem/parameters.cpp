@@ -55,7 +55,8 @@ void ShearCellParameters::validate() const {
   }
   require(normal_stiffness >= 1e2 && normal_stiffness <= 1e8, "normal_stiffness", normal_stiffness,
           "[1e2, 1e8] (k_n/(Pd))");
-  require(stiffness_ratio > 0.0 && stiffness_ratio <= 1.0, "stiffness_ratio", stiffness_ratio, "(0, 1] (k_t/k_n)");
+  require(stiffness_ratio > 0.0 && stiffness_ratio <= 1.0, "stiffness_ratio", stiffness_ratio,
+          "(0, 1] (k_t/k_n)");
   require(restitution > 0.0 && restitution <= 1.0, "restitution", restitution, "(0, 1]");
   require(friction >= 0.0 && friction <= 10.0, "friction", friction, "[0, 10]");
   require(steps_per_contact_time >= 5.0 && steps_per_contact_time <= 1000.0, "steps_per_contact_time",
@@ -65,12 +66,15 @@ void ShearCellParameters::validate() const {
   require(barostat_time > 0.0 && std::isfinite(barostat_time), "barostat_time", barostat_time, "> 0 t_i");
   require(initial_packing_fraction >= 0.05 && initial_packing_fraction <= 0.5, "initial_packing_fraction",
           initial_packing_fraction, "[0.05, 0.5]");
-  require(preparation_time >= 0.0 && std::isfinite(preparation_time), "preparation_time", preparation_time, ">= 0 t_i");
-  require(transient_strain >= 0.0 && std::isfinite(transient_strain), "transient_strain", transient_strain, ">= 0");
+  require(preparation_time >= 0.0 && std::isfinite(preparation_time), "preparation_time", preparation_time,
+          ">= 0 t_i");
+  require(transient_strain >= 0.0 && std::isfinite(transient_strain), "transient_strain", transient_strain,
+          ">= 0");
   require(measure_strain > 0.0 && std::isfinite(measure_strain), "measure_strain", measure_strain, "> 0");
   require(sample_strain > 0.0 && sample_strain <= measure_strain, "sample_strain", sample_strain,
           "(0, measure_strain]");
-  require(checkpoint_strain > 0.0 && std::isfinite(checkpoint_strain), "checkpoint_strain", checkpoint_strain, "> 0, finite");
+  require(checkpoint_strain > 0.0 && std::isfinite(checkpoint_strain), "checkpoint_strain", checkpoint_strain,
+          "> 0, finite");
   require(threads >= 1 && threads <= 256, "threads", threads, "[1, 256]");
   // The explicit (Euler) update of L_y relaxes σ_yy − P at the rate K/(P τ_p), K the cell's
   // compression modulus, and is stable for dt·K/(P τ_p) < 2. An affine compression of a 2D packing
@@ -82,7 +86,7 @@ void ShearCellParameters::validate() const {
 
 DerivedQuantities derive(const ShearCellParameters& params) {
   DerivedQuantities d{};
-  d.shear_rate = params.inertial_number;  // t_i = 1
+  d.shear_rate = params.inertial_number;      // t_i = 1
   d.adhesion_force = params.cohesion_number;  // P = d = 1
   d.damping_ratio = restitution_to_damping_ratio(params.restitution);
   const double small_mass = disc_mass(0.5 * params.diameter_min);
@@ -109,12 +113,12 @@ LinearSpringDashpot make_contact_law(const ShearCellParameters& params) {
   return law;
 }
 
-const char* to_string(FrictionCap cap) { return cap == FrictionCap::elastic ? "elastic" : "total"; }
+const char* to_string(FrictionCap cap) {
+  return common::enum_name<FrictionCap>(friction_cap_names, cap);
+}
 
 FrictionCap friction_cap_from_string(const std::string& name) {
-  if (name == "elastic") return FrictionCap::elastic;
-  if (name == "total") return FrictionCap::total;
-  throw std::invalid_argument("friction_cap = " + name + " is not known; valid: elastic, total");
+  return common::parse_enum<FrictionCap>(friction_cap_names, "friction_cap", name);
 }
 
 }  // namespace granmix::dem
