@@ -14,6 +14,7 @@
 #include "common/mixing.hpp"
 #include "common/number_format.hpp"
 #include "common/output_dir.hpp"
+#include "common/xdmf.hpp"
 
 namespace granmix::continuum {
 
@@ -355,26 +356,20 @@ void write_fields(const std::filesystem::path& directory, const MixRunParameters
     }
   });
   // XDMF: a temporal collection of 2D co-rectilinear meshes with cell-centred c (ParaView reads it).
-  std::ostringstream xmf;
-  xmf << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
-      << "  <Grid Name=\"concentration\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  std::vector<common::XdmfGrid> grids;
   for (std::size_t k = 0; k < result.snapshots.size(); ++k) {
-    xmf << "   <Grid Name=\"c_" << k << "\" GridType=\"Uniform\">\n"
-        << "    <Time Value=\"" << number(result.snapshots[k].strain) << "\"/>\n"
-        << "    <Topology TopologyType=\"2DCoRectMesh\" Dimensions=\"" << grid.ny + 1 << " " << grid.nx + 1
-        << "\"/>\n"
-        << "    <Geometry GeometryType=\"ORIGIN_DXDY\">\n"
-        << "     <DataItem Dimensions=\"2\" Format=\"XML\">0 0</DataItem>\n"
-        << "     <DataItem Dimensions=\"2\" Format=\"XML\">" << number(grid.dy()) << " " << number(grid.dx())
-        << "</DataItem>\n    </Geometry>\n"
-        << "    <Attribute Name=\"c\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
-        << "     <DataItem Dimensions=\"" << grid.ny << " " << grid.nx
-        << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">fields.h5:/fields/c_" << k
-        << "</DataItem>\n"
-        << "    </Attribute>\n   </Grid>\n";
+    common::XdmfGrid g;
+    g.name = "c_";
+    g.name += std::to_string(k);
+    g.time = result.snapshots[k].strain;
+    g.nx = static_cast<std::size_t>(grid.nx);
+    g.ny = static_cast<std::size_t>(grid.ny);
+    g.dx = grid.dx();
+    g.dy = grid.dy();
+    g.attributes = {{"c", "Scalar", "Cell", {{g.ny, g.nx}, "fields.h5:/fields/" + g.name}}};
+    grids.push_back(std::move(g));
   }
-  xmf << "  </Grid>\n </Domain>\n</Xdmf>\n";
-  common::write_text_atomically(directory / "fields.xmf", xmf.str());
+  common::write_xdmf(directory / "fields.xmf", grids, true, "concentration");
 }
 
 std::vector<std::string> closure_warnings(const closure::DiffusivityLaw& law, const MixRunParameters& p) {

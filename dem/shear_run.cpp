@@ -1,14 +1,16 @@
 #include "dem/shear_run.hpp"
 
+#include <fmt/core.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <fmt/core.h>
 #include <fstream>
 #include <stdexcept>
 
 #include "common/hdf5_file.hpp"
 #include "common/output_dir.hpp"
+#include "common/xdmf.hpp"
 #include "dem/breakdown.hpp"
 
 namespace granmix::dem {
@@ -29,10 +31,14 @@ std::int64_t steps_for(double amount, double per_step) {
 
 const char* to_string(RunPhase phase) {
   switch (phase) {
-    case RunPhase::preparation: return "preparation";
-    case RunPhase::transient: return "transient";
-    case RunPhase::measurement: return "measurement";
-    case RunPhase::finished: return "finished";
+    case RunPhase::preparation:
+      return "preparation";
+    case RunPhase::transient:
+      return "transient";
+    case RunPhase::measurement:
+      return "measurement";
+    case RunPhase::finished:
+      return "finished";
   }
   return "unknown";
 }
@@ -76,19 +82,22 @@ void for_each_column(Series& s, F&& f) {
 }  // namespace
 
 ShearRun::ShearRun(const ShearCellParameters& params) : cell_(params) {
-  sample_every_steps_ = std::max<std::int64_t>(1, steps_for(params.sample_strain, cell_.derived().strain_per_step));
+  sample_every_steps_ =
+      std::max<std::int64_t>(1, steps_for(params.sample_strain, cell_.derived().strain_per_step));
   checkpoint_every_steps_ =
       std::max<std::int64_t>(1, steps_for(params.checkpoint_strain, cell_.derived().strain_per_step));
   phase_start_step_ = 0;
 }
 
-ShearRun::ShearRun(const ShearCellParameters& params, const std::filesystem::path& checkpoint) : ShearRun(params) {
+ShearRun::ShearRun(const ShearCellParameters& params, const std::filesystem::path& checkpoint)
+    : ShearRun(params) {
   resumed_from_ = checkpoint;
   common::Hdf5File file(checkpoint, common::Hdf5File::Mode::read_only);
   const auto saved_dt = file.read_double_attribute("/", "time_step");
   if (saved_dt != cell_.time_step())
-    throw std::runtime_error(fmt::format("checkpoint {} was written with time step {}, these parameters give {}",
-                                         checkpoint.string(), saved_dt, cell_.time_step()));
+    throw std::runtime_error(
+        fmt::format("checkpoint {} was written with time step {}, these parameters give {}",
+                    checkpoint.string(), saved_dt, cell_.time_step()));
   cell_.load(file, "cell");
   phase_ = static_cast<RunPhase>(file.read_int64_attribute("/", "phase"));
   phase_start_step_ = file.read_int64_attribute("/", "phase_start_step");
@@ -105,8 +114,8 @@ ShearRun::ShearRun(const ShearCellParameters& params, const std::filesystem::pat
   const std::size_t rows = series_.time.size();
   for_each_column(series_, [&](const char* name, std::vector<double>& column) {
     if (column.size() != rows)
-      throw std::runtime_error(fmt::format("checkpoint {}: series/{} has {} rows, expected {}", checkpoint.string(),
-                                           name, column.size(), rows));
+      throw std::runtime_error(fmt::format("checkpoint {}: series/{} has {} rows, expected {}",
+                                           checkpoint.string(), name, column.size(), rows));
   });
 }
 
@@ -122,10 +131,14 @@ double ShearRun::phase_end() const {
   const auto& params = cell_.parameters();
   const double per_step = cell_.derived().strain_per_step;
   switch (phase_) {
-    case RunPhase::preparation: return static_cast<double>(phase_start_step_ + steps_for(params.preparation_time, cell_.time_step()));
-    case RunPhase::transient: return static_cast<double>(phase_start_step_ + steps_for(params.transient_strain, per_step));
-    case RunPhase::measurement: return static_cast<double>(phase_start_step_ + steps_for(params.measure_strain, per_step));
-    case RunPhase::finished: break;
+    case RunPhase::preparation:
+      return static_cast<double>(phase_start_step_ + steps_for(params.preparation_time, cell_.time_step()));
+    case RunPhase::transient:
+      return static_cast<double>(phase_start_step_ + steps_for(params.transient_strain, per_step));
+    case RunPhase::measurement:
+      return static_cast<double>(phase_start_step_ + steps_for(params.measure_strain, per_step));
+    case RunPhase::finished:
+      break;
   }
   return static_cast<double>(cell_.steps());
 }
@@ -157,7 +170,8 @@ void ShearRun::take_samples() {
       const auto& box = cell_.box();
       std::vector<double> sum(velocity_profile_bins, 0.0), count(velocity_profile_bins, 0.0);
       for (std::size_t i = 0; i < p.size(); ++i) {
-        const int b = std::min(velocity_profile_bins - 1, static_cast<int>(p.y[i] / box.length_y * velocity_profile_bins));
+        const int b = std::min(velocity_profile_bins - 1,
+                               static_cast<int>(p.y[i] / box.length_y * velocity_profile_bins));
         sum[static_cast<std::size_t>(b)] += p.vx[i];
         count[static_cast<std::size_t>(b)] += 1.0;
       }
@@ -181,8 +195,9 @@ RunProgress ShearRun::progress() const {
   p.total_strain = params.transient_strain + params.measure_strain;
   p.time = cell_.time();
   const double prep_steps = static_cast<double>(steps_for(params.preparation_time, cell_.time_step()));
-  p.preparation_fraction =
-      phase_ == RunPhase::preparation && prep_steps > 0 ? static_cast<double>(cell_.steps()) / prep_steps : 1.0;
+  p.preparation_fraction = phase_ == RunPhase::preparation && prep_steps > 0
+                               ? static_cast<double>(cell_.steps()) / prep_steps
+                               : 1.0;
   return p;
 }
 
@@ -295,11 +310,21 @@ RheologySummary ShearRun::rheology() const {
     asym.push_back(series_.sigma_xy[k] - series_.sigma_yx[k]);
     ly.push_back(series_.length_y[k]);
   }
-  if (friction.empty()) throw std::runtime_error("no measurement samples: the run has not reached measurement");
-  RheologySummary r{common::block_average(friction), common::block_average(phi), common::block_average(z),
-                    common::block_average(syy), common::block_average(asym), common::block_average(ly), {}, 0.0, 0.0, true};
+  if (friction.empty())
+    throw std::runtime_error("no measurement samples: the run has not reached measurement");
+  RheologySummary r{common::block_average(friction),
+                    common::block_average(phi),
+                    common::block_average(z),
+                    common::block_average(syy),
+                    common::block_average(asym),
+                    common::block_average(ly),
+                    {},
+                    0.0,
+                    0.0,
+                    true};
   if (velocity_profile_samples_ > 0) {
-    for (double v : velocity_profile_sum_) r.velocity_profile.push_back(v / static_cast<double>(velocity_profile_samples_));
+    for (double v : velocity_profile_sum_)
+      r.velocity_profile.push_back(v / static_cast<double>(velocity_profile_samples_));
     // Local rates between neighbouring bins, and across the periodic boundary (which adds the jump 1).
     r.local_shear_rate_min = 1e300;
     r.local_shear_rate_max = -1e300;
@@ -310,38 +335,23 @@ RheologySummary ShearRun::rheology() const {
       r.local_shear_rate_min = std::min(r.local_shear_rate_min, rate);
       r.local_shear_rate_max = std::max(r.local_shear_rate_max, rate);
     }
-    r.homogeneous = r.local_shear_rate_min >= homogeneous_shear_rate_min && r.local_shear_rate_max <= homogeneous_shear_rate_max;
+    r.homogeneous = r.local_shear_rate_min >= homogeneous_shear_rate_min &&
+                    r.local_shear_rate_max <= homogeneous_shear_rate_max;
   }
   return r;
 }
 
 void write_grains_xdmf(const std::filesystem::path& xdmf_path, const std::string& h5_name, std::size_t grains,
                        double time) {
-  const std::string xml = fmt::format(R"(<?xml version="1.0" ?>
-<!DOCTYPE Xdmf SYSTEM "Xdmf.dtd" []>
-<Xdmf Version="3.0">
-  <Domain>
-    <Grid Name="grains" GridType="Uniform">
-      <Time Value="{time}"/>
-      <Topology TopologyType="Polyvertex" NumberOfElements="{n}" NodesPerElement="1"/>
-      <Geometry GeometryType="XYZ">
-        <DataItem Dimensions="{n} 3" NumberType="Float" Precision="8" Format="HDF">{h5}:/final/position</DataItem>
-      </Geometry>
-      <Attribute Name="diameter" AttributeType="Scalar" Center="Node">
-        <DataItem Dimensions="{n}" NumberType="Float" Precision="8" Format="HDF">{h5}:/final/diameter</DataItem>
-      </Attribute>
-      <Attribute Name="velocity" AttributeType="Vector" Center="Node">
-        <DataItem Dimensions="{n} 3" NumberType="Float" Precision="8" Format="HDF">{h5}:/final/velocity</DataItem>
-      </Attribute>
-      <Attribute Name="omega" AttributeType="Scalar" Center="Node">
-        <DataItem Dimensions="{n}" NumberType="Float" Precision="8" Format="HDF">{h5}:/final/omega</DataItem>
-      </Attribute>
-    </Grid>
-  </Domain>
-</Xdmf>
-)",
-                                      fmt::arg("time", time), fmt::arg("n", grains), fmt::arg("h5", h5_name));
-  common::write_text_atomically(xdmf_path, xml);
+  auto dataset = [&](const char* name) { return h5_name + ":/final/" + name; };
+  common::XdmfGrid g;
+  g.name = "grains";
+  g.time = time;
+  g.points = {{grains, 3}, dataset("position")};
+  g.attributes = {{"diameter", "Scalar", "Node", {{grains}, dataset("diameter")}},
+                  {"velocity", "Vector", "Node", {{grains, 3}, dataset("velocity")}},
+                  {"omega", "Scalar", "Node", {{grains}, dataset("omega")}}};
+  common::write_xdmf(xdmf_path, {g});
 }
 
 }  // namespace granmix::dem

@@ -144,3 +144,37 @@ def test_string_attributes_are_text(tiny_shear):
             {f"{name}@{key}": value for key, value in obj.attrs.items() if isinstance(value, (str, bytes))}))
     assert strings, "run.h5 has string attributes (units)"
     assert all(isinstance(value, str) for value in strings.values()), [k for k, v in strings.items() if isinstance(v, bytes)]
+
+
+def xdmf_references(directory, name):
+    """(dataset path, its HDF5 shape, the Dimensions the XDMF file states) for every HDF DataItem of
+    DIR/NAME, read with xml.etree and h5py (an independent reader of what ParaView would open)."""
+    import xml.etree.ElementTree as ElementTree
+
+    import h5py
+
+    root = ElementTree.parse(directory / name).getroot()
+    assert root.tag == "Xdmf" and root.get("Version") == "3.0"
+    out = []
+    for item in root.iter("DataItem"):
+        if item.get("Format") != "HDF":
+            continue
+        file_name, dataset = item.text.strip().split(":", 1)
+        with h5py.File(directory / file_name, "r") as f:
+            assert dataset in f, f"{name} names {dataset}, which {file_name} does not hold"
+            out.append((dataset, f[dataset].shape, tuple(int(d) for d in item.get("Dimensions").split())))
+    return out
+
+
+def test_xdmf_sidecars_name_datasets_that_exist_with_their_shapes(run_cli, tiny_shear, tmp_path):
+    grains = xdmf_references(tiny_shear, "run.xmf")
+    assert {d for d, _, _ in grains} == {"/final/position", "/final/diameter", "/final/velocity", "/final/omega"}
+    for dataset, shape, stated in grains:
+        assert shape == stated, dataset
+    out = tmp_path / "mix2d"
+    run_cli("mix", "--diffusivity", 0.1, "-I", 0.1, "--strain", 0.5, "--grid", "3x8", "--fields-at", 0.25,
+            "--out", out, check=True)
+    fields = xdmf_references(out, "fields.xmf")
+    assert [d for d, _, _ in fields] == ["/fields/c_0", "/fields/c_1", "/fields/c_2"]  # strains 0, 0.25, 0.5
+    for dataset, shape, stated in fields:
+        assert shape == stated == (8, 3), dataset
