@@ -19,10 +19,12 @@
 #include "closure/calibrated_law.hpp"
 #include "closure/closure_file.hpp"
 #include "closure/diffusivity_law.hpp"
+#include "closure/rheology.hpp"
 #include "common/output_dir.hpp"
 #include "common/version.hpp"
 #include "continuum/mixing_run.hpp"
 #include "continuum/petsc_session.hpp"
+#include "dem/parameters.hpp"
 
 namespace granmix::apps {
 
@@ -216,8 +218,7 @@ continuum::CellGrid parse_grid(const std::string& text) {
   } catch (const std::exception&) {
     throw std::invalid_argument("--grid = '" + text + "' is invalid; valid: NXxNY, e.g. 1x256 or 128x128");
   }
-  continuum::CellGrid grid;  // L_x = L_y = the 40x40-grain DEM cell unless --height/--width/--like
-  grid.width = grid.height = continuum::dem_40x40_cell_side;
+  continuum::CellGrid grid;  // L_x, L_y: from --like, --height/--width or default_dem_cell
   grid.nx = nx;
   grid.ny = ny;
   return grid;
@@ -345,6 +346,34 @@ nlohmann::json resolved_inputs(const MixOptions& o, const continuum::MixRunParam
   return inputs;
 }
 
+// The DEM cell the prediction is for when no --like/--height/--width gives one: the DEM's own cell of
+// N x N grains (N = --cell-grains, else the DEM default) in steady shear, its height at the packing
+// fraction φ(I, C) of the closure's rheology when it has one, else at the DEM's typical flowing φ.
+struct DefaultCell {
+  dem::SteadyCell size;
+  std::string description;
+};
+
+DefaultCell default_dem_cell(const MixOptions& o, std::optional<double> cell_grains) {
+  dem::ShearCellParameters dem_cell;
+  if (cell_grains) dem_cell.grains_x = dem_cell.grains_y = static_cast<int>(std::lround(*cell_grains));
+  double phi = dem::typical_flowing_packing_fraction;
+  std::string phi_source = "the DEM's typical flowing packing fraction";
+  if (!o.closure_file.empty()) {
+    try {
+      const auto rheology = closure::load_rheology(o.closure_file);
+      phi = rheology.packing_fraction(o.inertial_number, o.cohesion_number);
+      phi_source = "phi(I, C) of the closure's rheology";
+    } catch (const std::invalid_argument&) {
+      // No rheology (or a bad file, which loading the law reports): the typical φ.
+    }
+  }
+  const auto size = dem::steady_cell(dem_cell, phi);
+  return {size,
+          fmt::format("the {}x{}-grain DEM cell at phi = {:.4g} ({}): L_x = {:.5g} d, L_y = {:.5g} d",
+                      dem_cell.grains_x, dem_cell.grains_y, phi, phi_source, size.length_x, size.length_y)};
+}
+
 int run_mix(const MixOptions& o, const std::vector<std::string>& petsc_options) {
   // Everything is validated before PETSc starts or anything is written.
   continuum::MixRunParameters p;
@@ -360,6 +389,13 @@ int run_mix(const MixOptions& o, const std::vector<std::string>& petsc_options) 
   }
   if (o.height) p.grid.height = *o.height;
   if (o.width) p.grid.width = *o.width;
+  std::string cell_description = o.like.empty() ? "--height/--width" : "the --like run's box";
+  if (o.like.empty() && (!o.height || !o.width)) {
+    const auto cell = default_dem_cell(o, cell_grains);
+    if (!o.width) p.grid.width = cell.size.length_x;
+    if (!o.height) p.grid.height = cell.size.length_y;
+    cell_description = cell.description;
+  }
   p.inertial_number = o.inertial_number;
   p.cohesion_number = o.cohesion_number;
   p.strain = o.strain;
@@ -399,8 +435,9 @@ int run_mix(const MixOptions& o, const std::vector<std::string>& petsc_options) 
   if (rank != 0) return exit_success;
   for (const auto& w : warnings) fmt::print(stderr, "granmix mix: warning: {}\n", w);
 
-  const auto inputs = resolved_inputs(o, p, result.law_name, result.diffusivity, petsc_options,
-                                      continuum::PetscSession::size());
+  auto inputs = resolved_inputs(o, p, result.law_name, result.diffusivity, petsc_options,
+                                continuum::PetscSession::size());
+  inputs["cell_source"] = cell_description;
   std::filesystem::create_directories(out);
   continuum::write_fields(out, p, result);
   common::write_text_atomically(out / "inputs.json", inputs.dump(2) + "\n");

@@ -20,10 +20,6 @@
 
 namespace granmix::continuum {
 
-// Side of the square DEM cell of 40x40 grains [d]: N = 1600 discs with d uniform in [0.8, 1.2]
-// (mean area π⟨d²⟩/4 = 0.7959 d²) at packing fraction ≈ 0.80, so L = 40 sqrt(0.7959/0.80).
-inline constexpr double dem_40x40_cell_side = 39.897;
-
 // Initial red distribution.
 //  half:    red (c = 1) for y < L_y/2, blue above (the DEM colouring of the paper);
 //  stripes: red in the bands [y_b − w/2, y_b + w/2) around each centre y_b, blue elsewhere;
@@ -38,7 +34,9 @@ InitialCondition parse_initial_condition(const std::string& name);  // "half", "
 std::string to_string(InitialCondition condition);
 
 struct MixRunParameters {
-  CellGrid grid{1, 256, dem_40x40_cell_side, dem_40x40_cell_side};
+  // L_x, L_y [d] must be given: the continuum model does not know the DEM's cells (the front ends take
+  // them from a DEM run, or from dem::steady_cell for the DEM's default cell).
+  CellGrid grid{1, 256, 0.0, 0.0};
   double inertial_number = 0.1;       // I; γ̇ = I [1/t_i]
   double cohesion_number = 0.0;       // C
   double strain = 20.0;               // γ̇ t at the end

@@ -21,9 +21,6 @@ void require(bool ok, const char* key, T value, const char* valid) {
   throw std::invalid_argument(message.str());
 }
 
-// Packing fraction used only to size L_x so the sheared cell comes out roughly square; the barostat
-// sets the real L_y. 2D frictional polydisperse discs flow near 0.78–0.82.
-constexpr double typical_flowing_packing_fraction = 0.80;
 // Grain counts are kept below 2^31 so ids fit the 32-bit halves of pair keys.
 constexpr long long max_grains = 1LL << 31;
 
@@ -95,11 +92,23 @@ DerivedQuantities derive(const ShearCellParameters& params) {
   d.time_step = d.contact_time_min / params.steps_per_contact_time;
   d.strain_per_step = d.shear_rate * d.time_step;
   d.grain_count = static_cast<std::int64_t>(params.grains_x) * params.grains_y;
+  d.length_x = params.grains_x * std::sqrt(mean_grain_area(params) / typical_flowing_packing_fraction);
+  return d;
+}
+
+double mean_grain_area(const ShearCellParameters& params) {
   // Mean disc area for uniform diameters on [a, b]: π/4 · (a² + ab + b²)/3.
   const double a = params.diameter_min, b = params.diameter_max;
-  const double mean_area = std::numbers::pi / 4.0 * (a * a + a * b + b * b) / 3.0;
-  d.length_x = params.grains_x * std::sqrt(mean_area / typical_flowing_packing_fraction);
-  return d;
+  return std::numbers::pi / 4.0 * (a * a + a * b + b * b) / 3.0;
+}
+
+SteadyCell steady_cell(const ShearCellParameters& params, double packing_fraction) {
+  if (!(packing_fraction > 0.0 && packing_fraction <= 1.0))
+    throw std::invalid_argument("packing fraction = " + std::to_string(packing_fraction) +
+                                " is invalid; valid range: (0, 1]");
+  const double length_x = derive(params).length_x;
+  const double grain_area = static_cast<double>(params.grains_x) * params.grains_y * mean_grain_area(params);
+  return {length_x, grain_area / (packing_fraction * length_x)};
 }
 
 LinearSpringDashpot make_contact_law(const ShearCellParameters& params) {

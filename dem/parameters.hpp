@@ -10,13 +10,13 @@ namespace granmix::dem {
 
 struct ShearCellParameters {
   // Cell and grains.
-  int grains_x = 40;              // grains across (paper: 100)
-  int grains_y = 40;              // grains high (paper: 100)
-  double diameter_min = 0.8;      // [d], uniform distribution
-  double diameter_max = 1.2;      // [d]
+  int grains_x = 40;          // grains across (paper: 100)
+  int grains_y = 40;          // grains high (paper: 100)
+  double diameter_min = 0.8;  // [d], uniform distribution
+  double diameter_max = 1.2;  // [d]
   // Control numbers (paper eq 2).
-  double inertial_number = 0.1;   // I = γ̇ t_i
-  double cohesion_number = 0.0;   // C = f0/(Pd²)
+  double inertial_number = 0.1;  // I = γ̇ t_i
+  double cohesion_number = 0.0;  // C = f0/(Pd²)
   // Heterogeneous cell (body_force.hpp): stress modulation A in τ(y)/P = μ0 + A cos(2πy/L_y) from the
   // body force f_x = m G sin(2πy/L_y); 0 is the homogeneous cell of the paper.
   double modulation = 0.0;
@@ -48,17 +48,32 @@ struct ShearCellParameters {
 
 // Everything derived from the parameters, computed in one place and logged with every output.
 struct DerivedQuantities {
-  double shear_rate;           // γ̇ = I / t_i [1/t_i]
-  double adhesion_force;       // f0 = C P d² [Pd²]
-  double damping_ratio;        // ζ(e)
-  double contact_time_min;     // t_c of the smallest pair (two d_min grains) [t_i]
-  double time_step;            // dt [t_i]
-  double strain_per_step;      // γ̇ dt
+  double shear_rate;        // γ̇ = I / t_i [1/t_i]
+  double adhesion_force;    // f0 = C P d² [Pd²]
+  double damping_ratio;     // ζ(e)
+  double contact_time_min;  // t_c of the smallest pair (two d_min grains) [t_i]
+  double time_step;         // dt [t_i]
+  double strain_per_step;   // γ̇ dt
   std::int64_t grain_count;
-  double length_x;             // L_x [d], fixed; chosen so the cell is about square at φ ≈ 0.80
+  double length_x;  // L_x [d], fixed; chosen so the cell is about square at φ ≈ 0.80
 };
 
 DerivedQuantities derive(const ShearCellParameters& params);
+
+// Packing fraction used only to size L_x so the sheared cell comes out roughly square; the barostat
+// sets the real L_y. 2D frictional polydisperse discs flow near 0.78–0.82.
+inline constexpr double typical_flowing_packing_fraction = 0.80;
+
+// ⟨πd²/4⟩ of the diameter distribution [d²].
+double mean_grain_area(const ShearCellParameters& params);
+
+// The cell of `params` in steady shear at packing fraction φ: L_x as derive() fixes it, L_y = N⟨A⟩/(φ L_x)
+// as the barostat sets it (within the measured φ's error; e.g. φ(I, C) of a calibrated rheology). [d]
+struct SteadyCell {
+  double length_x = 0.0;
+  double length_y = 0.0;
+};
+SteadyCell steady_cell(const ShearCellParameters& params, double packing_fraction);
 
 LinearSpringDashpot make_contact_law(const ShearCellParameters& params);
 

@@ -16,7 +16,7 @@ add_executable(01_calibrate_closure 01_calibrate_closure/main.cpp)
 target_link_libraries(01_calibrate_closure PRIVATE granmix::dem granmix::closure)
 
 add_executable(02_continuum_mixing 02_continuum_mixing/main.cpp)
-target_link_libraries(02_continuum_mixing PRIVATE granmix::continuum granmix::closure)
+target_link_libraries(02_continuum_mixing PRIVATE granmix::continuum granmix::closure granmix::dem)
 
 add_executable(03_compare_with_dem 03_compare_with_dem/main.cpp)
 target_link_libraries(03_compare_with_dem PRIVATE granmix::compare)

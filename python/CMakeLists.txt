@@ -24,7 +24,7 @@ if(GRANMIX_LIBMVEC)
   target_link_libraries(granmix_python PRIVATE ${GRANMIX_LIBMVEC})
 endif()
 target_include_directories(granmix_python PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(granmix_python PRIVATE granmix::continuum granmix::closure granmix::common fmt::fmt
+target_link_libraries(granmix_python PRIVATE granmix::continuum granmix::closure granmix::dem granmix::common fmt::fmt
                       nlohmann_json::nlohmann_json PkgConfig::PETSC MPI::MPI_CXX)
 target_link_options(granmix_python PRIVATE -Wl,--exclude-libs,ALL)
 set_target_properties(granmix_python PROPERTIES OUTPUT_NAME _granmix CXX_VISIBILITY_PRESET hidden

@@ -4,6 +4,7 @@
 
 #include "common/version.hpp"
 #include "continuum/mixing_run.hpp"
+#include "dem/parameters.hpp"
 #include "python/bindings.hpp"
 
 namespace py = pybind11;
@@ -46,8 +47,23 @@ PYBIND11_MODULE(_granmix, module) {
   if (closure_range_warning_type == nullptr) throw py::error_already_set();
   module.add_object("ClosureRangeWarning", py::handle(closure_range_warning_type));
   module.attr("__version__") = granmix::version_string;
-  // Default L_x = L_y of granmix mix [d]: the 40x40-grain DEM cell (continuum/mixing_run.hpp).
-  module.attr("dem_40x40_cell_side") = granmix::continuum::dem_40x40_cell_side;
+  // The DEM's cell in steady shear (dem/parameters.hpp steady_cell): granmix.mix's default domain, as the
+  // CLI's.
+  module.attr("typical_flowing_packing_fraction") = granmix::dem::typical_flowing_packing_fraction;
+  module.def(
+      "dem_cell",
+      [](int grains, double packing_fraction) {
+        granmix::dem::ShearCellParameters params;
+        params.grains_x = params.grains_y = grains;
+        params.validate();
+        const auto cell = granmix::dem::steady_cell(params, packing_fraction);
+        return py::make_tuple(cell.length_x, cell.length_y);
+      },
+      py::arg("grains") = granmix::dem::ShearCellParameters{}.grains_x,
+      py::arg("packing_fraction") = granmix::dem::typical_flowing_packing_fraction,
+      "(L_x, L_y) [d] of the DEM's square cell of `grains` x `grains` discs (the DEM's default diameters) in "
+      "steady shear at packing fraction phi: L_x fixed by the DEM's parameters, L_y = N<A>/(phi L_x). "
+      "granmix.mix's default domain, as `granmix mix`'s (phi from the closure's rheology when it has one).");
   bind_closure(module);
   bind_mixing(module);
 }

@@ -2,4 +2,4 @@
 # fit that every record calls. Numbers quoted in docs/verification-continuum.md#speed.
 add_executable(bench_continuum bench_continuum.cpp)
 target_include_directories(bench_continuum PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(bench_continuum PRIVATE granmix::continuum granmix::common benchmark::benchmark)
+target_link_libraries(bench_continuum PRIVATE granmix::continuum granmix::dem granmix::common benchmark::benchmark)

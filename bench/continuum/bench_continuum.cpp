@@ -14,13 +14,16 @@
 #include "common/mixing.hpp"
 #include "continuum/mixing_run.hpp"
 #include "continuum/petsc_session.hpp"
+#include "dem/parameters.hpp"
 
 using namespace granmix;
 
 namespace {
 
-constexpr continuum::IntegratorKind integrators[] = {continuum::IntegratorKind::petsc, continuum::IntegratorKind::cvode,
-                                                     continuum::IntegratorKind::arkode};
+constexpr continuum::IntegratorKind integrators[] = {
+    continuum::IntegratorKind::petsc, continuum::IntegratorKind::cvode, continuum::IntegratorKind::arkode};
+// The DEM's default 40x40 cell at its typical flowing packing fraction (square, 39.9 d).
+const auto demo_cell = dem::steady_cell(dem::ShearCellParameters{}, dem::typical_flowing_packing_fraction);
 // The demo's D at I = 0.1, C = 0 (D_E/(γ̇d²) = 0.241, README demo table) [d²/t_i].
 constexpr double demo_diffusivity = 0.0241;
 
@@ -44,7 +47,7 @@ void run_case(benchmark::State& state, continuum::MixRunParameters p) {
 
 void BM_Demo1D(benchmark::State& state) {
   continuum::MixRunParameters p;
-  p.grid = {1, 256, continuum::dem_40x40_cell_side, continuum::dem_40x40_cell_side};
+  p.grid = {1, 256, demo_cell.length_x, demo_cell.length_y};
   p.inertial_number = 0.1;
   p.strain = 20.0;
   p.record_every_strain = 0.1;
@@ -57,7 +60,7 @@ BENCHMARK(BM_Demo1D)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 void BM_Grid2D(benchmark::State& state) {
   const auto n = static_cast<int>(state.range(0));
   continuum::MixRunParameters p;
-  p.grid = {n, n, continuum::dem_40x40_cell_side, continuum::dem_40x40_cell_side};
+  p.grid = {n, n, demo_cell.length_x, demo_cell.length_y};
   p.inertial_number = 0.1;
   p.strain = 1.0;
   p.record_every_strain = 0.5;
@@ -65,10 +68,7 @@ void BM_Grid2D(benchmark::State& state) {
   state.SetLabel(continuum::to_string(p.integrator.kind));
   run_case(state, p);
 }
-BENCHMARK(BM_Grid2D)
-    ->ArgsProduct({{64, 128, 256}, {0, 1, 2}})
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(1);
+BENCHMARK(BM_Grid2D)->ArgsProduct({{64, 128, 256}, {0, 1, 2}})->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 

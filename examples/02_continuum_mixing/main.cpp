@@ -14,6 +14,7 @@
 #include "closure/closure_file.hpp"
 #include "continuum/mixing_run.hpp"
 #include "continuum/petsc_session.hpp"
+#include "dem/parameters.hpp"
 
 using namespace granmix;
 
@@ -32,7 +33,15 @@ int main(int argc, char** argv) {
     params.strain = 20.0;
     params.record_every_strain = 2.0;
     params.grid.nx = 1;    // the x-averaged problem in y
-    params.grid.ny = 256;  // cells across L_y = 39.9 d (a 40x40 DEM cell)
+    params.grid.ny = 256;  // cells across L_y
+    // The domain: the DEM's default 40x40 cell in steady shear, its height at the packing fraction the
+    // closure's rheology gives at (I, C) (the barostat's L_y).
+    const auto rheology = closure::load_rheology(argv[1]);
+    const auto cell =
+        dem::steady_cell(dem::ShearCellParameters{},
+                         rheology.packing_fraction(params.inertial_number, params.cohesion_number));
+    params.grid.width = cell.length_x;
+    params.grid.height = cell.length_y;
     params.validate();
 
     const auto result = continuum::run_mixing(params, *law, MPI_COMM_WORLD);
@@ -45,7 +54,8 @@ int main(int argc, char** argv) {
         std::cout << result.strain[k] << "  " << result.sigma2[k] << "  "
                   << 2.0 * result.diffusivity * result.strain[k] / params.inertial_number << "  "
                   << result.mixing_index[k] << "\n";
-      std::cout << "mass drift " << result.mass_relative_drift << ", " << result.statistics.steps << " steps\n";
+      std::cout << "mass drift " << result.mass_relative_drift << ", " << result.statistics.steps
+                << " steps\n";
     }
   } catch (const std::exception& e) {
     std::cerr << "02_continuum_mixing: " << e.what() << "\n";

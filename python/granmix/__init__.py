@@ -30,7 +30,8 @@ from ._granmix import (
     __version__,
     bagnold_law,
     constant_law,
-    dem_40x40_cell_side,
+    dem_cell,
+    typical_flowing_packing_fraction,
     load_closure,
 )
 from .mixing import MixResult, mix
@@ -47,7 +48,8 @@ __all__ = [
     "__version__",
     "bagnold_law",
     "constant_law",
-    "dem_40x40_cell_side",
+    "dem_cell",
+    "typical_flowing_packing_fraction",
     "load_closure",
     "mix",
     "read_run",

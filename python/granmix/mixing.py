@@ -2,6 +2,7 @@
 
 import json
 import os
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -90,6 +91,25 @@ def _parse_grid(grid):
             f"--grid = {grid!r} is invalid; valid: NXxNY, e.g. 1x256 or (1, 256)") from None
 
 
+def _default_dem_cell(closure, closure_law, inertial, cohesion, cell_grains):
+    """The CLI's default domain (apps/cmd_mix.cpp default_dem_cell): the DEM's N x N cell in steady shear
+    (N = cell_grains, else 40), at phi(I, C) of the closure's rheology when it has one, else the DEM's
+    typical flowing packing fraction."""
+    grains = 40 if cell_grains is None else int(round(cell_grains))
+    phi = _granmix.typical_flowing_packing_fraction
+    if closure is not None:
+        try:
+            loaded = closure if isinstance(closure, _granmix.Closure) else _granmix.load_closure(
+                os.fspath(closure), closure_law)
+            if loaded.has_rheology:
+                with warnings.catch_warnings():  # the range warning comes once, from the law's D
+                    warnings.simplefilter("ignore", _granmix.ClosureRangeWarning)
+                    phi = float(loaded.packing_fraction(inertial, cohesion))
+        except (ValueError, TypeError):
+            pass  # a bad closure is reported when the law is built, with the CLI's message
+    return _granmix.dem_cell(grains, phi)
+
+
 def _cell_size_of_run(directory):
     """(L_x, L_y [d], grains_y) of a `granmix shear` run: summary.json inputs.box and inputs.parameters,
     with the CLI's --like messages."""
@@ -157,7 +177,8 @@ def mix(closure=None, *, closure_law=None, bagnold=None, diffusivity=None, diffu
       I, C                 inertial and cohesion numbers; the shear rate is I [1/t_i]
       strain               final strain (end time strain / I [t_i])
       grid                 (nx, ny) or "NXxNY"; nx = 1 is the x-averaged 1D problem in y
-      height, width        L_y, L_x [d] (default granmix.dem_40x40_cell_side = 39.897, the 40x40 DEM cell)
+      height, width        L_y, L_x [d] (default: granmix.dem_cell(N, phi), the DEM's N x N cell in steady
+                           shear, N = cell_grains or 40, phi of the closure's rheology at (I, C) or 0.80)
       like                 a `granmix shear` run directory: L_x, L_y from its summary.json (and
                            cell_grains, unless given)
       cell_grains          with a calibrated closure that carries a cell-size law: carry D to a square
@@ -192,7 +213,7 @@ def mix(closure=None, *, closure_law=None, bagnold=None, diffusivity=None, diffu
     cell_grains_given = cell_grains is not None
     if like is not None and (height is not None or width is not None):
         raise ValueError("--like and --height/--width: give one or the other")
-    cell_width = cell_height = _granmix.dem_40x40_cell_side
+    cell_width = cell_height = None
     if like is not None:
         cell_width, cell_height, run_grains = _cell_size_of_run(like)
         if cell_grains is None:
@@ -201,6 +222,10 @@ def mix(closure=None, *, closure_law=None, bagnold=None, diffusivity=None, diffu
         cell_height = float(height)
     if width is not None:
         cell_width = float(width)
+    if cell_width is None or cell_height is None:
+        default_width, default_height = _default_dem_cell(closure, closure_law, I, C, cell_grains)
+        cell_width = default_width if cell_width is None else cell_width
+        cell_height = default_height if cell_height is None else cell_height
     options = _petsc_option_list(petsc_options)
 
     profile = None if diffusivity_profile is None else np.asarray(diffusivity_profile, dtype=float)

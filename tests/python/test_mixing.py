@@ -58,8 +58,9 @@ def test_result_arrays_are_consistent():
     assert result.field_strain.tolist() == [0.0, 1.25, 3.0]
     assert result.fields.shape == (3, 32, 4) and result.c.shape == (32, 4)
     assert result.profiles.shape == (8, 32)
-    np.testing.assert_allclose(result.y, (np.arange(32) + 0.5) * granmix.dem_40x40_cell_side / 32)
-    np.testing.assert_allclose(result.x, (np.arange(4) + 0.5) * granmix.dem_40x40_cell_side / 4)
+    width, height = granmix.dem_cell()  # the DEM's 40x40 cell at the typical phi = 0.80: square
+    np.testing.assert_allclose(result.y, (np.arange(32) + 0.5) * height / 32)
+    np.testing.assert_allclose(result.x, (np.arange(4) + 0.5) * width / 4)
     # Red below L_y/2 at strain 0; the profile at each field strain is the x-average of that field.
     np.testing.assert_array_equal(result.fields[0][:, 0], (np.arange(32) < 16).astype(float))
     for k, strain in enumerate(result.field_strain):
@@ -68,8 +69,7 @@ def test_result_arrays_are_consistent():
     assert result.sigma2[0] == pytest.approx(0.0, abs=1e-6) and np.all(np.diff(result.sigma2) > 0)
     assert result.mixing_index[0] == pytest.approx(0.0, abs=1e-12) and np.all(np.diff(result.mixing_index) > 0)
     assert result.statistics["steps"] > 0 and result.wall_seconds > 0
-    assert result.inputs["grid"] == {"nx": 4, "ny": 32, "width": granmix.dem_40x40_cell_side,
-                                     "height": granmix.dem_40x40_cell_side, "length_unit": "d",
+    assert result.inputs["grid"] == {"nx": 4, "ny": 32, "width": width, "height": height, "length_unit": "d",
                                      "cell_size_from": "options/default"}
 
 
@@ -88,7 +88,7 @@ def test_a_profile_is_applied_row_by_row():
     """D = D0 within L_y/8 of both interfaces (y = L_y/2 and y = 0 = L_y) and 4 D0 elsewhere. While the
     interfaces are narrow (sigma <= 1 d, their erf tails at the D change 5 sigma away weigh e^-12), sigma^2
     grows at 2 D0; with 4 D0 everywhere, at 8 D0."""
-    ny, height = 256, granmix.dem_40x40_cell_side
+    ny, height = 256, granmix.dem_cell()[1]
     d0 = 0.1
     y = (np.arange(ny) + 0.5) * height / ny
     near_interface = (np.abs(y - height / 2) < height / 8) | (y < height / 8) | (y > 7 * height / 8)
@@ -145,3 +145,26 @@ def test_cell_grains_carries_d_by_the_closures_size_law(reference_closure):
         plain.diffusivity * (100 / calibration_grains) ** size_law[0]["p"], rel=1e-12)
     with pytest.raises(ValueError, match="cell_grains applies to a calibrated closure"):
         granmix.mix(diffusivity=0.01, cell_grains=100, strain=1.0, grid=(1, 32))
+
+
+def test_the_default_domain_is_the_dems_cell_at_the_closures_packing_fraction(run_cli, reference_closure, tmp_path):
+    """1600 discs with d uniform on [0.8, 1.2] (mean area pi/4 (a^2 + ab + b^2)/3) fill phi of L_x L_y:
+    at phi = 0.80 the cell is square, L = 40 sqrt(<A>/0.80) = 39.897 d; with a closure that carries
+    phi(I, C), L_y = N <A> / (phi L_x), as `granmix mix` writes it."""
+    mean_area = np.pi / 4 * (0.8**2 + 0.8 * 1.2 + 1.2**2) / 3
+    side = 40 * np.sqrt(mean_area / 0.80)
+    assert granmix.dem_cell() == pytest.approx((side, side), rel=1e-14)
+    closure = granmix.load_closure(reference_closure)
+    phi = closure.packing_fraction(0.1, 0.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", granmix.ClosureRangeWarning)
+        result = granmix.mix(closure, I=0.1, C=0.0, strain=0.5, grid=(1, 16))
+    assert result.inputs["grid"]["width"] == pytest.approx(side, rel=1e-14)
+    assert result.inputs["grid"]["height"] == pytest.approx(1600 * mean_area / (phi * side), rel=1e-14)
+    out = tmp_path / "mix"
+    run_cli("mix", "--closure", reference_closure, "-I", 0.1, "--strain", 0.5, "--grid", "1x16", "--out", out,
+            check=True)
+    with open(out / "inputs.json") as f:
+        cli_grid = json.load(f)["grid"]
+    assert (cli_grid["width"], cli_grid["height"]) == (result.inputs["grid"]["width"], result.inputs["grid"]["height"])
+
