@@ -97,12 +97,19 @@ for I in ("0.1", "0.01"):
     study(f"Barostat time, I = {I}", [("τ_p = 10 t_i (default)", base), ("τ_p = 100 t_i", f"baro100_I{I}")])
 
 # --- paper comparison -----------------------------------------------------------------------
+# The paper's eq 8 coefficients and exponents, as closure.json carries them (written by granmix calibrate
+# from closure/paper_law.hpp, their one home).
+with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "closure_reference.json")) as f:
+    PAPER = json.load(f)["paper"]
+PAPER_A, PAPER_B = PAPER["exponents"]["delta_v"], PAPER["exponents"]["psi"]
+
+
 def alpha(C):
-    return 0.3 + 0.04 * C
+    return PAPER["alpha"]["a0"] + PAPER["alpha"]["a1"] * C
 
 
 def beta(C):
-    return 0.22 + 0.019 * C
+    return PAPER["beta"]["b0"] + PAPER["beta"]["b1"] * C
 
 
 paper = {}
@@ -117,10 +124,11 @@ if paper:
     print("|---|---|---|---|---|---|---|---|---|---|")
     for (C, I), s in sorted(paper.items()):
         d = s["diffusion"]
-        dv_p, psi_p = alpha(C) * I ** -0.5, beta(C) * I ** -0.75
+        dv_p, psi_p = alpha(C) * I ** -PAPER_A, beta(C) * I ** -PAPER_B
         print(f"| {C} | {I} | {pm(d['delta_v'], d['delta_v_err'])} | {dv_p:.3f} | {pm(d['psi'], d['psi_err'])} | {psi_p:.3f} | "
               f"{pm(d['D_einstein'], d['D_einstein_err'])} | {pm(d['D_green_kubo'], d['D_green_kubo_err'])} | "
-              f"{alpha(C) ** 2 * beta(C) * I ** -0.75:.3f} | {d['D_green_kubo'] / d['D_einstein']:.2f} |")
+              f"{alpha(C) ** 2 * beta(C) * I ** (1 - 2 * PAPER_A - PAPER_B):.3f} | "
+              f"{d['D_green_kubo'] / d['D_einstein']:.2f} |")
     fig, ax = plt.subplots(1, 3, figsize=(13, 3.8))
     x = np.logspace(np.log10(0.015), np.log10(0.6), 50)
     for C, marker in ((0, "o"), (10, "s")):
@@ -130,12 +138,12 @@ if paper:
         I = np.array([p[0] for p in pts])
         get = lambda k: np.array([p[1][k] for p in pts])
         line = ax[0].errorbar(I, get("delta_v"), get("delta_v_err"), fmt=marker, label=f"granmix C={C}")
-        ax[0].plot(x, alpha(C) * x ** -0.5, "--", color=line[0].get_color(), label=f"paper ({alpha(C):.2f} I^-0.5)")
+        ax[0].plot(x, alpha(C) * x ** -PAPER_A, "--", color=line[0].get_color(), label=f"paper ({alpha(C):.2f} I^-0.5)")
         ax[1].errorbar(I, get("psi"), get("psi_err"), fmt=marker, color=line[0].get_color(), label=f"granmix C={C}")
-        ax[1].plot(x, beta(C) * x ** -0.75, "--", color=line[0].get_color(), label=f"paper ({beta(C):.2f} I^-0.75)")
+        ax[1].plot(x, beta(C) * x ** -PAPER_B, "--", color=line[0].get_color(), label=f"paper ({beta(C):.2f} I^-0.75)")
         ax[2].errorbar(I, get("D_einstein"), get("D_einstein_err"), fmt=marker, color=line[0].get_color(), label=f"Einstein C={C}")
         ax[2].errorbar(I, get("D_green_kubo"), get("D_green_kubo_err"), fmt=marker, mfc="none", color=line[0].get_color(), label=f"δv²Ψ C={C}")
-        ax[2].plot(x, alpha(C) ** 2 * beta(C) * x ** -0.75, "--", color=line[0].get_color(), label="paper eq 10")
+        ax[2].plot(x, alpha(C) ** 2 * beta(C) * x ** (1 - 2 * PAPER_A - PAPER_B), "--", color=line[0].get_color(), label="paper eq 10")
     # LAMMPS, same model (total-force friction cap), C = 0: seed means of bench/peers/lammps/results.
     lmp_root = "bench/peers/lammps/results"
     for I in (0.02, 0.1):

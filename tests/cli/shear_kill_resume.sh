@@ -2,6 +2,7 @@
 # granmix shear killed with SIGKILL after a checkpoint and resumed ends with the same summary as an
 # uninterrupted run (bit for bit with one thread; the performance block differs by nature).
 set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
 granmix=$1
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -24,15 +25,5 @@ kill -9 "$pid" 2>/dev/null || true
 wait "$pid" 2>/dev/null || true
 if [[ -f $work/killed/summary.json ]]; then echo "run finished before it could be killed; make it longer"; exit 1; fi
 "$granmix" shear --resume "$work/killed" --quiet >/dev/null
-/usr/bin/python3 - "$work/straight/summary.json" "$work/killed/summary.json" <<'PY'
-import json, sys
-a, b = (json.load(open(p)) for p in sys.argv[1:3])
-for s in (a, b):
-    s.pop("performance"); s.pop("files")
-if a != b:
-    for key in a:
-        if a[key] != b.get(key):
-            print("differs:", key, a[key] if key != "mixing" else "...", b.get(key) if key != "mixing" else "...")
-    sys.exit(1)
-print("resumed summary identical to the uninterrupted one")
-PY
+/usr/bin/python3 "$here/../tools/same_summary.py" "$work/straight/summary.json" "$work/killed/summary.json" \
+  "resumed summary identical to the uninterrupted one"

@@ -9,6 +9,7 @@
 # crash or a silently different result; see docs/robustness.md.
 #   bash corrupted_files.sh GRANMIX
 set -uo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
 granmix=$(realpath "$1")
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -63,16 +64,7 @@ variant reference
 timeout 120 "$granmix" shear --resume "$work/reference" --quiet >/dev/null 2>"$work/reference.err" ||
   { echo "FAIL: resuming the undamaged run failed: $(head -c 300 "$work/reference.err")"; exit 1; }
 # same_result DIR: DIR/summary.json equals the reference's, but for wall-clock timings and file names.
-same_result() {
-  /usr/bin/python3 - "$work/reference/summary.json" "$1/summary.json" <<'PY'
-import json, sys
-a, b = (json.load(open(path)) for path in sys.argv[1:3])
-for doc in (a, b):
-    doc.pop("performance", None)
-    doc.pop("files", None)
-sys.exit(0 if a == b else 1)
-PY
-}
+same_result() { /usr/bin/python3 "$here/../tools/same_summary.py" "$work/reference/summary.json" "$1/summary.json" >/dev/null; }
 
 # Random single-byte flips (seeded, so a failure replays).
 RANDOM=${GRANMIX_FLIP_SEED:-5}

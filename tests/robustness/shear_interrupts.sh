@@ -7,6 +7,7 @@
 #   bash shear_interrupts.sh GRANMIX sigterm   a checkpoint, no summary; the resumed run completes
 # The kill times come from $RANDOM seeded with GRANMIX_KILL_SEED (default 7), printed for replay.
 set -uo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
 granmix=$(realpath "$1")
 mode=$2
 work=$(mktemp -d)
@@ -47,18 +48,8 @@ temporaries() { compgen -G "$work/run/checkpoint.h5.tmp.*" | wc -l; }
 partial_of() { [[ -f $work/run/checkpoint.h5.tmp.$1 ]]; }
 
 compare_summaries() {
-  /usr/bin/python3 - "$work/straight/summary.json" "$work/run/summary.json" <<'PY'
-import json, sys
-a, b = (json.load(open(p)) for p in sys.argv[1:3])
-for s in (a, b):
-    s.pop("performance"); s.pop("files")
-if a != b:
-    for key in a:
-        if a[key] != b.get(key):
-            print("differs:", key)
-    sys.exit(1)
-print("summary.json identical to the uninterrupted run's (performance and files excluded)")
-PY
+  /usr/bin/python3 "$here/../tools/same_summary.py" "$work/straight/summary.json" "$work/run/summary.json" \
+    "summary.json identical to the uninterrupted run's (performance and files excluded)"
 }
 
 case $mode in
