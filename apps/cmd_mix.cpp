@@ -21,6 +21,7 @@
 #include "closure/diffusivity_law.hpp"
 #include "closure/rheology.hpp"
 #include "common/output_dir.hpp"
+#include "common/shear_summary.hpp"
 #include "common/version.hpp"
 #include "continuum/mixing_run.hpp"
 #include "continuum/petsc_session.hpp"
@@ -236,26 +237,15 @@ RunCell cell_of_run(const std::string& directory) {
   if (!std::filesystem::exists(path))
     throw std::invalid_argument("--like = '" + directory + "' is invalid: " + path.string() +
                                 " does not exist");
-  nlohmann::json summary;
   try {
-    summary = nlohmann::json::parse(common::read_text_file(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw std::invalid_argument("--like: " + path.string() + " is not valid JSON (" + e.what() + ")");
+    const auto summary = common::read_shear_summary(path, /*require_results=*/false);
+    if (!(summary.length_x > 0.0) || !(summary.length_y > 0.0) || summary.grains_y <= 0)
+      throw std::invalid_argument(path.string() +
+                                  ": inputs.box Lx, Ly and inputs.parameters.grains_y must be > 0");
+    return {summary.length_x, summary.length_y, summary.grains_y};
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--like: ") + e.what());
   }
-  const auto read = [&](const char* block, const char* key) {
-    const auto* node = &summary;
-    for (const char* part : {"inputs", block, key}) {
-      if (!node->is_object() || !node->contains(part))
-        throw std::invalid_argument(
-            fmt::format("--like: {} has no key inputs.{}.{}", path.string(), block, key));
-      node = &(*node)[part];
-    }
-    if (!node->is_number() || !(node->get<double>() > 0.0))
-      throw std::invalid_argument(
-          fmt::format("--like: {} inputs.{}.{} is not a positive number", path.string(), block, key));
-    return node->get<double>();
-  };
-  return {read("box", "Lx"), read("box", "Ly"), static_cast<int>(read("parameters", "grains_y"))};
 }
 
 // `cell_grains`: the cell the prediction is for (--cell-grains, or the --like run's); a calibrated

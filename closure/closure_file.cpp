@@ -6,7 +6,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/json_reader.hpp"
 #include "common/output_dir.hpp"
+#include "common/shear_summary.hpp"
 #include "common/version.hpp"
 
 namespace granmix::closure {
@@ -51,41 +53,10 @@ json line_json(const LinearFit& fit, const char* intercept_key, const char* slop
 
 // ---- reading ----------------------------------------------------------------------------------
 
-struct Reader {
-  fs::path file;
-
-  [[noreturn]] void fail(const std::string& key, const std::string& why) const {
-    throw std::invalid_argument(file.string() + ": key '" + key + "' " + why);
-  }
-  const json& child(const json& node, const std::string& parent, const std::string& key) const {
-    if (!node.is_object() || !node.contains(key))
-      fail(parent.empty() ? key : parent + "." + key, "is missing");
-    return node.at(key);
-  }
-  double finite(const json& node, const std::string& parent, const std::string& key) const {
-    const json& value = child(node, parent, key);
-    const std::string name = parent.empty() ? key : parent + "." + key;
-    if (!value.is_number()) fail(name, "must be a number, got " + value.dump());
-    const double v = value.get<double>();
-    if (!std::isfinite(v)) fail(name, "is not finite");
-    return v;
-  }
-  int integer(const json& node, const std::string& parent, const std::string& key) const {
-    const json& value = child(node, parent, key);
-    if (!value.is_number_integer()) fail(parent + "." + key, "must be an integer, got " + value.dump());
-    return value.get<int>();
-  }
-};
+using Reader = common::JsonReader;
 
 json parse_file(const fs::path& path) {
-  if (!fs::exists(path)) throw std::invalid_argument(path.string() + ": file does not exist");
-  if (fs::is_directory(path))
-    throw std::invalid_argument(path.string() + ": is a directory, not a JSON file");
-  try {
-    return json::parse(common::read_text_file(path));
-  } catch (const json::exception& e) {
-    throw std::invalid_argument(path.string() + ": not valid JSON: " + e.what());
-  }
+  return common::parse_json_file(path);
 }
 
 json cell_size_law_json(const CellSizeLaw& law) {
@@ -463,38 +434,29 @@ std::unique_ptr<DiffusivityLaw> load_closure(const fs::path& path, ClosureLawCho
 }
 
 CaseMeasurement read_case_summary(const fs::path& summary_json, const std::string& case_name) {
-  const json doc = parse_file(summary_json);
-  const Reader r{summary_json};
+  const auto s = common::read_shear_summary(summary_json);
   CaseMeasurement m;
   m.name = case_name;
-  const json& inputs = r.child(doc, "", "inputs");
-  const json& parameters = r.child(inputs, "inputs", "parameters");
-  const std::string p = "inputs.parameters";
-  m.inertial_number = r.finite(parameters, p, "inertial_number");
-  m.cohesion_number = r.finite(parameters, p, "cohesion_number");
-  m.grains_x = r.integer(parameters, p, "grains_x");
-  m.grains_y = r.integer(parameters, p, "grains_y");
-  m.measure_strain = r.finite(parameters, p, "measure_strain");
-  m.transient_strain = r.finite(parameters, p, "transient_strain");
-  const json& seed = r.child(parameters, p, "seed");
-  if (!seed.is_number_unsigned() && !seed.is_number_integer()) r.fail(p + ".seed", "must be an integer");
-  m.seed = seed.get<std::uint64_t>();
-  m.length_y = r.finite(r.child(inputs, "inputs", "box"), "inputs.box", "Ly");
-  const json& diffusion = r.child(doc, "", "diffusion");
-  const std::string d = "diffusion";
-  m.delta_v = r.finite(diffusion, d, "delta_v");
-  m.delta_v_err = r.finite(diffusion, d, "delta_v_err");
-  m.psi = r.finite(diffusion, d, "psi");
-  m.psi_err = r.finite(diffusion, d, "psi_err");
-  m.d_einstein = r.finite(diffusion, d, "D_einstein");
-  m.d_einstein_err = r.finite(diffusion, d, "D_einstein_err");
-  m.d_green_kubo = r.finite(diffusion, d, "D_green_kubo");
-  m.d_green_kubo_err = r.finite(diffusion, d, "D_green_kubo_err");
-  const json& rheology = r.child(doc, "", "rheology");
-  m.friction = r.finite(rheology, "rheology", "mu");
-  m.friction_err = r.finite(rheology, "rheology", "mu_err");
-  m.packing_fraction = r.finite(rheology, "rheology", "phi");
-  m.packing_fraction_err = r.finite(rheology, "rheology", "phi_err");
+  m.inertial_number = s.inertial_number;
+  m.cohesion_number = s.cohesion_number;
+  m.grains_x = s.grains_x;
+  m.grains_y = s.grains_y;
+  m.measure_strain = s.measure_strain;
+  m.transient_strain = s.transient_strain;
+  m.seed = s.seed;
+  m.length_y = s.length_y;
+  m.delta_v = s.delta_v;
+  m.delta_v_err = s.delta_v_err;
+  m.psi = s.psi;
+  m.psi_err = s.psi_err;
+  m.d_einstein = s.d_einstein;
+  m.d_einstein_err = s.d_einstein_err;
+  m.d_green_kubo = s.d_green_kubo;
+  m.d_green_kubo_err = s.d_green_kubo_err;
+  m.friction = s.friction;
+  m.friction_err = s.friction_err;
+  m.packing_fraction = s.packing_fraction;
+  m.packing_fraction_err = s.packing_fraction_err;
   return m;
 }
 

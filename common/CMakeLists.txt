@@ -7,5 +7,6 @@ granmix_add_library(common
   output_dir.cpp
   hdf5_file.cpp
   mixing.cpp
-  xdmf.cpp)
+  xdmf.cpp
+  shear_summary.cpp)
 target_link_libraries(granmix_common PUBLIC granmix_hdf5 nlohmann_json::nlohmann_json PRIVATE fmt::fmt)

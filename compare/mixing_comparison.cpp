@@ -6,8 +6,9 @@
 #include <stdexcept>
 
 #include "common/hdf5_file.hpp"
-#include "compare/mixing_growth.hpp"
 #include "common/output_dir.hpp"
+#include "common/shear_summary.hpp"
+#include "compare/mixing_growth.hpp"
 
 namespace granmix::compare {
 
@@ -22,9 +23,11 @@ namespace {
 // still resolving the sharp initial step within one bin.
 constexpr double min_window_start_strain = 0.5;
 
-std::vector<std::vector<double>> split_rows(const std::vector<double>& flat, std::size_t rows, std::size_t cols) {
+std::vector<std::vector<double>> split_rows(const std::vector<double>& flat, std::size_t rows,
+                                            std::size_t cols) {
   std::vector<std::vector<double>> out(rows);
-  for (std::size_t r = 0; r < rows; ++r) out[r].assign(flat.begin() + r * cols, flat.begin() + (r + 1) * cols);
+  for (std::size_t r = 0; r < rows; ++r)
+    out[r].assign(flat.begin() + r * cols, flat.begin() + (r + 1) * cols);
   return out;
 }
 
@@ -64,23 +67,22 @@ double interpolate(const std::vector<double>& x, const std::vector<double>& y, d
 
 DemMixing load_dem_mixing(const fs::path& dir) {
   if (!fs::is_regular_file(dir / "summary.json") || !fs::is_regular_file(dir / "run.h5"))
-    throw std::invalid_argument("--dem: '" + dir.string() + "' is not a finished granmix shear run (summary.json, run.h5)");
+    throw std::invalid_argument("--dem: '" + dir.string() +
+                                "' is not a finished granmix shear run (summary.json, run.h5)");
   DemMixing dem;
-  nlohmann::json summary;
   try {
-    summary = nlohmann::json::parse(read_text_file(dir / "summary.json"));
-    const auto& p = summary.at("inputs").at("parameters");
-    dem.inertial_number = p.at("inertial_number").get<double>();
-    dem.cohesion_number = p.at("cohesion_number").get<double>();
-    dem.grains_x = p.at("grains_x").get<int>();
-    dem.grains_y = p.at("grains_y").get<int>();
-    dem.record.height = summary.at("inputs").at("box").at("Ly").get<double>();
-    if (summary.contains("diffusion")) {
-      dem.D_einstein = summary["diffusion"].at("D_einstein").get<double>();
-      dem.D_einstein_err = summary["diffusion"].at("D_einstein_err").get<double>();
+    const auto summary = granmix::common::read_shear_summary(dir / "summary.json", /*require_results=*/false);
+    dem.inertial_number = summary.inertial_number;
+    dem.cohesion_number = summary.cohesion_number;
+    dem.grains_x = summary.grains_x;
+    dem.grains_y = summary.grains_y;
+    dem.record.height = summary.length_y;
+    if (summary.has_diffusion) {
+      dem.D_einstein = summary.d_einstein;
+      dem.D_einstein_err = summary.d_einstein_err;
     }
-  } catch (const nlohmann::json::exception& e) {
-    throw std::invalid_argument("--dem: " + (dir / "summary.json").string() + " is not a granmix shear summary: " + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--dem: ") + e.what());
   }
   Hdf5File file(dir / "run.h5", Hdf5File::Mode::read_only);
   dem.record = [&] {
@@ -89,7 +91,8 @@ DemMixing load_dem_mixing(const fs::path& dir) {
     return r;
   }();
   dem.record.shear_rate = dem.inertial_number;  // t_i = 1
-  if (!file.exists("msd/lag")) throw std::invalid_argument("--dem: " + dir.string() + " has no MSD (msd/lag)");
+  if (!file.exists("msd/lag"))
+    throw std::invalid_argument("--dem: " + dir.string() + " has no MSD (msd/lag)");
   dem.msd_lag = file.read_doubles("msd/lag");
   dem.msd = file.read_doubles("msd/value");
   return dem;
@@ -97,7 +100,8 @@ DemMixing load_dem_mixing(const fs::path& dir) {
 
 ContinuumMixing load_continuum_mixing(const fs::path& dir) {
   if (!fs::is_regular_file(dir / "fields.h5"))
-    throw std::invalid_argument("--continuum: '" + dir.string() + "' is not a finished granmix mix run (fields.h5)");
+    throw std::invalid_argument("--continuum: '" + dir.string() +
+                                "' is not a finished granmix mix run (fields.h5)");
   Hdf5File file(dir / "fields.h5", Hdf5File::Mode::read_only);
   ContinuumMixing c;
   c.record = read_record(file, dir);
@@ -123,7 +127,8 @@ std::vector<double> rebin_profile(const std::vector<double>& cells, std::size_t 
   return out;
 }
 
-MixingComparison compare_mixing(const DemMixing& dem, const ContinuumMixing& continuum, double fitted_bagnold_b) {
+MixingComparison compare_mixing(const DemMixing& dem, const ContinuumMixing& continuum,
+                                double fitted_bagnold_b) {
   const double g = dem.record.shear_rate;
   if (std::abs(continuum.record.shear_rate - g) > 1e-9 * g)
     throw std::invalid_argument("the DEM run has I = " + std::to_string(g) + ", the continuum run γ̇ = " +
@@ -143,7 +148,8 @@ MixingComparison compare_mixing(const DemMixing& dem, const ContinuumMixing& con
   };
   const double t0 = out.window_start_strain / g, t1 = out.window_end_strain / g;
   const auto dem_fit = fit_mixing_growth(times(dem.record.strain), dem.record.sigma2, t0, t1);
-  const auto continuum_fit = fit_mixing_growth(times(continuum.record.strain), continuum.record.sigma2, t0, t1);
+  const auto continuum_fit =
+      fit_mixing_growth(times(continuum.record.strain), continuum.record.sigma2, t0, t1);
   out.D_mix_dem = dem_fit.diffusivity / g;
   out.D_mix_dem_err = dem_fit.diffusivity_err / g;
   if (!dem.record.colouring_sigma2.empty()) {

@@ -65,9 +65,11 @@ TEST(MixingComparison, SyntheticRunsReturnTheirDiffusivities) {
   std::mt19937_64 rng(17);
   {
     nlohmann::json summary;
+    // The inputs block of a real summary.json (common/shear_summary.hpp reads it), no results.
     summary["inputs"]["parameters"] = {
-        {"inertial_number", shear_rate}, {"cohesion_number", 0.0}, {"grains_x", 40}, {"grains_y", 40}};
-    summary["inputs"]["box"] = {{"Ly", height}};
+        {"inertial_number", shear_rate}, {"cohesion_number", 0.0},  {"grains_x", 40}, {"grains_y", 40},
+        {"measure_strain", 20.0},        {"transient_strain", 5.0}, {"seed", 1}};
+    summary["inputs"]["box"] = {{"Lx", height}, {"Ly", height}};
     write_text_atomically(root / "dem" / "summary.json", summary.dump());
     Hdf5File file(root / "dem" / "run.h5", Hdf5File::Mode::create_truncate);
     write_mixing(file, make_series(20, true_diffusivity, 0.1, 80, &rng), 20);
