@@ -83,13 +83,22 @@ function(granmix_add_library name)
           FILES_MATCHING PATTERN "*.hpp")
 endfunction()
 
+# Where the Python package is assembled and installed; the CLI's figure scripts import it from there.
+set(GRANMIX_PYTHON_BUILT OFF)
+if(GRANMIX_BUILD_PYTHON AND NOT GRANMIX_SANITIZE AND NOT GRANMIX_FUZZ)
+  set(GRANMIX_PYTHON_BUILT ON)
+endif()
+set(GRANMIX_PYTHON_BUILD_DIR ${PROJECT_BINARY_DIR}/python CACHE INTERNAL "")
+set(GRANMIX_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
+    "Folder, relative to the install prefix, that receives the granmix Python package")
+
 add_subdirectory(common)
 add_subdirectory(dem)
 add_subdirectory(closure)
 add_subdirectory(continuum)
 add_subdirectory(compare)
 add_subdirectory(apps)
-if(GRANMIX_BUILD_PYTHON AND NOT GRANMIX_SANITIZE AND NOT GRANMIX_FUZZ)
+if(GRANMIX_PYTHON_BUILT)
   add_subdirectory(python)
 endif()
 if(GRANMIX_BUILD_TESTS)

@@ -9,6 +9,11 @@ target_precompile_headers(granmix PRIVATE <CLI/CLI.hpp>)
 target_compile_definitions(granmix PRIVATE GRANMIX_SOURCE_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_calibration.py")
 target_compile_definitions(granmix PRIVATE GRANMIX_SOURCE_COMPARE_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/compare_report.py"
                                            GRANMIX_SOURCE_REFERENCE_CLOSURE="${PROJECT_SOURCE_DIR}/data/closure_reference.json")
+# The figure scripts import the granmix Python package: installed beside the binary, else the build tree's.
+if(GRANMIX_PYTHON_BUILT)
+  target_compile_definitions(granmix PRIVATE GRANMIX_PYTHON_BUILD_DIR="${GRANMIX_PYTHON_BUILD_DIR}")
+endif()
+target_compile_definitions(granmix PRIVATE GRANMIX_PYTHON_INSTALL_DIR="${GRANMIX_PYTHON_INSTALL_DIR}")
 install(FILES ${PROJECT_SOURCE_DIR}/scripts/plot_calibration.py ${PROJECT_SOURCE_DIR}/scripts/compare_report.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/granmix)
 install(FILES ${PROJECT_SOURCE_DIR}/data/closure_reference.json DESTINATION ${CMAKE_INSTALL_DATADIR}/granmix OPTIONAL)

@@ -1,26 +1,22 @@
 #pragma once
-// Running granmix subcommands and helper scripts as child processes (calibrate's cases, predict's
-// DEM and continuum sides, the figure scripts). A child is a plain serial run: MPI launcher variables
-// are removed from its environment.
+// What the commands need to run their helper scripts and sibling commands: this executable, the
+// shipped files beside it and the figure Python (the process plumbing itself: common/child_process).
 #include <sys/types.h>
 
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include "common/child_process.hpp"
+
 namespace granmix::apps {
 
-// Starts `exe args...` with stdout and stderr appended to `log`; returns the child's pid.
-pid_t spawn(const std::string& exe, const std::vector<std::string>& args, const std::filesystem::path& log);
-
-// Waits for `pid`; returns its exit code (128 + signal if it was killed).
-int wait_for(pid_t pid);
-
-// spawn + wait_for.
-int run_child(const std::string& exe, const std::vector<std::string>& args, const std::filesystem::path& log);
-
-// One word for an exit code of a granmix child (0 ok, 2 bad input, 3 breakdown, 127 not started).
-std::string exit_meaning(int code);
+// spawn, wait_for, run_child, exit_meaning, last_line_of: common/child_process.hpp.
+using common::exit_meaning;
+using common::last_line_of;
+using common::run_child;
+using common::spawn;
+using common::wait_for;
 
 // This executable (/proc/self/exe).
 std::filesystem::path self_executable();
@@ -31,10 +27,18 @@ std::filesystem::path shipped_file(const std::string& name, const std::filesyste
 
 // The python used for figures: Debian's, which has the packaged matplotlib (DESIGN.md §5).
 inline constexpr const char* figure_python = "/usr/bin/python3";
-// True if figure_python exists and imports matplotlib.
+// True if figure_python exists and imports matplotlib and h5py.
 bool figure_python_available();
 
-// Last non-empty line of a text file ("" if none).
-std::string last_line_of(const std::filesystem::path& path);
+// The folder holding the granmix Python package (granmix/__init__.py): the installed
+// <prefix>/lib/python3/dist-packages beside this executable, else the build tree's; empty when the
+// package was not built (GRANMIX_BUILD_PYTHON=OFF).
+std::filesystem::path python_package_dir();
+
+// Runs `figure_python script args...` with the package folder first on PYTHONPATH (the figure scripts
+// take the paper's law and the run readers from the package); output appended to `log`. Returns the exit
+// code, or throws std::runtime_error saying the package is missing.
+int run_python_script(const std::filesystem::path& script, const std::vector<std::string>& args,
+                      const std::filesystem::path& log);
 
 }  // namespace granmix::apps

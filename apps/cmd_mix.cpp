@@ -225,29 +225,6 @@ continuum::CellGrid parse_grid(const std::string& text) {
   return grid;
 }
 
-// Cell size of a `granmix shear` run: DIR/summary.json keys inputs.box.Lx and inputs.box.Ly [d].
-// The cell of a `granmix shear` run: L_x, L_y [d] (inputs.box) and grains across y.
-struct RunCell {
-  double width = 0.0, height = 0.0;
-  int grains_y = 0;
-};
-
-RunCell cell_of_run(const std::string& directory) {
-  const auto path = std::filesystem::path(directory) / "summary.json";
-  if (!std::filesystem::exists(path))
-    throw std::invalid_argument("--like = '" + directory + "' is invalid: " + path.string() +
-                                " does not exist");
-  try {
-    const auto summary = common::read_shear_summary(path, /*require_results=*/false);
-    if (!(summary.length_x > 0.0) || !(summary.length_y > 0.0) || summary.grains_y <= 0)
-      throw std::invalid_argument(path.string() +
-                                  ": inputs.box Lx, Ly and inputs.parameters.grains_y must be > 0");
-    return {summary.length_x, summary.length_y, summary.grains_y};
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string("--like: ") + e.what());
-  }
-}
-
 // `cell_grains`: the cell the prediction is for (--cell-grains, or the --like run's); a calibrated
 // closure that carries a cell-size law is carried to it (an explicit --cell-grains requires one).
 std::unique_ptr<closure::DiffusivityLaw> make_law(const MixOptions& o, std::optional<double> cell_grains) {
@@ -372,9 +349,9 @@ int run_mix(const MixOptions& o, const std::vector<std::string>& petsc_options) 
     throw std::invalid_argument("--like and --height/--width: give one or the other");
   std::optional<double> cell_grains = o.cell_grains;
   if (!o.like.empty()) {
-    const auto run = cell_of_run(o.like);
-    p.grid.width = run.width;
-    p.grid.height = run.height;
+    const auto run = common::read_shear_run_cell(o.like, "--like");
+    p.grid.width = run.length_x;
+    p.grid.height = run.length_y;
     if (!cell_grains) cell_grains = run.grains_y;  // the cell the prediction is compared with
   }
   if (o.height) p.grid.height = *o.height;

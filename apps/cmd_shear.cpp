@@ -16,7 +16,7 @@
 #include <regex>
 
 #include "apps/commands.hpp"
-#include "apps/grains_option.hpp"
+#include "common/grains_option.hpp"
 #include "apps/progress.hpp"
 #include "apps/toml_config.hpp"
 #include "common/output_dir.hpp"
@@ -315,7 +315,7 @@ int run_shear(CLI::App& app, const ShearOptions& o) {
     if (!o.config.empty()) params = dem::parameters_from_json(read_config(o.config), params);
     if (app.count("-I")) params.inertial_number = o.inertial_number;
     if (app.count("-C")) params.cohesion_number = o.cohesion_number;
-    if (app.count("--grains")) std::tie(params.grains_x, params.grains_y) = parse_grains(o.grains);
+    if (app.count("--grains")) std::tie(params.grains_x, params.grains_y) = common::parse_grains(o.grains);
     if (app.count("--strain")) params.measure_strain = o.strain;
     if (app.count("--transient-strain")) params.transient_strain = o.transient_strain;
     if (app.count("--seed")) params.seed = o.seed;

@@ -6,6 +6,8 @@
 #include <memory>
 #include <string>
 
+#include "common/exit_codes.hpp"
+
 namespace CLI {
 class App;
 }
@@ -15,10 +17,10 @@ class DiffusivityLaw;
 
 namespace granmix::apps {
 
-inline constexpr int exit_success = 0;
-inline constexpr int exit_failure = 1;
-inline constexpr int exit_bad_input = 2;
-inline constexpr int exit_breakdown = 3;
+using common::exit_bad_input;  // common/exit_codes.hpp
+using common::exit_breakdown;
+using common::exit_failure;
+using common::exit_success;
 
 // A registered subcommand: its CLI11 node and the action that runs it after parsing.
 struct Subcommand {

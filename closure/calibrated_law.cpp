@@ -62,7 +62,7 @@ void CalibrationCell::validate() const {
 }
 
 std::string to_string(ExponentChoice choice) {
-  return choice == ExponentChoice::paper_fixed ? "paper_fixed" : "fitted_free";
+  return common::enum_name<ExponentChoice>(exponent_choice_names, choice);
 }
 
 void CalibratedLawParameters::validate() const {

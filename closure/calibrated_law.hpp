@@ -13,6 +13,7 @@
 #include "closure/cell_size_law.hpp"
 #include "closure/diffusivity_law.hpp"
 #include "closure/paper_law.hpp"
+#include "common/enum_names.hpp"
 
 namespace granmix::closure {
 
@@ -51,7 +52,9 @@ struct CalibrationCell {
 
 // Which exponents the law uses: the paper's fixed (0.5, 0.75) or those fitted freely.
 enum class ExponentChoice { paper_fixed, fitted_free };
-std::string to_string(ExponentChoice choice);
+inline constexpr common::EnumName<ExponentChoice> exponent_choice_names[] = {
+    {ExponentChoice::paper_fixed, "paper_fixed"}, {ExponentChoice::fitted_free, "fitted_free"}};
+std::string to_string(ExponentChoice choice);  // its name in exponent_choice_names
 
 struct CalibratedLawParameters {
   // The paper's exponents (eq 8), used with ExponentChoice::paper_fixed.

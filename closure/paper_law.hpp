@@ -20,6 +20,10 @@ inline double alpha(double cohesion_number) {
 inline double beta(double cohesion_number) {
   return beta0 + beta1 * cohesion_number;
 }
+// δv/(γ̇d) (eq 8).
+inline double velocity_fluctuation_over_shear_rate(double inertial_number, double cohesion_number) {
+  return alpha(cohesion_number) * std::pow(inertial_number, -delta_v_exponent);
+}
 // Ψ [t_i] (eq 8).
 inline double persistence_time(double inertial_number, double cohesion_number) {
   return beta(cohesion_number) * std::pow(inertial_number, -psi_exponent);

@@ -8,5 +8,6 @@ granmix_add_library(common
   hdf5_file.cpp
   mixing.cpp
   xdmf.cpp
-  shear_summary.cpp)
+  shear_summary.cpp
+  child_process.cpp)
 target_link_libraries(granmix_common PUBLIC granmix_hdf5 nlohmann_json::nlohmann_json PRIVATE fmt::fmt)

@@ -48,3 +48,23 @@ ShearSummary read_shear_summary(const std::filesystem::path& summary_json, bool 
 }
 
 }  // namespace granmix::common
+
+namespace granmix::common {
+
+ShearRunCell read_shear_run_cell(const std::filesystem::path& run_directory, const std::string& option) {
+  const auto path = run_directory / "summary.json";
+  if (!std::filesystem::exists(path))
+    throw std::invalid_argument(option + " = '" + run_directory.string() + "' is invalid: " + path.string() +
+                                " does not exist");
+  try {
+    const auto summary = read_shear_summary(path, /*require_results=*/false);
+    if (!(summary.length_x > 0.0) || !(summary.length_y > 0.0) || summary.grains_y <= 0)
+      throw std::invalid_argument(path.string() +
+                                  ": inputs.box Lx, Ly and inputs.parameters.grains_y must be > 0");
+    return {summary.length_x, summary.length_y, summary.grains_y};
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(option + ": " + e.what());
+  }
+}
+
+}  // namespace granmix::common

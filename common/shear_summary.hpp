@@ -4,6 +4,7 @@
 // std::invalid_argument naming the file and the first missing or bad key.
 #include <cstdint>
 #include <filesystem>
+#include <string>
 
 namespace granmix::common {
 
@@ -28,5 +29,18 @@ struct ShearSummary {
 // `require_results`: also require the diffusion and rheology blocks (a finished run's), else only the
 // inputs are required and the has_* flags say what the file holds.
 ShearSummary read_shear_summary(const std::filesystem::path& summary_json, bool require_results = true);
+
+}  // namespace granmix::common
+
+namespace granmix::common {
+
+// The cell of a `granmix shear` run directory (its summary.json's inputs): L_x, L_y [d] (inputs.box) and
+// the grains across y; what `granmix mix --like DIR` and `granmix.mix(like=DIR)` size their grid by.
+// Throws std::invalid_argument naming `option` (e.g. "--like"), the file and what is missing or bad.
+struct ShearRunCell {
+  double length_x = 0.0, length_y = 0.0;
+  int grains_y = 0;
+};
+ShearRunCell read_shear_run_cell(const std::filesystem::path& run_directory, const std::string& option);
 
 }  // namespace granmix::common

@@ -30,17 +30,7 @@ std::int64_t steps_for(double amount, double per_step) {
 }  // namespace
 
 const char* to_string(RunPhase phase) {
-  switch (phase) {
-    case RunPhase::preparation:
-      return "preparation";
-    case RunPhase::transient:
-      return "transient";
-    case RunPhase::measurement:
-      return "measurement";
-    case RunPhase::finished:
-      return "finished";
-  }
-  return "unknown";
+  return common::enum_name<RunPhase>(run_phase_names, phase);
 }
 
 void TimeSeries::append(const CellMeasures& m, RunPhase run_phase) {
@@ -99,7 +89,11 @@ ShearRun::ShearRun(const ShearCellParameters& params, const std::filesystem::pat
         fmt::format("checkpoint {} was written with time step {}, these parameters give {}",
                     checkpoint.string(), saved_dt, cell_.time_step()));
   cell_.load(file, "cell");
-  phase_ = static_cast<RunPhase>(file.read_int64_attribute("/", "phase"));
+  const auto phase = file.read_int64_attribute("/", "phase");
+  if (phase < static_cast<int>(RunPhase::preparation) || phase > static_cast<int>(RunPhase::finished))
+    throw std::invalid_argument(checkpoint.string() + ": attribute phase = " + std::to_string(phase) +
+                                " is invalid (damaged file?); valid range: 0..3");
+  phase_ = static_cast<RunPhase>(phase);
   phase_start_step_ = file.read_int64_attribute("/", "phase_start_step");
   wall_seconds_ = file.read_double_attribute("/", "wall_seconds");
   for_each_column(series_, [&](const char* name, std::vector<double>& column) {

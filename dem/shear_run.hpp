@@ -9,6 +9,7 @@
 #include <memory>
 #include <vector>
 
+#include "common/enum_names.hpp"
 #include "common/statistics.hpp"
 #include "dem/observer.hpp"
 #include "dem/shear_cell.hpp"
@@ -16,7 +17,11 @@
 namespace granmix::dem {
 
 enum class RunPhase { preparation = 0, transient = 1, measurement = 2, finished = 3 };
-const char* to_string(RunPhase phase);
+inline constexpr common::EnumName<RunPhase> run_phase_names[] = {{RunPhase::preparation, "preparation"},
+                                                                 {RunPhase::transient, "transient"},
+                                                                 {RunPhase::measurement, "measurement"},
+                                                                 {RunPhase::finished, "finished"}};
+const char* to_string(RunPhase phase);  // its name in run_phase_names
 
 // Samples of the cell's measures, one entry per sample (all phases; `phase` tells which).
 struct TimeSeries {
@@ -28,12 +33,12 @@ struct TimeSeries {
 
 // Means over the measurement phase with block-averaged standard errors.
 struct RheologySummary {
-  common::MeanWithError friction;           // μ = −σ_xy/σ_yy (macroscopic friction coefficient)
-  common::MeanWithError packing_fraction;   // φ
-  common::MeanWithError coordination;       // Z
-  common::MeanWithError sigma_yy_over_p;    // ⟨σ_yy⟩/P
-  common::MeanWithError stress_asymmetry;   // (σ_xy − σ_yx)/P, zero on average
-  common::MeanWithError length_y;           // [d]
+  common::MeanWithError friction;          // μ = −σ_xy/σ_yy (macroscopic friction coefficient)
+  common::MeanWithError packing_fraction;  // φ
+  common::MeanWithError coordination;      // Z
+  common::MeanWithError sigma_yy_over_p;   // ⟨σ_yy⟩/P
+  common::MeanWithError stress_asymmetry;  // (σ_xy − σ_yx)/P, zero on average
+  common::MeanWithError length_y;          // [d]
   // Mean x-velocity profile over the measurement in velocity_profile_bins bins of y/L_y, in units of
   // γ̇L_y (homogeneous shear: y/L_y − ½), and the local shear rate between neighbouring bins relative
   // to γ̇. A shear band shows as local rates far from 1; the diffusion analysis assumes homogeneity.
@@ -51,9 +56,9 @@ inline constexpr double homogeneous_shear_rate_max = 2.0;
 // Progress of a run, for a progress bar: strain done / total in the sheared phases.
 struct RunProgress {
   RunPhase phase;
-  double strain;        // γ̇ t since shearing started
-  double total_strain;  // transient + measurement
-  double time;          // [t_i]
+  double strain;                // γ̇ t since shearing started
+  double total_strain;          // transient + measurement
+  double time;                  // [t_i]
   double preparation_fraction;  // 0..1 during preparation
 };
 
@@ -105,7 +110,7 @@ class ShearRun {
   std::int64_t velocity_profile_samples_ = 0;
   std::vector<std::unique_ptr<Observer>> observers_;
   std::filesystem::path resumed_from_;  // empty for a fresh run
-  double wall_seconds_ = 0.0;  // accumulated over all processes that ran this run
+  double wall_seconds_ = 0.0;           // accumulated over all processes that ran this run
   std::int64_t steps_in_this_process_ = 0;
 };
 

@@ -8,9 +8,7 @@ find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
 set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 2.10 CONFIG REQUIRED)
 
-set(GRANMIX_PYTHON_BUILD_DIR ${PROJECT_BINARY_DIR}/python CACHE INTERNAL "")
-set(GRANMIX_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
-    "Folder, relative to the install prefix, that receives the granmix Python package")
+# GRANMIX_PYTHON_BUILD_DIR and GRANMIX_PYTHON_INSTALL_DIR: top-level CMakeLists.txt (apps/ needs them too).
 
 # NO_EXTRAS: no LTO or stripping (the linked granmix libraries are not LTO objects; a minute saved per
 # link on 2 cores). Symbols of the static granmix libraries stay inside the module (--exclude-libs).

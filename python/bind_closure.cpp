@@ -20,6 +20,7 @@
 #include "closure/calibrated_law.hpp"
 #include "closure/closure_file.hpp"
 #include "closure/diffusivity_law.hpp"
+#include "closure/paper_law.hpp"
 #include "closure/rheology.hpp"
 #include "common/output_dir.hpp"
 #include "python/bindings.hpp"
@@ -419,6 +420,26 @@ unknown law.)doc");
       "b"_a = closure::BagnoldDiffusivity::segregation_model_coefficient,
       "Bagnold scaling D = b d^2 shear rate = b I [d^2/t_i] (paper eq 1); b = 0.042 is the constant of "
       "continuum segregation models.");
+
+  // The paper's own fits (closure/paper_law.hpp), for tables and figures that compare with them.
+  auto paper = m.def_submodule("paper", R"doc(The paper's own fits (Macaulay & Rognon eqs 8 and 10), from
+closure/paper_law.hpp: alpha(C) = alpha0 + alpha1 C, beta(C) = beta0 + beta1 C, delta_v(I, C) =
+alpha I^-0.5 [shear rate d], psi(I, C) = beta I^-0.75 [t_i], D(I, C) = alpha^2 beta I^-0.75
+[shear rate d^2]. The functions broadcast like numpy ufuncs.)doc");
+  paper.attr("alpha0") = closure::paper::alpha0;
+  paper.attr("alpha1") = closure::paper::alpha1;
+  paper.attr("beta0") = closure::paper::beta0;
+  paper.attr("beta1") = closure::paper::beta1;
+  paper.attr("delta_v_exponent") = closure::paper::delta_v_exponent;
+  paper.attr("psi_exponent") = closure::paper::psi_exponent;
+  paper.def("alpha", py::vectorize(&closure::paper::alpha), "C"_a, "alpha(C) = alpha0 + alpha1 C (eq 8)");
+  paper.def("beta", py::vectorize(&closure::paper::beta), "C"_a, "beta(C) = beta0 + beta1 C (eq 8)");
+  paper.def("delta_v", py::vectorize(&closure::paper::velocity_fluctuation_over_shear_rate), "I"_a,
+            "C"_a = 0.0, "delta_v / (shear rate d) = alpha(C) I^-0.5 (eq 8)");
+  paper.def("psi", py::vectorize(&closure::paper::persistence_time), "I"_a, "C"_a = 0.0,
+            "Psi / t_i = beta(C) I^-0.75 (eq 8)");
+  paper.def("D", py::vectorize(&closure::paper::diffusivity_over_shear_rate), "I"_a, "C"_a = 0.0,
+            "D / (shear rate d^2) = alpha(C)^2 beta(C) I^-0.75 (eq 10)");
 }
 
 }  // namespace granmix::python

@@ -18,6 +18,7 @@
 
 #include "closure/calibrated_law.hpp"
 #include "closure/diffusivity_law.hpp"
+#include "common/shear_summary.hpp"
 #include "continuum/mixing_run.hpp"
 #include "continuum/petsc_session.hpp"
 #include "python/bindings.hpp"
@@ -308,6 +309,15 @@ void bind_mixing(py::module_& m) {
         "Runs continuum::run_mixing; use granmix.mix, which documents the arguments.");
   m.def("_finalize_petsc", &finalise_petsc,
         "PetscFinalize now (registered with atexit at the first run); no run is possible afterwards.");
+  m.def(
+      "_shear_run_cell",
+      [](const std::string& directory) {
+        const auto cell = common::read_shear_run_cell(directory, "--like");
+        return py::make_tuple(cell.length_x, cell.length_y, cell.grains_y);
+      },
+      "directory"_a,
+      "(L_x, L_y [d], grains_y) of a granmix shear run (common::read_shear_run_cell, the C++ reader of "
+      "summary.json); ValueError with the CLI's --like message.");
   m.def(
       "_petsc_initialized", [] { return static_cast<bool>(petsc_session); },
       "True between the first continuum run and PETSc's finalisation.");

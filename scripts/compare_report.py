@@ -2,9 +2,9 @@
 """Figures and a static HTML report for `granmix compare` / `predict` / `demo`.
 
 Usage: compare_report.py --dem DEM_RUN --continuum MIX_RUN [--bagnold MIX_RUN] --out DIR
-Reads DEM_RUN/run.h5 + summary.json (granmix shear), MIX_RUN/fields.h5 (granmix mix) and
-DIR/summary.json if present (the numbers of the comparison; written by granmix after this script when
-absent, so the table is then filled from a second call). Writes DIR/figures/*.png and DIR/report.html.
+Reads DIR/summary.json (the comparison's numbers and inputs, which granmix writes before it runs this
+script, from the runs it read with its one summary reader), DEM_RUN/run.h5 (granmix shear) and
+MIX_RUN/fields.h5 (granmix mix) for the series and grains. Writes DIR/figures/*.png and DIR/report.html.
 """
 import argparse
 import html
@@ -29,11 +29,12 @@ args = parser.parse_args()
 figures = os.path.join(args.out, "figures")
 os.makedirs(figures, exist_ok=True)
 
-with open(os.path.join(args.dem, "summary.json")) as f:
-    dem_summary = json.load(f)
-I = dem_summary["inputs"]["parameters"]["inertial_number"]
-C = dem_summary["inputs"]["parameters"]["cohesion_number"]
-grains = dem_summary["inputs"]["parameters"]["grains_x"] * dem_summary["inputs"]["parameters"]["grains_y"]
+with open(os.path.join(args.out, "summary.json")) as f:
+    comparison = json.load(f)
+I = comparison["inputs"]["inertial_number"]
+C = comparison["inputs"]["cohesion_number"]
+grains_x, grains_y = (int(n) for n in comparison["inputs"]["dem_grains"].split("x"))
+grains = grains_x * grains_y
 
 with h5py.File(os.path.join(args.dem, "run.h5"), "r") as f:
     dem = {k: f["mixing/" + k][:] for k in ("strain", "sigma2", "profiles", "mixing_index", "red")}
@@ -57,17 +58,6 @@ def read_mix(path):
 
 cont = read_mix(args.continuum)
 bag = read_mix(args.bagnold) if args.bagnold else None
-summary_path = os.path.join(args.out, "summary.json")
-comparison = json.load(open(summary_path)) if os.path.exists(summary_path) else None
-
-
-def rebin(profile, bins):
-    cells = len(profile)
-    edges = np.linspace(0, 1, bins + 1)
-    centres = np.linspace(0.5 / cells, 1 - 0.5 / cells, cells)
-    cumulative = np.concatenate([[0], np.cumsum(profile) / cells])
-    grid = np.linspace(0, 1, cells + 1)
-    return np.diff(np.interp(edges, grid, cumulative)) * bins
 
 
 def at_strain(record, s):
@@ -91,7 +81,7 @@ for ax, s in zip(np.atleast_1d(axes), strains):
     ax.plot((np.arange(len(p_c)) + 0.5) / len(p_c), p_c, "r-", label="continuum, closure")
     if bag:
         p_b, _ = at_strain(bag, s_dem)
-        ax.plot((np.arange(len(p_b)) + 0.5) / len(p_b), p_b, "b--", label="continuum, Bagnold" + (f" b = {comparison['bagnold_b']:g}" if comparison else ""))
+        ax.plot((np.arange(len(p_b)) + 0.5) / len(p_b), p_b, "b--", label=f"continuum, Bagnold b = {comparison['bagnold_b']:g}")
     ax.set_title(f"strain {s_dem:.2f}")
     ax.set_xlabel("y / L_y")
 axes = np.atleast_1d(axes)
@@ -107,13 +97,12 @@ ax.plot(dem["strain"], dem["sigma2"], "k.", ms=2, label="DEM")
 ax.plot(cont["strain"], cont["sigma2"], "r-", label=f"continuum, closure (D = {cont['D'] / I:.3f} γ̇d²)")
 if bag:
     ax.plot(bag["strain"], bag["sigma2"], "b--", label=f"continuum, Bagnold (D = {bag['D'] / I:.3f} γ̇d²)")
-if comparison:
-    w0, w1 = comparison["fit_window_strain"]
-    ax.axvspan(w0, w1, color="0.9", zorder=0, label="D_mix fit window")
-    ax.axvline(comparison["fickian_from_strain"], color="g", ls=":", label="Fickian onset (DEM MSD)")
-    if "bagnold_fitted_b" in comparison:
-        b = comparison["bagnold_fitted_b"]
-        ax.plot(cont["strain"], 2 * b * cont["strain"], "c-.", label=f"Bagnold, fitted b = {b:.3f}")
+w0, w1 = comparison["fit_window_strain"]
+ax.axvspan(w0, w1, color="0.9", zorder=0, label="D_mix fit window")
+ax.axvline(comparison["fickian_from_strain"], color="g", ls=":", label="Fickian onset (DEM MSD)")
+if "bagnold_fitted_b" in comparison:
+    b = comparison["bagnold_fitted_b"]
+    ax.plot(cont["strain"], 2 * b * cont["strain"], "c-.", label=f"Bagnold, fitted b = {b:.3f}")
 ax.set_xlabel("strain γ̇t since colouring")
 ax.set_ylabel("σ² / d²")
 ax.legend(fontsize=7)
@@ -143,44 +132,41 @@ fig.tight_layout()
 fig.savefig(os.path.join(figures, "grains.png"), dpi=100)
 
 # 4. Profile error over strain.
-if comparison:
-    fig, ax = plt.subplots(figsize=(6, 3.5))
-    ax.plot(comparison["profile_l2_error"]["strain"], comparison["profile_l2_error"]["value"], "k-")
-    ax.axvline(comparison["fickian_from_strain"], color="g", ls=":", label="Fickian onset")
-    ax.set_xlabel("strain")
-    ax.set_ylabel("RMS(c_DEM − c_continuum)")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(os.path.join(figures, "profile_error.png"), dpi=110)
+fig, ax = plt.subplots(figsize=(6, 3.5))
+ax.plot(comparison["profile_l2_error"]["strain"], comparison["profile_l2_error"]["value"], "k-")
+ax.axvline(comparison["fickian_from_strain"], color="g", ls=":", label="Fickian onset")
+ax.set_xlabel("strain")
+ax.set_ylabel("RMS(c_DEM − c_continuum)")
+ax.legend(fontsize=7)
+fig.tight_layout()
+fig.savefig(os.path.join(figures, "profile_error.png"), dpi=110)
 
 # Report.
-rows = ""
-if comparison:
-    def pct(x):
-        return f"{100 * x:+.1f}%"
-    table = [
-        ("Fickian mixing from strain", f"{comparison['fickian_from_strain']:.2f}"),
-        ("D_mix fit window (strain)", "{:.2f} – {:.2f}".format(*comparison["fit_window_strain"])),
-        ("D_mix DEM / (γ̇d²)", f"{comparison['D_mix_dem']:.4f} ± {comparison['D_mix_dem_err']:.4f}"),
-        ("D_mix continuum (closure) / (γ̇d²)", f"{comparison['D_mix_continuum']:.4f}"),
-        ("relative error, closure", pct(comparison["relative_error"])),
-    ]
-    if "D_einstein_dem" in comparison:
-        table += [("DEM Einstein D from the MSD of all grains / (γ̇d²)",
-                   f"{comparison['D_einstein_dem']:.4f} ± {comparison['D_einstein_dem_err']:.4f}"),
-                  ("relative error of the closure against it", pct(comparison["relative_error_vs_einstein"]))]
-    table += [
-        (f"relative error, Bagnold b = {comparison['bagnold_b']:g}", pct(comparison["bagnold_relative_error"])),
-    ]
-    if "bagnold_fitted_b" in comparison:
-        table.append((f"relative error, Bagnold fitted b = {comparison['bagnold_fitted_b']:.3f}",
-                      pct(comparison["bagnold_fitted_relative_error"])))
-    table += [
-        ("profile RMS error before / after the Fickian onset",
-         f"{comparison['profile_l2_error']['mean_before_fickian']:.3f} / {comparison['profile_l2_error']['mean_after_fickian']:.3f}"),
-        ("ballistic delay of the DEM (strain)", f"{comparison['ballistic_start']['delay_strain']:.2f}"),
-    ]
-    rows = "\n".join(f"<tr><td>{html.escape(a)}</td><td>{html.escape(b)}</td></tr>" for a, b in table)
+def pct(x):
+    return f"{100 * x:+.1f}%"
+table = [
+    ("Fickian mixing from strain", f"{comparison['fickian_from_strain']:.2f}"),
+    ("D_mix fit window (strain)", "{:.2f} – {:.2f}".format(*comparison["fit_window_strain"])),
+    ("D_mix DEM / (γ̇d²)", f"{comparison['D_mix_dem']:.4f} ± {comparison['D_mix_dem_err']:.4f}"),
+    ("D_mix continuum (closure) / (γ̇d²)", f"{comparison['D_mix_continuum']:.4f}"),
+    ("relative error, closure", pct(comparison["relative_error"])),
+]
+if "D_einstein_dem" in comparison:
+    table += [("DEM Einstein D from the MSD of all grains / (γ̇d²)",
+               f"{comparison['D_einstein_dem']:.4f} ± {comparison['D_einstein_dem_err']:.4f}"),
+              ("relative error of the closure against it", pct(comparison["relative_error_vs_einstein"]))]
+table += [
+    (f"relative error, Bagnold b = {comparison['bagnold_b']:g}", pct(comparison["bagnold_relative_error"])),
+]
+if "bagnold_fitted_b" in comparison:
+    table.append((f"relative error, Bagnold fitted b = {comparison['bagnold_fitted_b']:.3f}",
+                  pct(comparison["bagnold_fitted_relative_error"])))
+table += [
+    ("profile RMS error before / after the Fickian onset",
+     f"{comparison['profile_l2_error']['mean_before_fickian']:.3f} / {comparison['profile_l2_error']['mean_after_fickian']:.3f}"),
+    ("ballistic delay of the DEM (strain)", f"{comparison['ballistic_start']['delay_strain']:.2f}"),
+]
+rows = "\n".join(f"<tr><td>{html.escape(a)}</td><td>{html.escape(b)}</td></tr>" for a, b in table)
 images = [n for n in ("grains.png", "profiles.png", "sigma2.png", "profile_error.png") if os.path.exists(os.path.join(figures, n))]
 page = f"""<!DOCTYPE html>
 <html><head><meta charset="utf-8"><title>granmix: continuum vs DEM, I = {I}, C = {C}</title>
@@ -193,7 +179,7 @@ DEM ({grains} grains) against the finite-volume model with the law <code>{html.e
 fit on both sides; D_mix = ½ dσ²/dt after the ballistic start.</p>
 <table>{rows}</table>
 {''.join(f'<h3>{n[:-4]}</h3><img src="figures/{n}">' for n in images)}
-<p>Made by granmix ({html.escape(dem_summary['inputs'].get('version', ''))}); numbers in summary.json.</p>
+<p>Made by granmix ({html.escape(comparison['inputs']['version'])}); numbers in summary.json.</p>
 </body></html>
 """
 with open(os.path.join(args.out, "report.html.tmp"), "w") as f:

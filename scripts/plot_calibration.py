@@ -1,20 +1,23 @@
 #!/usr/bin/python3
 """Figures 2-4 of Macaulay & Rognon from a `granmix calibrate` directory's closure.json.
 
-usage: /usr/bin/python3 scripts/plot_calibration.py DIR   (writes DIR/figures/*.png)
+usage: PYTHONPATH=build/python /usr/bin/python3 scripts/plot_calibration.py DIR   (writes DIR/figures/*.png)
 
 Figure 2: D_einstein/(gamma_dot d^2) against I per cohesion level, with the calibrated law (eq 10,
           fixed exponents, solid), the paper's own fit (eq 10 with its alpha(C), beta(C), dashed) and
           Bagnold's fitted constant (eq 1).
 Figure 3: delta_v/(gamma_dot d) and Psi/t_i against I with the -0.5 and -0.75 reference slopes; insets
           alpha(C) and beta(C) with their linear fits (eq 8) and the paper's lines (dashed).
-The paper's coefficients are read from closure.json's "paper" block (written from closure/paper_law.hpp).
+The laws come from the granmix Python package (granmix calibrate puts it on PYTHONPATH): the calibrated
+one as granmix.load_closure(closure.json, law="paper") evaluates it, the paper's from granmix.paper
+(closure/paper_law.hpp), so eq 10 has one implementation, the C++ one.
 Figure 4: D_einstein against the Green-Kubo product delta_v^2 Psi, both in gamma_dot d^2, with the
           unity line (eqs 6, 7).
 """
 import json
 import pathlib
 import sys
+import warnings
 
 import matplotlib
 
@@ -22,8 +25,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-PAPER_DELTA_V_EXPONENT = 0.5
-PAPER_PSI_EXPONENT = 0.75
+import granmix  # noqa: E402
+
+paper = granmix.paper
 
 
 def by_cohesion(cases):
@@ -34,17 +38,17 @@ def by_cohesion(cases):
 
 
 def law(closure, inertial, cohesion):
-    """Eq 10 with the paper's exponents: D/(gamma_dot d^2) = alpha(C)^2 beta(C) I^(1-2a-b) = alpha^2 beta I^-0.75.
-    `closure`: closure.json (the calibrated alpha, beta) or its "paper" block (the paper's)."""
-    a, b = closure["alpha"], closure["beta"]
-    alpha = a["a0"] + a["a1"] * cohesion
-    beta = b["b0"] + b["b1"] * cohesion
-    return alpha**2 * beta * inertial ** (1.0 - 2 * PAPER_DELTA_V_EXPONENT - PAPER_PSI_EXPONENT)
+    """D/(gamma_dot d^2) of a granmix.Closure (D in d^2/t_i, shear rate = I), quietly outside its range:
+    the lines run a little beyond the calibrated I."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", granmix.ClosureRangeWarning)
+        return closure.D(inertial, cohesion) / inertial
 
 
 def main(directory):
     directory = pathlib.Path(directory)
     closure = json.loads((directory / "closure.json").read_text())
+    calibrated = granmix.load_closure(str(directory / "closure.json"), law="paper")  # eq 10, exponents 0.5, 0.75
     figures = directory / "figures"
     figures.mkdir(exist_ok=True)
     levels = by_cohesion(closure["cases"])
@@ -60,11 +64,9 @@ def main(directory):
         i = np.array([k["I"] for k in cases])
         ax.errorbar(i, [k["D_einstein"] for k in cases], yerr=[k["D_einstein_err"] for k in cases], fmt="o",
                     color=colour, label=f"C = {c:g}", capsize=2)
-        ax.plot(i_line, law(closure, i_line, c), "-", color=colour, lw=1)
-        if "paper" in closure:
-            ax.plot(i_line, law(closure["paper"], i_line, c), "--", color=colour, lw=0.8)
-    if "paper" in closure:
-        ax.plot([], [], "k--", lw=0.8, label="paper (eq 10)")
+        ax.plot(i_line, law(calibrated, i_line, c), "-", color=colour, lw=1)
+        ax.plot(i_line, paper.D(i_line, c), "--", color=colour, lw=0.8)
+    ax.plot([], [], "k--", lw=0.8, label="paper (eq 10)")
     bag = closure["bagnold_b"]
     ax.axhline(bag["b"], color="grey", ls=":", label=f'Bagnold b = {bag["b"]:.3g}')
     ax.set_xscale("log")
@@ -81,8 +83,8 @@ def main(directory):
     # Figure 3
     fig, axes = plt.subplots(1, 2, figsize=(9, 4))
     for panel, (key, exponent, name, coefficient) in enumerate(
-        [("delta_v", PAPER_DELTA_V_EXPONENT, r"$\delta v/(\dot\gamma d)$", "alpha"),
-         ("psi", PAPER_PSI_EXPONENT, r"$\Psi/t_i$", "beta")]):
+        [("delta_v", paper.delta_v_exponent, r"$\delta v/(\dot\gamma d)$", "alpha"),
+         ("psi", paper.psi_exponent, r"$\Psi/t_i$", "beta")]):
         ax = axes[panel]
         for colour, (c, cases) in zip(colours, levels.items()):
             ax.errorbar([k["I"] for k in cases], [k[key] for k in cases], yerr=[k[key + "_err"] for k in cases],
@@ -106,10 +108,8 @@ def main(directory):
         p0, p1 = (line["a0"], line["a1"]) if coefficient == "alpha" else (line["b0"], line["b1"])
         c_line = np.linspace(min(c_values), max(c_values), 10)
         inset.plot(c_line, p0 + p1 * c_line, "-", color="C3", lw=1)
-        if "paper" in closure:
-            paper_line = closure["paper"][coefficient]
-            q0, q1 = (paper_line["a0"], paper_line["a1"]) if coefficient == "alpha" else (paper_line["b0"], paper_line["b1"])
-            inset.plot(c_line, q0 + q1 * c_line, "--", color="grey", lw=1)
+        inset.plot(c_line, paper.alpha(c_line) if coefficient == "alpha" else paper.beta(c_line), "--", color="grey",
+                   lw=1)
         inset.set_xlabel("C", fontsize=7)
         inset.set_ylabel(r"$\alpha$" if coefficient == "alpha" else r"$\beta$", fontsize=7)
         inset.tick_params(labelsize=6)

@@ -10,6 +10,9 @@ import math
 import os
 import sys
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "build", "python"))
+import granmix  # noqa: E402  (the build tree's package: the one Python reader of granmix's outputs)
+
 runs = sys.argv[1] if len(sys.argv) > 1 else "validation/runs"
 lmp = sys.argv[2] if len(sys.argv) > 2 else "bench/peers/lammps/results"
 figure = sys.argv[3] if len(sys.argv) > 3 else "docs/figures/lammps_comparison.png"
@@ -17,8 +20,8 @@ keys = [("mu", "μ"), ("phi", "φ"), ("delta_v", "δv/(γ̇d)"), ("psi", "Ψ/t_i
         ("D_green_kubo", "D_GK/(γ̇d²)")]
 
 
-def granmix_values(path):
-    s = json.load(open(path))
+def granmix_values(directory):
+    s = granmix.read_summary(directory, kind="shear")
     out = {}
     for k, _ in keys:
         block = s["rheology"] if k in ("mu", "phi") else s["diffusion"]
@@ -42,7 +45,7 @@ def mean_of_seeds(values):
 
 rows = []
 for I in ("0.1", "0.02"):
-    g = [granmix_values(os.path.join(runs, f"lmp_I{I}_s{s}", "summary.json")) for s in (1, 2)
+    g = [granmix_values(os.path.join(runs, f"lmp_I{I}_s{s}")) for s in (1, 2)
          if os.path.exists(os.path.join(runs, f"lmp_I{I}_s{s}", "summary.json"))]
     l = [lammps_values(os.path.join(lmp, f"C0_I{I}_40x40_seed{s}", "analysis.json")) for s in (1, 2)
          if os.path.exists(os.path.join(lmp, f"C0_I{I}_40x40_seed{s}", "analysis.json"))]

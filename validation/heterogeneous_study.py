@@ -23,6 +23,7 @@ import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "build", "python"))
+import granmix  # noqa: E402
 import granmix.heterogeneous as het  # noqa: E402
 
 
@@ -54,10 +55,30 @@ def main():
         het._write_json_atomically(os.path.join(args.archive, name + ".json"), result)
         if key[3] == min(k[3] for k in results if k[:3] == key[:3]):
             het.plot(result, os.path.join(args.figures, f"heterogeneous_{name}.png"))
+    # A case whose run directory is gone (a past session's) enters through its archived comparison, if
+    # that was made with the same closure file and size exponent (the archive folder is per law variant).
+    archived = []
+    for path in sorted(glob.glob(os.path.join(args.archive, "*.json"))):
+        name = os.path.splitext(os.path.basename(path))[0]
+        key = case_key(name)
+        if key is None or key in results:
+            continue
+        with open(path) as f:
+            result = json.load(f)
+        same = (os.path.realpath(result["closure_file"]) == os.path.realpath(args.closure)
+                and result.get("size_exponent") == args.size_exponent)
+        if not same:
+            sys.exit(f"heterogeneous_study.py: {path} was made with closure {result['closure_file']}, size exponent "
+                     f"{result.get('size_exponent')}; its run directory {os.path.join(args.runs, name)} is needed to redo it")
+        results[key] = (name, result)
+        archived.append(name)
     if not results:
         sys.exit(f"heterogeneous_study.py: no finished cases under {args.runs}")
     laws = [law for law in het.LAWS if law in next(iter(results.values()))[1]["laws"]]
 
+    if archived:
+        print(f"{len(archived)} of {len(results)} cases from their archived comparison in "
+              f"{os.path.relpath(args.archive, ROOT)} (run directory gone): {', '.join(archived)}\n")
     print(f"closure {os.path.relpath(args.closure, ROOT)}, law {args.law or 'default'}, size exponent "
           f"{args.size_exponent if args.size_exponent is not None else 'none'}\n")
     print("### The DEM flows\n")
@@ -65,8 +86,11 @@ def main():
     print("|---|---|---|---|---|---|")
     for key, (name, r) in sorted(results.items()):
         i = r["dem"]["inertial_number"]
-        run = json.load(open(os.path.join(args.runs, name, "summary.json")))
-        d = run["diffusion"]
+        if name in archived:  # the DEM summary kept as data (validation/archive_cases.py heterogeneous-dem)
+            with open(os.path.join(ROOT, "data/studies/heterogeneous-dem", name + ".json")) as f:
+                d = json.load(f)["summary"]["diffusion"]
+        else:
+            d = granmix.read_summary(os.path.join(args.runs, name), kind="shear")["diffusion"]
         print(f"| {name} | {r['modulation']:g} | {r['modulation_measured']:.4f} ± {r['modulation_measured_err']:.4f} | "
               f"{r['momentum_chi2_per_bin']:.2f} | {min(i):.3f}–{max(i):.3f} | "
               f"{d['D_einstein']:.4f} ± {d['D_einstein_err']:.4f} |")

@@ -17,17 +17,19 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "build", "python"))
+import granmix  # noqa: E402  (the package of the build tree: readers and the paper's law)
+
 runs_dir = sys.argv[1] if len(sys.argv) > 1 else "validation/runs"
 fig_dir = sys.argv[2] if len(sys.argv) > 2 else "docs/figures"
 os.makedirs(fig_dir, exist_ok=True)
 
 
 def load(name):
-    path = os.path.join(runs_dir, name, "summary.json")
-    if not os.path.exists(path):
+    path = os.path.join(runs_dir, name)
+    if not os.path.exists(os.path.join(path, "summary.json")):
         return None
-    with open(path) as f:
-        return json.load(f)
+    return granmix.read_summary(path, kind="shear")
 
 
 def pm(value, err, digits=3):
@@ -97,20 +99,8 @@ for I in ("0.1", "0.01"):
     study(f"Barostat time, I = {I}", [("τ_p = 10 t_i (default)", base), ("τ_p = 100 t_i", f"baro100_I{I}")])
 
 # --- paper comparison -----------------------------------------------------------------------
-# The paper's eq 8 coefficients and exponents, as closure.json carries them (written by granmix calibrate
-# from closure/paper_law.hpp, their one home).
-with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "closure_reference.json")) as f:
-    PAPER = json.load(f)["paper"]
-PAPER_A, PAPER_B = PAPER["exponents"]["delta_v"], PAPER["exponents"]["psi"]
-
-
-def alpha(C):
-    return PAPER["alpha"]["a0"] + PAPER["alpha"]["a1"] * C
-
-
-def beta(C):
-    return PAPER["beta"]["b0"] + PAPER["beta"]["b1"] * C
-
+# The paper's eq 8 and eq 10 (closure/paper_law.hpp, through the Python package).
+paper = granmix.paper
 
 paper = {}
 for C in (0, 10):
@@ -124,10 +114,10 @@ if paper:
     print("|---|---|---|---|---|---|---|---|---|---|")
     for (C, I), s in sorted(paper.items()):
         d = s["diffusion"]
-        dv_p, psi_p = alpha(C) * I ** -PAPER_A, beta(C) * I ** -PAPER_B
+        dv_p, psi_p = paper.delta_v(I, C), paper.psi(I, C)
         print(f"| {C} | {I} | {pm(d['delta_v'], d['delta_v_err'])} | {dv_p:.3f} | {pm(d['psi'], d['psi_err'])} | {psi_p:.3f} | "
               f"{pm(d['D_einstein'], d['D_einstein_err'])} | {pm(d['D_green_kubo'], d['D_green_kubo_err'])} | "
-              f"{alpha(C) ** 2 * beta(C) * I ** (1 - 2 * PAPER_A - PAPER_B):.3f} | "
+              f"{paper.D(I, C):.3f} | "
               f"{d['D_green_kubo'] / d['D_einstein']:.2f} |")
     fig, ax = plt.subplots(1, 3, figsize=(13, 3.8))
     x = np.logspace(np.log10(0.015), np.log10(0.6), 50)
@@ -138,12 +128,12 @@ if paper:
         I = np.array([p[0] for p in pts])
         get = lambda k: np.array([p[1][k] for p in pts])
         line = ax[0].errorbar(I, get("delta_v"), get("delta_v_err"), fmt=marker, label=f"granmix C={C}")
-        ax[0].plot(x, alpha(C) * x ** -PAPER_A, "--", color=line[0].get_color(), label=f"paper ({alpha(C):.2f} I^-0.5)")
+        ax[0].plot(x, paper.delta_v(x, C), "--", color=line[0].get_color(), label=f"paper ({paper.alpha(C):.2f} I^-0.5)")
         ax[1].errorbar(I, get("psi"), get("psi_err"), fmt=marker, color=line[0].get_color(), label=f"granmix C={C}")
-        ax[1].plot(x, beta(C) * x ** -PAPER_B, "--", color=line[0].get_color(), label=f"paper ({beta(C):.2f} I^-0.75)")
+        ax[1].plot(x, paper.psi(x, C), "--", color=line[0].get_color(), label=f"paper ({paper.beta(C):.2f} I^-0.75)")
         ax[2].errorbar(I, get("D_einstein"), get("D_einstein_err"), fmt=marker, color=line[0].get_color(), label=f"Einstein C={C}")
         ax[2].errorbar(I, get("D_green_kubo"), get("D_green_kubo_err"), fmt=marker, mfc="none", color=line[0].get_color(), label=f"δv²Ψ C={C}")
-        ax[2].plot(x, alpha(C) ** 2 * beta(C) * x ** (1 - 2 * PAPER_A - PAPER_B), "--", color=line[0].get_color(), label="paper eq 10")
+        ax[2].plot(x, paper.D(x, C), "--", color=line[0].get_color(), label="paper eq 10")
     # LAMMPS, same model (total-force friction cap), C = 0: seed means of bench/peers/lammps/results.
     lmp_root = "bench/peers/lammps/results"
     for I in (0.02, 0.1):

@@ -2,15 +2,17 @@
 """Table of the mixing validation study (validation/run_mixing_study.sh): continuum + closure vs DEM.
 Usage: /usr/bin/python3 validation/summarise_mixing.py [runs_dir]"""
 import glob
-import json
 import os
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "build", "python"))
+import granmix  # noqa: E402  (the build tree's package: the one Python reader of granmix's outputs)
 
 runs = sys.argv[1] if len(sys.argv) > 1 else "validation/runs"
 rows = []
 for path in glob.glob(os.path.join(runs, "mix_I*_C*", "summary.json")):
-    s = json.load(open(path))
-    dem = json.load(open(os.path.join(os.path.dirname(path), "dem", "summary.json")))
+    s = granmix.read_summary(os.path.dirname(path), kind="compare")
+    dem = granmix.read_summary(os.path.join(os.path.dirname(path), "dem"), kind="shear")
     rows.append((s["inputs"]["inertial_number"], s["inputs"]["cohesion_number"], s, dem))
 print("| I | C | Fickian from strain | D_mix DEM /(γ̇d²) | D_mix continuum | error | (continuum − DEM)/σ_DEM | Bagnold 0.042 error | Bagnold fitted b error | DEM D_einstein | continuum vs D_einstein | profile RMS before / after onset | DEM homogeneous |")
 print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")

@@ -9,6 +9,7 @@ writes, with every result a numpy array:
     result = granmix.mix(closure, I=0.05, C=2, strain=10)              # PETSc TS, nothing written
     result.strain, result.sigma2, result.fields[-1]                     # numpy arrays
     run = granmix.read_run("dem")                                      # granmix shear | mix | compare
+    granmix.paper.D(0.05, C=2)                                         # the paper's own eq 10 fit
     run.summary["diffusion"]["D_einstein"], run["mixing/sigma2"]
 
 Units everywhere (as in the CLI): mean grain diameter d = 1, grain density rho = 1, imposed normal
@@ -33,9 +34,10 @@ from ._granmix import (
     dem_cell,
     typical_flowing_packing_fraction,
     load_closure,
+    paper,
 )
 from .mixing import MixResult, mix
-from .runs import Run, read_run
+from .runs import Run, read_run, read_summary
 
 __all__ = [
     "CalibrationCell",
@@ -52,5 +54,7 @@ __all__ = [
     "typical_flowing_packing_fraction",
     "load_closure",
     "mix",
+    "paper",
     "read_run",
+    "read_summary",
 ]

@@ -1,6 +1,5 @@
 """granmix.mix: the continuum mixing model of `granmix mix`, run in-process, results as numpy arrays."""
 
-import json
 import os
 import warnings
 from dataclasses import dataclass, field
@@ -111,28 +110,9 @@ def _default_dem_cell(closure, closure_law, inertial, cohesion, cell_grains):
 
 
 def _cell_size_of_run(directory):
-    """(L_x, L_y [d], grains_y) of a `granmix shear` run: summary.json inputs.box and inputs.parameters,
-    with the CLI's --like messages."""
-    path = os.path.join(os.fspath(directory), "summary.json")
-    if not os.path.isfile(path):
-        raise ValueError(f"--like = '{os.fspath(directory)}' is invalid: {path} does not exist")
-    try:
-        with open(path, encoding="utf-8") as f:
-            summary = json.load(f)
-    except ValueError as e:
-        raise ValueError(f"--like: {path} is not valid JSON ({e})") from None
-
-    def read(block, key):
-        node = summary
-        for part in ("inputs", block, key):
-            if not isinstance(node, dict) or part not in node:
-                raise ValueError(f"--like: {path} has no key inputs.{block}.{key}")
-            node = node[part]
-        if isinstance(node, bool) or not isinstance(node, (int, float)) or not node > 0:
-            raise ValueError(f"--like: {path} inputs.{block}.{key} is not a positive number")
-        return float(node)
-
-    return read("box", "Lx"), read("box", "Ly"), read("parameters", "grains_y")
+    """(L_x, L_y [d], grains_y) of a `granmix shear` run, read by the C++ reader the CLI's --like uses
+    (common::read_shear_run_cell), with its messages."""
+    return _granmix._shear_run_cell(os.fspath(directory))
 
 
 def _petsc_option_list(options):

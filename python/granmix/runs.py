@@ -141,13 +141,7 @@ def _kind(summary, directory):
     return None
 
 
-def read_run(directory):
-    """Reads a finished `granmix shear`, `granmix mix` or `granmix compare` (predict, demo) directory.
-
-    Returns a granmix.Run: summary and inputs as dicts, every HDF5 dataset as a numpy array (h5py).
-    Raises ValueError naming the directory or file when it is missing, unfinished (no summary.json),
-    not one of these runs, or holds a file that is not valid JSON or HDF5.
-    """
+def _summary_and_kind(directory):
     directory = os.fspath(directory)
     if not os.path.isdir(directory):
         raise ValueError(f"{directory}: run directory does not exist")
@@ -159,6 +153,29 @@ def read_run(directory):
     if kind is None:
         raise ValueError(f"{summary_path}: not the summary of a granmix shear, mix or compare run "
                          "(or its run.h5 / fields.h5 is missing)")
+    return summary, kind
+
+
+def read_summary(directory, kind=None):
+    """The summary.json of a finished `granmix shear`, `granmix mix` or `granmix compare` directory as a
+    dict, without reading its HDF5 files (for tables over many runs). `kind` ("shear", "mix",
+    "compare"), if given, is required. Raises ValueError as read_run does, or when the kind differs.
+    """
+    summary, found = _summary_and_kind(directory)
+    if kind is not None and found != kind:
+        raise ValueError(f"{os.fspath(directory)}: a granmix {found} run, not a {kind} run")
+    return summary
+
+
+def read_run(directory):
+    """Reads a finished `granmix shear`, `granmix mix` or `granmix compare` (predict, demo) directory.
+
+    Returns a granmix.Run: summary and inputs as dicts, every HDF5 dataset as a numpy array (h5py).
+    Raises ValueError naming the directory or file when it is missing, unfinished (no summary.json),
+    not one of these runs, or holds a file that is not valid JSON or HDF5.
+    """
+    directory = os.fspath(directory)
+    summary, kind = _summary_and_kind(directory)
     inputs_path = os.path.join(directory, "inputs.json")
     inputs = _read_json(inputs_path) if os.path.isfile(inputs_path) else dict(summary.get("inputs", {}))
     run = Run(kind=kind, path=directory, summary=summary, inputs=inputs)
@@ -179,4 +196,4 @@ def read_run(directory):
     return run
 
 
-__all__ = ["Run", "read_run"]
+__all__ = ["Run", "read_run", "read_summary"]

@@ -12,3 +12,9 @@ target_link_libraries(test_calibrate_sweep PRIVATE GTest::gtest_main)
 target_compile_definitions(test_calibrate_sweep PRIVATE GRANMIX_EXECUTABLE="$<TARGET_FILE:granmix>"
                            FAKE_SHEAR_EXECUTABLE="$<TARGET_FILE:fake_shear>")
 add_dependencies(test_calibrate_sweep granmix fake_shear)
+
+# The same sweep as a library call (closure/sweep.hpp), as a C++ program would run it.
+granmix_add_test(test_sweep LIBS granmix::closure SOURCES test_sweep.cpp)
+target_link_libraries(test_sweep PRIVATE GTest::gtest_main)
+target_compile_definitions(test_sweep PRIVATE FAKE_SHEAR_EXECUTABLE="$<TARGET_FILE:fake_shear>")
+add_dependencies(test_sweep fake_shear)

@@ -15,6 +15,8 @@
 #include <sstream>
 #include <string>
 
+#include "closure/paper_law.hpp"
+#include "common/exit_codes.hpp"
 #include "synthetic_sweep.hpp"
 
 namespace fs = std::filesystem;
@@ -22,11 +24,11 @@ using nlohmann::json;
 
 namespace {
 
-// The fake's true law and noise: the paper's coefficients, 4% relative scatter and stated error.
-constexpr double alpha0 = 0.3, alpha1 = 0.04, beta0 = 0.22, beta1 = 0.019;
-constexpr double delta_v_exponent = 0.5, psi_exponent = 0.75;
+// The fake's true law and noise: the paper's coefficients (closure/paper_law.hpp), 4% relative scatter
+// and stated error.
+using namespace granmix::closure::paper;
 constexpr double relative_error = 0.04;
-constexpr int exit_breakdown = 3;
+constexpr int exit_breakdown = granmix::common::exit_breakdown;
 
 std::string case_name(double i, double c) {
   std::ostringstream out;
@@ -100,8 +102,8 @@ int main(int argc, char** argv) {
   std::mt19937_64 rng(bits(inertial) ^ (bits(cohesion) * 0x9E3779B97F4A7C15ull) ^ seed);
   std::normal_distribution<double> normal(0.0, 1.0);
   auto noisy = [&](double v) { return v * std::exp(relative_error * normal(rng)); };
-  const double delta_v = noisy((alpha0 + alpha1 * cohesion) * std::pow(inertial, -delta_v_exponent));
-  const double psi = noisy((beta0 + beta1 * cohesion) * std::pow(inertial, -psi_exponent));
+  const double delta_v = noisy(alpha(cohesion) * std::pow(inertial, -delta_v_exponent));
+  const double psi = noisy(beta(cohesion) * std::pow(inertial, -psi_exponent));
   const double green_kubo = delta_v * delta_v * inertial * psi;  // D/(γ̇d²)
   const double einstein = noisy(green_kubo);
   const granmix::closure::testing::TrueRheology rheology;

@@ -8,13 +8,15 @@
 #include <vector>
 
 #include "closure/calibration.hpp"
+#include "closure/paper_law.hpp"
 
 namespace granmix::closure::testing {
 
-// The paper's values (§3): α(C) ≈ 0.3 + 0.04C, β(C) ≈ 0.22 + 0.019C, exponents 0.5 and 0.75.
+// The paper's values by default (§3, closure/paper_law.hpp): α(C) ≈ 0.3 + 0.04C, β(C) ≈ 0.22 + 0.019C,
+// exponents 0.5 and 0.75.
 struct TrueLaw {
-  double alpha0 = 0.3, alpha1 = 0.04, beta0 = 0.22, beta1 = 0.019;
-  double delta_v_exponent = 0.5, psi_exponent = 0.75;
+  double alpha0 = paper::alpha0, alpha1 = paper::alpha1, beta0 = paper::beta0, beta1 = paper::beta1;
+  double delta_v_exponent = paper::delta_v_exponent, psi_exponent = paper::psi_exponent;
   double alpha(double c) const { return alpha0 + alpha1 * c; }
   double beta(double c) const { return beta0 + beta1 * c; }
 };

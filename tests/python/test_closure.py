@@ -1,6 +1,7 @@
 """granmix.Closure against `granmix closure eval`, the paper's equations and numpy broadcasting rules."""
 
 import json
+import os
 import re
 import warnings
 
@@ -224,3 +225,36 @@ def test_rheology_absent_raises_the_cli_message(reference_closure, tmp_path):
     for method in (closure.friction, closure.packing_fraction, closure.inertial_number):
         with pytest.raises(ValueError, match="needs the rheology mu"):
             method(0.1, 0.0)
+
+
+def test_paper_law_obeys_the_green_kubo_identity_and_broadcasts():
+    """granmix.paper is the paper's eq 8 and eq 10 (closure/paper_law.hpp): its D must equal delta_v^2 Psi
+    in shear-rate units, D/(gd^2) = (delta_v/(gd))^2 * I * Psi/t_i (eqs 7, 10), and alpha(C), beta(C) the
+    paper's lines; arrays broadcast like numpy ufuncs."""
+    paper = granmix.paper
+    inertial = np.array([[0.01], [0.1], [0.5]])
+    cohesion = np.array([0.0, 10.0])
+    d = paper.D(inertial, cohesion)
+    assert d.shape == (3, 2)
+    np.testing.assert_allclose(d, paper.delta_v(inertial, cohesion) ** 2 * inertial * paper.psi(inertial, cohesion),
+                               rtol=ROUND_OFF_RTOL)
+    # The paper's alpha ~ 0.3 + 0.04 C and beta ~ 0.22 + 0.019 C (section 4), and its exponents.
+    assert paper.alpha(10.0) == pytest.approx(0.7, rel=ROUND_OFF_RTOL)
+    assert paper.beta(10.0) == pytest.approx(0.41, rel=ROUND_OFF_RTOL)
+    assert (paper.delta_v_exponent, paper.psi_exponent) == (0.5, 0.75)
+    np.testing.assert_allclose(paper.psi(inertial, 0.0)[:, 0], 0.22 * inertial[:, 0] ** -0.75, rtol=ROUND_OFF_RTOL)
+
+
+def test_calibrate_draws_its_figures_through_the_package(run_cli, tmp_path):
+    """granmix calibrate's figure script evaluates both laws through this package: with a fast stand-in for
+    granmix shear, the three figures are drawn and the script's log holds no error."""
+    fake_shear = os.environ.get("FAKE_SHEAR_EXECUTABLE")
+    assert fake_shear and os.access(fake_shear, os.X_OK), "CTest sets FAKE_SHEAR_EXECUTABLE"
+    out = tmp_path / "sweep"
+    completed = run_cli("calibrate", "--inertial-numbers", "0.02,0.05,0.1,0.2,0.5", "--cohesion-numbers", "0,5",
+                        "--grains", "8x8", "--strain", 0.5, "--transient-strain", 0.2, "--bootstrap", 50,
+                        "--shear-executable", fake_shear, "--out", out, "--quiet")
+    assert completed.returncode == 0, completed.stderr
+    for name in ("figure2_diffusivity.png", "figure3_fluctuations.png", "figure4_green_kubo.png"):
+        assert (out / "figures" / name).stat().st_size > 10_000, name
+    assert (out / "figures.log").read_text() == ""

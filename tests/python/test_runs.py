@@ -133,6 +133,15 @@ def test_bad_run_directories(tiny_shear, tmp_path):
     assert granmix.mix(diffusivity=0.1, strain=0.1, grid=(1, 8)).sigma2[-1] > 0
 
 
+def test_read_summary_is_read_run_without_the_hdf5(tiny_shear, tmp_path):
+    assert granmix.read_summary(tiny_shear) == granmix.read_run(tiny_shear).summary
+    assert granmix.read_summary(tiny_shear, kind="shear")["inputs"]["parameters"]["grains_x"] == 12
+    with pytest.raises(ValueError, match="a granmix shear run, not a mix run"):
+        granmix.read_summary(tiny_shear, kind="mix")
+    with pytest.raises(ValueError, match="no summary.json"):
+        granmix.read_summary(tmp_path)
+
+
 def test_string_attributes_are_text(tiny_shear):
     """granmix writes HDF5 string attributes as variable-length UTF-8, which h5py returns as str (a
     fixed-length string would come back as bytes and show as b'...' in reports)."""

@@ -1,11 +1,12 @@
 #pragma once
-// "NXxNY" grain counts, as given to --grains by shear, calibrate, predict and demo.
+// "NXxNY" grain counts, as given to --grains by shear, calibrate, predict and demo and kept in a
+// calibration sweep's sweep.json.
 #include <regex>
 #include <stdexcept>
 #include <string>
 #include <utility>
 
-namespace granmix::apps {
+namespace granmix::common {
 
 inline std::pair<int, int> parse_grains(const std::string& text) {
   static const std::regex pattern(R"((\d{1,6})x(\d{1,6}))");
@@ -15,4 +16,4 @@ inline std::pair<int, int> parse_grains(const std::string& text) {
   return {std::stoi(match[1]), std::stoi(match[2])};
 }
 
-}  // namespace granmix::apps
+}  // namespace granmix::common
