@@ -46,7 +46,8 @@ fs::path python_package_dir() {
   return {};
 }
 
-int run_python_script(const fs::path& script, const std::vector<std::string>& args, const fs::path& log) {
+namespace {
+int run_python(const std::vector<std::string>& argv, const fs::path& log) {
   const fs::path package = python_package_dir();
   if (package.empty())
     throw std::runtime_error(
@@ -54,9 +55,20 @@ int run_python_script(const fs::path& script, const std::vector<std::string>& ar
   std::string path = package.string();
   if (const char* existing = std::getenv("PYTHONPATH"); existing && *existing)
     path += std::string(":") + existing;
+  return run_child(figure_python, argv, log, {"PYTHONPATH=" + path});
+}
+}  // namespace
+
+int run_python_script(const fs::path& script, const std::vector<std::string>& args, const fs::path& log) {
   std::vector<std::string> argv{script.string()};
   argv.insert(argv.end(), args.begin(), args.end());
-  return run_child(figure_python, argv, log, {"PYTHONPATH=" + path});
+  return run_python(argv, log);
+}
+
+int run_python_module(const std::string& module, const std::vector<std::string>& args, const fs::path& log) {
+  std::vector<std::string> argv{"-m", module};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return run_python(argv, log);
 }
 
 }  // namespace granmix::apps

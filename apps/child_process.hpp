@@ -40,5 +40,8 @@ std::filesystem::path python_package_dir();
 // code, or throws std::runtime_error saying the package is missing.
 int run_python_script(const std::filesystem::path& script, const std::vector<std::string>& args,
                       const std::filesystem::path& log);
+// The same for `figure_python -m module args...` (a module of the package, e.g. granmix.heterogeneous).
+int run_python_module(const std::string& module, const std::vector<std::string>& args,
+                      const std::filesystem::path& log);
 
 }  // namespace granmix::apps

@@ -1,7 +1,11 @@
-// granmix compare / predict / demo: the continuum model with a calibrated closure against direct DEM
-// in the Figure-1 mixing cell. compare reads two finished runs; predict runs both sides (DEM with
-// granmix shear, continuum with granmix mix for the closure and for Bagnold's b = 0.042) and compares;
-// demo is predict on built-in defaults with the shipped reference closure, writing a report.
+// granmix compare / predict / demo: the continuum model with a calibrated closure against direct DEM.
+// In the Figure-1 mixing cell, compare reads two finished runs (granmix shear, granmix mix); predict runs
+// both sides (DEM with granmix shear, continuum with granmix mix for the closure and for Bagnold's
+// segregation-model b) and compares. In the modulated cell (granmix shear --modulation A), compare tests
+// the closure as a local law D(I(y), C) against the DEM's local D(y0) and stripes through the Python
+// package's granmix.heterogeneous (docs/heterogeneous-flow.md), and predict --modulation A runs that DEM
+// first. demo is predict on built-in defaults with the shipped reference closure, a homogeneous panel
+// and a modulated one, writing a report.
 #include <fmt/core.h>
 #include <fmt/ranges.h>
 
@@ -13,10 +17,14 @@
 #include "apps/child_process.hpp"
 #include "apps/commands.hpp"
 #include "closure/closure_file.hpp"
+#include "closure/diffusivity_law.hpp"
+#include "common/grains_option.hpp"
 #include "common/output_dir.hpp"
+#include "common/shear_summary.hpp"
 #include "common/version.hpp"
 #include "compare/mixing_comparison.hpp"
 #include "continuum/time_integrator.hpp"
+#include "dem/parameters.hpp"
 
 namespace granmix::apps {
 
@@ -85,8 +93,8 @@ json comparison_json(const compare::MixingComparison& c, const compare::DemMixin
   return out;
 }
 
-void make_report(const fs::path& out, const fs::path& dem, const fs::path& continuum,
-                 const fs::path& bagnold) {
+void make_report(const fs::path& out, const fs::path& dem, const fs::path& continuum, const fs::path& bagnold,
+                 const fs::path& local) {
   const fs::path script = shipped_file("compare_report.py", GRANMIX_SOURCE_COMPARE_SCRIPT);
   if (!figure_python_available()) {
     fmt::print(stderr,
@@ -98,14 +106,17 @@ void make_report(const fs::path& out, const fs::path& dem, const fs::path& conti
   std::vector<std::string> args{script.string(),    "--dem", dem.string(), "--continuum",
                                 continuum.string(), "--out", out.string()};
   if (!bagnold.empty()) args.insert(args.end(), {"--bagnold", bagnold.string()});
+  if (!local.empty()) args.insert(args.end(), {"--local", local.string()});
   const int code = run_child(figure_python, args, out / "report.log");
   if (code != 0)
     fmt::print(stderr, "compare: report script failed (exit {}); see {}\n", code,
                (out / "report.log").string());
 }
 
+// `local`: a local-law comparison (compare_local's output) whose panel the report shows as well.
 int compare_runs(const fs::path& dem_dir, const fs::path& continuum_dir, const fs::path& bagnold_dir,
-                 const fs::path& closure, const fs::path& out, bool force, bool figures, bool quiet) {
+                 const fs::path& closure, const fs::path& out, bool force, bool figures, bool quiet,
+                 const fs::path& local = {}) {
   const auto dem = compare::load_dem_mixing(dem_dir);
   const auto continuum = compare::load_continuum_mixing(continuum_dir);
   if (!bagnold_dir.empty()) compare::load_continuum_mixing(bagnold_dir);  // validate before writing
@@ -115,7 +126,7 @@ int compare_runs(const fs::path& dem_dir, const fs::path& continuum_dir, const f
   fs::create_directories(out);
   const json summary = comparison_json(comparison, dem, continuum, dem_dir, continuum_dir);
   common::write_text_atomically(out / "summary.json", summary.dump(2) + "\n");
-  if (figures) make_report(out, dem_dir, continuum_dir, bagnold_dir);  // reads summary.json
+  if (figures) make_report(out, dem_dir, continuum_dir, bagnold_dir, local);  // reads summary.json
   if (!quiet) {
     fmt::print("granmix compare: I = {} C = {} ({} DEM grains; continuum law: {})\n", dem.inertial_number,
                dem.cohesion_number, fmt::format("{}x{}", dem.grains_x, dem.grains_y), continuum.law);
@@ -145,8 +156,45 @@ int compare_runs(const fs::path& dem_dir, const fs::path& continuum_dir, const f
   return exit_success;
 }
 
+// The closure as a local law in a modulated DEM run (granmix.heterogeneous, run as a child with the
+// package on its PYTHONPATH): OUT/heterogeneous.json (every compared number with its error),
+// OUT/heterogeneous.png and OUT/report.html; its table goes to stdout unless `quiet`.
+int compare_local(const fs::path& dem_dir, const fs::path& closure, const std::string& closure_law,
+                  const fs::path& out, bool force, bool quiet) {
+  if (closure.empty())
+    throw std::invalid_argument("--closure is required to compare a modulated run (--dem '" +
+                                dem_dir.string() + "'): the closure is the local law under test");
+  if (!fs::is_regular_file(closure))
+    throw std::invalid_argument("--closure: file '" + closure.string() + "' does not exist");
+  common::prepare_output_dir(out, "heterogeneous.json", force);
+  fs::create_directories(out);
+  const fs::path log = out / "heterogeneous.log";
+  fs::remove(log);
+  std::vector<std::string> args{fs::absolute(dem_dir).string(), "--closure", fs::absolute(closure).string(),
+                                "--out", fs::absolute(out).string()};
+  if (!closure_law.empty()) args.insert(args.end(), {"--law", closure_law});
+  const int code = run_python_module("granmix.heterogeneous", args, log);
+  if (code == exit_bad_input) {
+    std::string message = last_line_of(log);
+    const std::string prefix = "granmix.heterogeneous: ";
+    if (message.rfind(prefix, 0) == 0) message = message.substr(prefix.size());
+    throw std::invalid_argument(message);
+  }
+  if (code != exit_success)
+    throw std::runtime_error(fmt::format("the local-law comparison failed (exit {}): {} (log {})", code,
+                                         last_line_of(log), log.string()));
+  if (!quiet) fmt::print("{}  report at {}\n", common::read_text_file(log), (out / "report.html").string());
+  return exit_success;
+}
+
 struct PredictOptions {
   double inertial_number = 0.05, cohesion_number = 2.0, strain = 20.0, transient_strain = 5.0;
+  double modulation =
+      0.0;  // predict: A of a modulated DEM cell, compared as a local law (0: the mixing cell)
+  // demo: the modulated panel (mean I, C, A; A = 0 leaves it out): the study's strongest 40x40 case
+  // (docs/heterogeneous-flow.md), I(y) spanning 0.02–0.2.
+  double local_inertial_number = 0.1, local_cohesion_number = 0.0, local_modulation = 0.085;
+  fs::path local_report;  // demo: the modulated panel's comparison, shown in the report
   std::string grains = "40x40", closure, out, grid = "1x256", integrator = "petsc",
               closure_law = closure::to_string(closure::default_closure_law_choice);
   std::uint64_t seed = 1;
@@ -200,6 +248,17 @@ int predict(const PredictOptions& o, const fs::path& closure) {
   const fs::path out(o.out);
   if (!fs::exists(closure))
     throw std::invalid_argument("--closure: file '" + closure.string() + "' does not exist");
+  // The DEM side's inputs are checked before anything runs (a modulation that would stop the flow, ...).
+  dem::ShearCellParameters dem_side;
+  dem_side.inertial_number = o.inertial_number;
+  dem_side.cohesion_number = o.cohesion_number;
+  std::tie(dem_side.grains_x, dem_side.grains_y) = common::parse_grains(o.grains);
+  dem_side.measure_strain = o.strain;
+  dem_side.transient_strain = o.transient_strain;
+  dem_side.seed = o.seed;
+  dem_side.threads = o.threads;
+  dem_side.modulation = o.modulation;
+  dem_side.validate();
   if (fs::exists(out) && !fs::is_directory(out))
     throw std::invalid_argument("--out: '" + out.string() + "' exists and is not a directory");
   // Resumable: finished steps are reused, unless --force asks for everything anew.
@@ -207,11 +266,27 @@ int predict(const PredictOptions& o, const fs::path& closure) {
     for (const char* step : {"dem", "continuum", "continuum-bagnold"}) fs::remove_all(out / step);
   const auto number = [](double v) { return fmt::format("{}", v); };
   const fs::path dem = out / "dem", continuum = out / "continuum", bagnold = out / "continuum-bagnold";
-  run_step("DEM",
-           {"shear", "-I", number(o.inertial_number), "-C", number(o.cohesion_number), "--grains", o.grains,
-            "--strain", number(o.strain), "--transient-strain", number(o.transient_strain), "--seed",
-            std::to_string(o.seed), "--threads", std::to_string(o.threads), "--quiet", "--out", dem.string()},
-           dem, "summary.json", o.quiet);
+  std::vector<std::string> shear{"shear",
+                                 "-I",
+                                 number(o.inertial_number),
+                                 "-C",
+                                 number(o.cohesion_number),
+                                 "--grains",
+                                 o.grains,
+                                 "--strain",
+                                 number(o.strain),
+                                 "--transient-strain",
+                                 number(o.transient_strain),
+                                 "--seed",
+                                 std::to_string(o.seed),
+                                 "--threads",
+                                 std::to_string(o.threads),
+                                 "--quiet",
+                                 "--out",
+                                 dem.string()};
+  if (o.modulation != 0.0) shear.insert(shear.end(), {"--modulation", number(o.modulation)});
+  run_step(o.modulation != 0.0 ? "DEM (modulated cell)" : "DEM", shear, dem, "summary.json", o.quiet);
+  if (o.modulation != 0.0) return compare_local(dem, closure, o.closure_law, out, true, o.quiet);
   const std::vector<std::string> mix_common{"mix",
                                             "-I",
                                             number(o.inertial_number),
@@ -236,9 +311,10 @@ int predict(const PredictOptions& o, const fs::path& closure) {
   run_step("continuum (closure)",
            with({"--closure", fs::absolute(closure).string(), "--closure-law", o.closure_law}, continuum),
            continuum, "summary.json", o.quiet);
-  run_step("continuum (Bagnold b = 0.042)", with({"--bagnold", "0.042"}, bagnold), bagnold, "summary.json",
-           o.quiet);
-  return compare_runs(dem, continuum, bagnold, closure, out, true, !o.no_figures, o.quiet);
+  const std::string bagnold_b = number(closure::BagnoldDiffusivity::segregation_model_coefficient);
+  run_step("continuum (Bagnold b = " + bagnold_b + ")", with({"--bagnold", bagnold_b}, bagnold), bagnold,
+           "summary.json", o.quiet);
+  return compare_runs(dem, continuum, bagnold, closure, out, true, !o.no_figures, o.quiet, o.local_report);
 }
 
 fs::path reference_closure() {
@@ -251,23 +327,49 @@ Subcommand add_compare_command(CLI::App& parent) {
   auto* app = parent.add_subcommand(
       "compare", "Compare a granmix mix run with a granmix shear run of the same (I, C) and cell");
   struct Options {
-    std::string dem, continuum, bagnold, closure, out;
+    std::string dem, continuum, bagnold, closure, closure_law, out;
     bool force = false, no_figures = false, quiet = false;
   };
   auto o = std::make_shared<Options>();
-  app->add_option("--dem", o->dem, "granmix shear run directory (with mixing profiles)")->required();
-  app->add_option("--continuum", o->continuum, "granmix mix run directory (the closure prediction)")
+  app->add_option("--dem", o->dem,
+                  "granmix shear run directory (with mixing profiles; a --modulation run is compared as a "
+                  "local law)")
       ->required();
+  app->add_option("--continuum", o->continuum,
+                  "granmix mix run directory (the closure prediction); not with a modulated --dem run");
   app->add_option("--bagnold-continuum", o->bagnold, "granmix mix run with --bagnold, drawn beside it");
-  app->add_option("--closure", o->closure, "closure.json whose fitted Bagnold b is also compared");
+  app->add_option("--closure", o->closure,
+                  "closure.json whose fitted Bagnold b is also compared (for a modulated --dem run: the law "
+                  "under test, required)");
+  app->add_option("--closure-law", o->closure_law,
+                  "modulated run: which law of the closure file: " + closure::closure_law_choice_help());
   app->add_option("--out", o->out, "output directory")->required();
   app->add_flag("--force", o->force, "overwrite a finished comparison in --out");
   app->add_flag("--no-figures", o->no_figures, "skip figures and report");
   app->add_flag("--quiet", o->quiet, "no summary on stdout");
-  return {app, [o] {
-            return compare_runs(o->dem, o->continuum, o->bagnold, o->closure, o->out, o->force,
-                                !o->no_figures, o->quiet);
-          }};
+  return {
+      app, [o] {
+        const fs::path summary = fs::path(o->dem) / "summary.json";
+        const bool modulated =
+            fs::exists(summary) &&
+            common::read_shear_summary(summary, /*require_results=*/false).has_local_diffusion;
+        if (modulated && !o->continuum.empty())
+          throw std::invalid_argument("--continuum: --dem '" + o->dem +
+                                      "' is a modulated run, compared with the closure as a local law, not "
+                                      "with a granmix mix run; drop --continuum");
+        if (modulated) return compare_local(o->dem, o->closure, o->closure_law, o->out, o->force, o->quiet);
+        if (o->continuum.empty()) {
+          compare::load_dem_mixing(o->dem);  // an unfinished --dem is reported as such first
+          throw std::invalid_argument(
+              "--continuum is required (a granmix mix run) unless --dem is a modulated run (granmix shear "
+              "--modulation A)");
+        }
+        if (!o->closure_law.empty())
+          throw std::invalid_argument(
+              "--closure-law: only for a modulated --dem run (the mix run fixed its law)");
+        return compare_runs(o->dem, o->continuum, o->bagnold, o->closure, o->out, o->force, !o->no_figures,
+                            o->quiet);
+      }};
 }
 
 Subcommand add_predict_command(CLI::App& parent) {
@@ -276,6 +378,10 @@ Subcommand add_predict_command(CLI::App& parent) {
   auto o = std::make_shared<PredictOptions>();
   add_predict_options(app, *o);
   app->add_option("--closure", o->closure, "closure.json (from granmix calibrate)")->required();
+  app->add_option("--modulation", o->modulation,
+                  "stress modulation A of a modulated DEM cell (granmix shear --modulation): the closure is "
+                  "then tested as a local law D(I(y), C) (docs/heterogeneous-flow.md)")
+      ->capture_default_str();
   app->add_option("--out", o->out, "output directory (dem/, continuum/, continuum-bagnold/, report)")
       ->required();
   return {app, [o] { return predict(*o, o->closure); }};
@@ -285,43 +391,68 @@ Subcommand add_demo_command(CLI::App& parent) {
   auto* app = parent.add_subcommand("demo",
                                     "The main job on built-in defaults: the shipped reference closure "
                                     "predicts red/blue mixing at I = 0.05, "
-                                    "C = 2, checked against a direct 40x40 DEM run; writes report.html");
+                                    "C = 2, checked against a direct 40x40 DEM run, and is tested as a local "
+                                    "law in a modulated cell; writes report.html");
   auto o = std::make_shared<PredictOptions>();
   o->seed = 2;  // an independent DEM packing: the reference calibration used seed 1 at this (I, C)
   add_predict_options(app, *o);
   o->out = "results";
   app->add_option("--out", o->out, "output directory")->capture_default_str();
+  app->add_option("--local-modulation", o->local_modulation,
+                  "stress modulation A of the second, modulated panel (the closure as a local law; 0: none)")
+      ->capture_default_str();
+  app->add_option("--local-inertial-number", o->local_inertial_number, "mean I of the modulated panel")
+      ->capture_default_str();
+  app->add_option("--local-cohesion-number", o->local_cohesion_number, "C of the modulated panel")
+      ->capture_default_str();
   app->add_flag(
       "--calibrate", o->calibrate,
       "first calibrate a small closure (20x20 grains, I = 0.05–0.5, C = 0, 2, 5, 5 strains) and use it");
-  return {app, [o] {
-            fs::path closure = reference_closure();
-            const fs::path out(o->out);
-            if (o->calibrate) {
-              const fs::path sweep = out / "calibration";
-              fmt::print("granmix demo: calibrating a small closure in {}\n", sweep.string());
-              std::fflush(stdout);
-              const int code =
-                  run_child(self_executable().string(),
-                            {"calibrate", "--inertial-numbers", "0.05,0.1,0.2,0.5", "--cohesion-numbers",
-                             "0,2,5", "--grains", "20x20", "--strain", "5", "--transient-strain", "2",
-                             "--jobs", "2", "--quiet", "--out", sweep.string()},
-                            out.string() + "-calibration.log");
-              if (code != exit_success)
-                throw std::runtime_error("demo: the calibration sweep failed; see " + out.string() +
-                                         "-calibration.log");
-              closure = sweep / "closure.json";
-            }
-            if (!fs::exists(closure))
-              throw std::runtime_error("demo: reference closure " + closure.string() + " not found");
-            fmt::print("granmix demo: I = {} C = {}, closure {}, DEM {} grains, {} strains\n",
-                       o->inertial_number, o->cohesion_number, closure.string(), o->grains, o->strain);
-            std::fflush(stdout);
-            const int code = predict(*o, closure);
-            if (fs::exists(out / "report.html"))
-              fmt::print("granmix demo: report at {}\n", fs::absolute(out / "report.html").string());
-            return code;
-          }};
+  return {
+      app, [o] {
+        fs::path closure = reference_closure();
+        const fs::path out(o->out);
+        if (o->calibrate) {
+          const fs::path sweep = out / "calibration";
+          fmt::print("granmix demo: calibrating a small closure in {}\n", sweep.string());
+          std::fflush(stdout);
+          const int code =
+              run_child(self_executable().string(),
+                        {"calibrate", "--inertial-numbers", "0.05,0.1,0.2,0.5", "--cohesion-numbers", "0,2,5",
+                         "--grains", "20x20", "--strain", "5", "--transient-strain", "2", "--jobs", "2",
+                         "--quiet", "--out", sweep.string()},
+                        out.string() + "-calibration.log");
+          if (code != exit_success)
+            throw std::runtime_error("demo: the calibration sweep failed; see " + out.string() +
+                                     "-calibration.log");
+          closure = sweep / "closure.json";
+        }
+        if (!fs::exists(closure))
+          throw std::runtime_error("demo: reference closure " + closure.string() + " not found");
+        if (o->local_modulation != 0.0) {
+          // Panel 2 first, so that panel 1's report can show it: the same cell and strains, modulated.
+          PredictOptions local = *o;
+          local.inertial_number = o->local_inertial_number;
+          local.cohesion_number = o->local_cohesion_number;
+          local.modulation = o->local_modulation;
+          local.out = (out / "local").string();
+          fmt::print(
+              "granmix demo: modulated panel, mean I = {} C = {} A = {}, closure {} as a local law, DEM {} "
+              "grains, {} strains\n",
+              local.inertial_number, local.cohesion_number, local.modulation, closure.string(), o->grains,
+              o->strain);
+          std::fflush(stdout);
+          predict(local, closure);
+          o->local_report = out / "local";
+        }
+        fmt::print("granmix demo: I = {} C = {}, closure {}, DEM {} grains, {} strains\n", o->inertial_number,
+                   o->cohesion_number, closure.string(), o->grains, o->strain);
+        std::fflush(stdout);
+        const int code = predict(*o, closure);
+        if (fs::exists(out / "report.html"))
+          fmt::print("granmix demo: report at {}\n", fs::absolute(out / "report.html").string());
+        return code;
+      }};
 }
 
 }  // namespace granmix::apps

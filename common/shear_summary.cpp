@@ -20,6 +20,9 @@ ShearSummary read_shear_summary(const std::filesystem::path& summary_json, bool 
   const auto& seed = r.child(parameters, p, "seed");
   if (!seed.is_number_unsigned() && !seed.is_number_integer()) r.fail(p + ".seed", "must be an integer");
   s.seed = seed.get<std::uint64_t>();
+  // Runs from before the modulated cell existed have no modulation: a homogeneous cell.
+  if (parameters.contains("modulation")) s.modulation = r.finite(parameters, p, "modulation");
+  s.has_local_diffusion = doc.contains("local_diffusion");
   const auto& box = r.child(inputs, "inputs", "box");
   s.length_x = r.finite(box, "inputs.box", "Lx");
   s.length_y = r.finite(box, "inputs.box", "Ly");

@@ -15,6 +15,8 @@ struct ShearSummary {
   int grains_x = 0, grains_y = 0;
   double measure_strain = 0.0, transient_strain = 0.0;
   std::uint64_t seed = 0;
+  double modulation = 0.0;           // A of the body-force modulation (0: the homogeneous cell)
+  bool has_local_diffusion = false;  // the local_diffusion block of a modulated run (docs/dem-output.md)
   // inputs.box [d]: L_x fixed, L_y the barostat's mean
   double length_x = 0.0, length_y = 0.0;
   // diffusion (paper units: δv/(γ̇d), Ψ/t_i, D/(γ̇d²)); a run stopped before its end has none

@@ -4,7 +4,8 @@
 Usage: compare_report.py --dem DEM_RUN --continuum MIX_RUN [--bagnold MIX_RUN] --out DIR
 Reads DIR/summary.json (the comparison's numbers and inputs, which granmix writes before it runs this
 script, from the runs it read with its one summary reader), DEM_RUN/run.h5 (granmix shear) and
-MIX_RUN/fields.h5 (granmix mix) for the series and grains. Writes DIR/figures/*.png and DIR/report.html.
+MIX_RUN/fields.h5 (granmix mix) for the series and grains. Writes DIR/figures/*.png and DIR/report.html; with --local LOCAL (a local-law comparison: its
+heterogeneous.json, heterogeneous.png, report.html) the report gets that second panel.
 """
 import argparse
 import html
@@ -24,6 +25,8 @@ parser = argparse.ArgumentParser()
 parser.add_argument("--dem", required=True)
 parser.add_argument("--continuum", required=True)
 parser.add_argument("--bagnold")
+parser.add_argument("--local", help="a local-law comparison of a modulated cell (granmix compare on a --modulation run), "
+                                    "shown as a second panel")
 parser.add_argument("--out", required=True)
 args = parser.parse_args()
 figures = os.path.join(args.out, "figures")
@@ -168,6 +171,27 @@ table += [
 ]
 rows = "\n".join(f"<tr><td>{html.escape(a)}</td><td>{html.escape(b)}</td></tr>" for a, b in table)
 images = [n for n in ("grains.png", "profiles.png", "sigma2.png", "profile_error.png") if os.path.exists(os.path.join(figures, n))]
+
+# The second panel: the closure as a local law in a modulated cell.
+local_section = ""
+if args.local:
+    with open(os.path.join(args.local, "heterogeneous.json")) as f:
+        local = json.load(f)
+    where = os.path.relpath(args.local, args.out)
+    bins = len(local["y"])
+    i_local = local["dem"]["inertial_number"]
+    local_rows = "\n".join(
+        f"<tr><td>{html.escape(name)}</td><td>{law['bins_within_agreement']} of {bins}</td>"
+        f"<td>{100 * law['rms_deviation']:.0f}%</td><td>{100 * law['max_abs_deviation']:.0f}%</td></tr>"
+        for name, law in local["laws"].items())
+    local_section = f"""<h2>The closure as a local law: a modulated cell</h2>
+<p>DEM {html.escape(local['grains'])} grains, mean I = {local['inertial_number']:g}, C = {local['cohesion_number']:g},
+stress modulation A = {local['modulation']:g}, so that the local I(y) spans {min(i_local):.3f}–{max(i_local):.3f}. Each
+law's continuum propagator from a thin band at y0 against the DEM's local D(y0), bin by bin
+(<a href="{html.escape(where)}/report.html">full comparison</a>; docs/heterogeneous-flow.md for the study):</p>
+<table><tr><td>law</td><td>bins within {100 * local['agreement_fraction']:.0f}%</td><td>rms deviation</td><td>max</td></tr>
+{local_rows}</table>
+<img src="{html.escape(where)}/heterogeneous.png">"""
 page = f"""<!DOCTYPE html>
 <html><head><meta charset="utf-8"><title>granmix: continuum vs DEM, I = {I}, C = {C}</title>
 <style>body{{font-family:sans-serif;max-width:1100px;margin:2em auto}}td{{padding:2px 12px;border-bottom:1px solid #ddd}}img{{max-width:100%}}</style>
@@ -179,6 +203,7 @@ DEM ({grains} grains) against the finite-volume model with the law <code>{html.e
 fit on both sides; D_mix = ½ dσ²/dt after the ballistic start.</p>
 <table>{rows}</table>
 {''.join(f'<h3>{n[:-4]}</h3><img src="figures/{n}">' for n in images)}
+{local_section}
 <p>Made by granmix ({html.escape(comparison['inputs']['version'])}); numbers in summary.json.</p>
 </body></html>
 """

@@ -26,7 +26,9 @@ continuum/transport_problem.hpp). Compared, per bin of the starting height y0:
 Units as in the CLI (d = ρ = P = 1: lengths in d, times in t_i, D in d²/t_i, shear rate = I).
 
     python3 -m granmix.heterogeneous RUN_DIR --closure data/closure_reference.json --out OUT
-writes OUT/heterogeneous.json (every compared number with its error) and OUT/heterogeneous.png.
+writes OUT/heterogeneous.json (every compared number with its error), OUT/heterogeneous.png and
+OUT/report.html; `granmix compare --dem RUN_DIR --closure FILE --out OUT` runs the same (and `granmix predict
+--modulation A` runs the DEM first).
 """
 
 import argparse
@@ -360,7 +362,9 @@ def plot(result, path):
     ax.legend(fontsize=7)
     ax = axes[3]
     centres = np.asarray(dem["stripe_centres"]) / result["length_y"]
-    ax.errorbar(centres, dem["stripe_growth"], dem["stripe_growth_err"], fmt="ko", ms=5, label="DEM")
+    # One colouring (a short run) gives the stripes no error: drawn without bars.
+    ax.errorbar(centres, dem["stripe_growth"], np.nan_to_num(np.asarray(dem["stripe_growth_err"], float), nan=0.0),
+                fmt="ko", ms=5, label="DEM")
     for name, law in result["laws"].items():
         ax.plot(centres, law["stripe_growth"], "x", color=colours[name], ms=8, mew=2, label=name)
     ax.set_xlabel("stripe centre / L_y")
@@ -369,6 +373,53 @@ def plot(result, path):
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def report(result, directory, figure="heterogeneous.png"):
+    """DIR/report.html: the flow, each law's agreement with the DEM's D(y0) and stripes, and the figure
+    (written beside it by plot). Numbers to the digits their errors support."""
+    import html
+
+    def pct(x):
+        return "n/a" if not math.isfinite(x) else f"{100 * x:+.0f}%"
+
+    dem = result["dem"]
+    bins = len(result["y"])
+    rows = "\n".join(
+        f"<tr><td>{html.escape(name)}</td><td>{law['bins_within_agreement']} of {bins}</td>"
+        f"<td>{100 * law['rms_deviation']:.0f}%</td><td>{100 * law['max_abs_deviation']:.0f}%</td>"
+        f"<td>{pct(law['diffusivity_deviation'][int(np.argmin(dem['inertial_number']))])}</td>"
+        f"<td>{pct(law['diffusivity_deviation'][int(np.argmax(dem['inertial_number']))])}</td>"
+        f"<td>{', '.join(pct(x) for x in law['stripe_deviation'])}</td>"
+        f"<td>{html.escape(law['description'])}</td></tr>"
+        for name, law in result["laws"].items())
+    i_dem = dem["inertial_number"]
+    page = f"""<!DOCTYPE html>
+<html><head><meta charset="utf-8"><title>granmix: the closure as a local law, A = {result['modulation']:g}</title>
+<style>body{{font-family:sans-serif;max-width:1300px;margin:2em auto}}td,th{{padding:2px 10px;border-bottom:1px solid #ddd;text-align:left}}img{{max-width:100%}}</style>
+</head><body>
+<h1>The closure as a local law: a modulated shear cell</h1>
+<p>DEM {html.escape(result['grains'])} grains, mean I = {result['inertial_number']:g}, C = {result['cohesion_number']:g},
+stress modulation A = {result['modulation']:g} (measured {result['modulation_measured']:.3f} ± {result['modulation_measured_err']:.3f};
+momentum balance χ²/bin {result['momentum_chi2_per_bin']:.2f}); local I(y) = {min(i_dem):.3f}–{max(i_dem):.3f}.
+Each law's continuum propagator from a thin band at y0 is fitted over the DEM's window and compared with the DEM's
+local D(y0) (its relative error: median {100 * float(np.median(dem['diffusivity_relative_err'])):.0f}%); a law predicts a bin
+when within {100 * result['agreement_fraction']:.0f}%.</p>
+<table><tr><th>law</th><th>bins within {100 * result['agreement_fraction']:.0f}%</th><th>rms</th><th>max</th>
+<th>slowest bin</th><th>fastest bin</th><th>stripes</th><th>D(y)</th></tr>
+{rows}</table>
+<img src="{html.escape(figure)}">
+<p>Made by granmix.heterogeneous (docs/heterogeneous-flow.md); every number with its error in heterogeneous.json.</p>
+</body></html>
+"""
+    _write_text_atomically(os.path.join(directory, "report.html"), page)
+
+
+def _write_text_atomically(path, text):
+    tmp = f"{path}.tmp.{os.getpid()}"
+    with open(tmp, "w", encoding="utf-8") as f:
+        f.write(text)
+    os.replace(tmp, path)
 
 
 def _write_json_atomically(path, doc):
@@ -384,7 +435,8 @@ def main(argv=None):
     parser.add_argument("run", help="a granmix shear run directory (--modulation A)")
     parser.add_argument("--closure", required=True, help="a calibration's closure.json")
     parser.add_argument("--law", default=None, help="paper | free (default: the closure's default)")
-    parser.add_argument("--out", required=True, help="output directory (heterogeneous.json, heterogeneous.png)")
+    parser.add_argument("--out", required=True,
+                        help="output directory (heterogeneous.json, heterogeneous.png, report.html)")
     parser.add_argument("--size-exponent", type=float, default=None,
                         help="p of D ∝ L^p: scale the closure's laws by (N_y/N_y,cal)^p (docs/finite-size.md)")
     parser.add_argument("--no-predictive", action="store_true",
@@ -398,6 +450,7 @@ def main(argv=None):
     os.makedirs(args.out, exist_ok=True)
     _write_json_atomically(os.path.join(args.out, "heterogeneous.json"), result)
     plot(result, os.path.join(args.out, "heterogeneous.png"))
+    report(result, args.out)
     dem = result["dem"]
     print(f"{result['grains']} I = {result['inertial_number']:g} C = {result['cohesion_number']:g} "
           f"A = {result['modulation']:g} (measured {result['modulation_measured']:.4f} ± "
@@ -412,7 +465,7 @@ def main(argv=None):
         stripes = ", ".join(f"{x:+.0%}" for x in law["stripe_deviation"])
         print(f"{name}: {law['bins_within_agreement']}/{len(result['y'])} bins within {AGREEMENT_FRACTION:.0%}, "
               f"rms {law['rms_deviation']:.1%}, max {law['max_abs_deviation']:.1%}; stripes {stripes}")
-    print(f"wrote {os.path.join(args.out, 'heterogeneous.json')} and heterogeneous.png")
+    print(f"wrote {os.path.join(args.out, 'heterogeneous.json')}, heterogeneous.png and report.html")
     return 0
 
 

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # A tiny end-to-end demo (144 grains, 4 strains): DEM, two continuum runs, comparison, figures and
-# report.html — every file the report promises is produced.
+# report.html, and the modulated panel (a --modulation DEM run compared with the closure as a local law)
+# — every file the report promises is produced.
 set -euo pipefail
 granmix=$1
 work=$(mktemp -d)
@@ -9,7 +10,8 @@ trap 'rm -rf "$work"' EXIT
   cat "$work/log"; exit 1; }
 missing=0
 for f in summary.json report.html figures/profiles.png figures/sigma2.png figures/grains.png figures/profile_error.png \
-         dem/summary.json dem/run.h5 continuum/fields.h5 continuum/summary.json continuum-bagnold/fields.h5; do
+         dem/summary.json dem/run.h5 continuum/fields.h5 continuum/summary.json continuum-bagnold/fields.h5 \
+         local/dem/summary.json local/heterogeneous.json local/heterogeneous.png local/report.html; do
   [[ -s $work/demo/$f ]] || { echo "missing: $f"; missing=1; }
 done
 grep -q "report at" "$work/log" || { echo "demo did not say where the report is"; missing=1; }
@@ -19,6 +21,10 @@ s = json.load(open(sys.argv[1]))
 for key in ("D_mix_dem", "D_mix_continuum", "relative_error", "bagnold_relative_error", "fickian_from_strain"):
     assert math.isfinite(s[key]), key
 assert s["D_mix_dem"] > 0 and s["D_mix_continuum"] > 0
+local = json.load(open(sys.argv[1].replace("summary.json", "local/heterogeneous.json")))
+assert local["modulation"] == 0.085 and set(local["laws"]) >= {"closure", "bagnold", "constant"}
+for name, law in local["laws"].items():
+    assert len(law["diffusivity_propagator"]) == len(local["y"]) and all(d > 0 for d in law["diffusivity_propagator"]), name
 print("demo summary: D_mix DEM %.3f, continuum %.3f, relative error %+.0f%%" %
       (s["D_mix_dem"], s["D_mix_continuum"], 100 * s["relative_error"]))
 PY
@@ -38,6 +44,8 @@ for text, name in ((html, "report.html"), (open(log).read(), "the demo's output"
 links = re.findall(r'(?:src|href)="([^"#:]+)"', html)
 if not any(link.endswith(".png") for link in links):
     problems.append("report.html links no figure")
+if not any(link.startswith("local/") for link in links):
+    problems.append("report.html has no modulated (local-law) panel")
 for link in links:
     if not os.path.isfile(os.path.join(directory, link)):
         problems.append(f"report.html links {link}, which does not exist")

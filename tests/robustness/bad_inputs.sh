@@ -33,6 +33,13 @@ cat >"$W/sweep/sweep.json" <<'JSON'
 {"inertial_numbers": [0.1], "cohesion_numbers": [0], "grains": "12x12", "strain": null,
  "transient_strain": null, "preparation_time": null, "seed": null, "threads_per_case": 1}
 JSON
+# The summary.json of a modulated granmix shear run (what compare reads to choose the local-law path).
+mkdir -p "$W/modulated"
+cat >"$W/modulated/summary.json" <<'JSON'
+{"inputs": {"parameters": {"inertial_number": 0.1, "cohesion_number": 0, "grains_x": 12, "grains_y": 12,
+ "measure_strain": 4, "transient_strain": 0.5, "seed": 1, "modulation": 0.085}, "box": {"Lx": 12.5, "Ly": 12.8}},
+ "local_diffusion": {}}
+JSON
 echo '{"law": "constant", "D": 0.01}' >"$W/closure_constant.json"
 printf '{"law": "constant", "D": 0.0' >"$W/closure_truncated.json"
 echo '{"law": "constant", "D": NaN}' >"$W/closure_nan.json"
