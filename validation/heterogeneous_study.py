@@ -8,7 +8,7 @@ archives each case's comparison as data/studies/heterogeneous/<case>.json, and p
   2. per case and law: bins whose propagator D is within 10% of the DEM's D(y0), rms and max deviation,
      and the stripes' deviations;
   3. per (L, C, A), the seed-averaged deviation per law in the slowest and the fastest bin.
-Figures: docs/figures/heterogeneous_<case>.png for the first seed of each (L, C, A).
+Figures: docs/figures/heterogeneous_<case>.png for the first seed of each (L, C, A) whose run directory is here.
 
 Usage: validation/heterogeneous_study.py --closure FILE [--runs validation/runs/het] [--law free]
 """
@@ -53,7 +53,7 @@ def main():
         result = het.compare(os.path.dirname(path), args.closure, args.law, args.size_exponent)
         results[key] = (name, result)
         het._write_json_atomically(os.path.join(args.archive, name + ".json"), result)
-        if key[3] == min(k[3] for k in results if k[:3] == key[:3]):
+        if key[3] == 1:  # the figure of each (L, C, A) is its first seed's
             het.plot(result, os.path.join(args.figures, f"heterogeneous_{name}.png"))
     # A case whose run directory is gone (a past session's) enters through its archived comparison, if
     # that was made with the same closure file and size exponent (the archive folder is per law variant).
