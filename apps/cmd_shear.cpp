@@ -16,9 +16,9 @@
 #include <regex>
 
 #include "apps/commands.hpp"
-#include "common/grains_option.hpp"
 #include "apps/progress.hpp"
 #include "apps/toml_config.hpp"
+#include "common/grains_option.hpp"
 #include "common/output_dir.hpp"
 #include "common/version.hpp"
 #include "dem/diffusion_observer.hpp"
@@ -480,8 +480,10 @@ Subcommand add_shear_command(CLI::App& parent) {
   app->add_option("--config", options->config, "TOML file of parameter keys (see docs/dem-output.md)");
   app->add_option("--checkpoint-every", options->checkpoint_every, "strain between checkpoints")
       ->default_val(defaults.checkpoint_strain);
-  app->add_option("--friction-cap", options->friction_cap,
-                  "normal load capping Coulomb friction: elastic (k_n δ) or total (f_n)")
+  app->add_option(
+         "--friction-cap", options->friction_cap,
+         "normal load capping Coulomb friction: elastic (k_n δ), total (f_n) or damped (|k_n δ + η δ̇|, "
+         "LAMMPS's)")
       ->default_str("elastic");
   app->add_option("--barostat-time", options->barostat_time, "barostat time τ_p [t_i]")
       ->default_val(defaults.barostat_time);

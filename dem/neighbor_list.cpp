@@ -31,10 +31,11 @@ void NeighborList::build(const Particles& particles, const LeesEdwardsBox& box) 
 void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSearch search) {
   const std::size_t n = p.size();
   const double max_radius = n ? *std::max_element(p.radius.begin(), p.radius.end()) : 0.0;
-  list_range_ = 2.0 * max_radius + skin_;
+  list_range_ = 2.0 * max_radius + reach_ + skin_;
   if (box.length_x < 2.0 * list_range_ || box.length_y < 2.0 * list_range_)
-    throw std::invalid_argument("cell of " + std::to_string(box.length_x) + " x " + std::to_string(box.length_y) +
-                                " d is too small for the pair range " + std::to_string(list_range_) +
+    throw std::invalid_argument("cell of " + std::to_string(box.length_x) + " x " +
+                                std::to_string(box.length_y) + " d is too small for the pair range " +
+                                std::to_string(list_range_) +
                                 " d (a grain would meet two images of another); use more grains");
 
   // The pairs of the current list that carry history (also right after a checkpoint restore), by key;
@@ -47,7 +48,7 @@ void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSear
   keys_.clear();
   auto consider = [&](std::uint32_t a, std::uint32_t b) {
     const auto s = box.min_image(p.x[b] - p.x[a], p.y[b] - p.y[a]);
-    const double range = p.radius[a] + p.radius[b] + skin_;
+    const double range = p.radius[a] + p.radius[b] + reach_ + skin_;
     if (s.dx * s.dx + s.dy * s.dy < range * range) keys_.push_back(pair_key(a, b));
   };
 
@@ -84,7 +85,8 @@ void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSear
     };
     auto pair_cells = [&](std::size_t c, std::size_t d) {
       for (auto ia = cell_start_[c]; ia < cell_start_[c + 1]; ++ia)
-        for (auto ib = cell_start_[d]; ib < cell_start_[d + 1]; ++ib) consider(cell_members_[ia], cell_members_[ib]);
+        for (auto ib = cell_start_[d]; ib < cell_start_[d + 1]; ++ib)
+          consider(cell_members_[ia], cell_members_[ib]);
     };
     // Top-row cells see the bottom row through the boundary, displaced by +Δx: bottom cells from
     // floor(cx − 1 − Δx/w) on, four of them, cover every image within range.
@@ -93,7 +95,8 @@ void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSear
       for (int cx = 0; cx < cells_x; ++cx) {
         const std::size_t c = cell_index(cx, cy);
         for (auto ia = cell_start_[c]; ia < cell_start_[c + 1]; ++ia)
-          for (auto ib = ia + 1; ib < cell_start_[c + 1]; ++ib) consider(cell_members_[ia], cell_members_[ib]);
+          for (auto ib = ia + 1; ib < cell_start_[c + 1]; ++ib)
+            consider(cell_members_[ia], cell_members_[ib]);
         pair_cells(c, cell_index(cx + 1, cy));
         if (cy + 1 < cells_y) {
           for (int dx = -1; dx <= 1; ++dx) pair_cells(c, cell_index(cx + dx, cy + 1));

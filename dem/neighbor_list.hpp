@@ -39,10 +39,12 @@ enum class PairSearch { cell_list, brute_force };
 
 class NeighborList {
  public:
-  // `blocks`: grain blocks the pairs are grouped by (the number of threads; PairList).
-  explicit NeighborList(double skin, int blocks = 1) : skin_(skin), blocks_(blocks) {}
+  // `blocks`: grain blocks the pairs are grouped by (the number of threads; PairList). `reach`: how far
+  // beyond contact the law still acts [d] (interaction_reach; the list covers it on top of the skin).
+  explicit NeighborList(double skin, int blocks = 1, double reach = 0.0)
+      : skin_(skin), reach_(reach), blocks_(blocks) {}
 
-  // Rebuilds the list: every pair whose minimum-image centre distance is below R_i + R_j + skin,
+  // Rebuilds the list: every pair whose minimum-image centre distance is below R_i + R_j + reach + skin,
   // once, grouped by grain block and sorted by (slot_i, slot_j) within each group (PairList). History
   // of pairs present before is kept; new pairs start at 0.
   // The cell list is used when the cell holds at least 4×3 cells of the largest cutoff; smaller cells
@@ -53,7 +55,8 @@ class NeighborList {
   const PairList& pairs() const { return pairs_; }
   PairList& pairs() { return pairs_; }
   double skin() const { return skin_; }
-  // Largest centre distance kept in the list, 2 R_max + skin [d].
+  double reach() const { return reach_; }
+  // Largest centre distance kept in the list, 2 R_max + reach + skin [d].
   double list_range() const { return list_range_; }
   std::int64_t builds() const { return builds_; }
   PairSearch last_search() const { return last_search_; }
@@ -71,6 +74,7 @@ class NeighborList {
   void group_by_blocks(std::size_t grains);
 
   double skin_;
+  double reach_ = 0.0;
   int blocks_ = 1;
   double list_range_ = 0.0;
   std::int64_t builds_ = 0;

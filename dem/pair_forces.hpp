@@ -64,10 +64,11 @@ class PairLoopScratch {
 
 namespace detail {
 
-// Pass 1, geometry only: flags the pairs of [begin, end) whose discs overlap and forgets the history
-// of those that do not. Branch-free, so the compiler vectorises it (gathers of x, y, R).
+// Pass 1, geometry only: flags the pairs of [begin, end) whose discs overlap, or are apart by less
+// than `reach` (the law's interaction range beyond contact, 0 for the paper's law), and forgets the
+// history of those that do not. Branch-free, so the compiler vectorises it (gathers of x, y, R).
 inline void find_touching_pairs(const Particles& p, const LeesEdwardsBox& box, PairList& pairs,
-                                std::size_t begin, std::size_t end, TouchingPairs& touching) {
+                                std::size_t begin, std::size_t end, TouchingPairs& touching, double reach) {
   const auto image = box.with_inverses();
   const std::uint32_t* first = pairs.first.data();
   const std::uint32_t* second = pairs.second.data();
@@ -81,7 +82,7 @@ inline void find_touching_pairs(const Particles& p, const LeesEdwardsBox& box, P
   for (std::size_t k = begin; k < end; ++k) {
     const std::uint32_t i = first[k], j = second[k];
     const auto separation = image.min_image(x[j] - x[i], y[j] - y[i]);
-    const double radius_sum = radius[i] + radius[j];
+    const double radius_sum = radius[i] + radius[j] + reach;
     const bool touches =
         separation.dx * separation.dx + separation.dy * separation.dy < radius_sum * radius_sum;
     flags[k - begin] = touches;
@@ -104,7 +105,9 @@ template <class Law>
 void pair_range(const Law& law, const Particles& p, const LeesEdwardsBox& box, PairList& pairs, double dt,
                 std::size_t begin, std::size_t end, TouchingPairs& touching, double* force_x, double* force_y,
                 double* torque, ContactSums& result) {
-  find_touching_pairs(p, box, pairs, begin, end, touching);
+  double reach = 0.0;
+  if constexpr (requires { interaction_reach(law); }) reach = interaction_reach(law);
+  find_touching_pairs(p, box, pairs, begin, end, touching, reach);
   const std::size_t count = touching.indices.size();
   for (auto* v : {&touching.force_x, &touching.force_y, &touching.torque_first, &touching.torque_second,
                   &touching.overlap})

@@ -56,6 +56,8 @@ void ShearCellParameters::validate() const {
           "(0, 1] (k_t/k_n)");
   require(restitution > 0.0 && restitution <= 1.0, "restitution", restitution, "(0, 1]");
   require(friction >= 0.0 && friction <= 10.0, "friction", friction, "[0, 10]");
+  require(adhesion_range >= 0.0 && adhesion_range <= 0.5, "adhesion_range", adhesion_range,
+          "[0, 0.5] d (0: adhesion in contact only)");
   require(steps_per_contact_time >= 5.0 && steps_per_contact_time <= 1000.0, "steps_per_contact_time",
           steps_per_contact_time, "[5, 1000]");
   require(skin > 0.0 && skin <= 1.0, "skin", skin, "(0, 1] d");
@@ -118,6 +120,7 @@ LinearSpringDashpot make_contact_law(const ShearCellParameters& params) {
   law.damping_ratio = restitution_to_damping_ratio(params.restitution);
   law.friction = params.friction;
   law.adhesion = params.cohesion_number;
+  law.adhesion_range = params.adhesion_range;
   law.friction_cap = params.friction_cap;
   return law;
 }

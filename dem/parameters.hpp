@@ -27,6 +27,9 @@ struct ShearCellParameters {
   double restitution = 0.5;       // e of a binary collision without adhesion
   double friction = 0.5;          // μ_contact
   FrictionCap friction_cap = FrictionCap::elastic;
+  // Adhesion also acts between surfaces apart by less than this [d] (a sensitivity option of issue 11;
+  // 0, the paper's law: adhesion in contact only).
+  double adhesion_range = 0.0;
   // Numerics.
   double steps_per_contact_time = 25;  // dt = t_c(0.8d pair)/n; see docs/dem-validation.md (time-step study)
   double skin = 0.2;                   // Verlet skin [d]

@@ -35,7 +35,10 @@ const std::vector<Key>& keys() {
       {"stiffness_ratio", &P::stiffness_ratio, "k_t/k_n"},
       {"restitution", &P::restitution, "binary-collision restitution e"},
       {"friction", &P::friction, "contact friction μ"},
-      {"friction_cap", &P::friction_cap, "normal load capping friction: elastic (k_n δ) or total (f_n)"},
+      {"friction_cap", &P::friction_cap,
+       "normal load capping friction: elastic (k_n δ), total (f_n) or damped (|k_n δ + η δ̇|, LAMMPS)"},
+      {"adhesion_range", &P::adhesion_range,
+       "adhesion also acts between surfaces apart by less than this [d]"},
       {"steps_per_contact_time", &P::steps_per_contact_time, "dt = t_c(smallest pair)/n"},
       {"skin", &P::skin, "Verlet skin [d]"},
       {"reorder_interval", &P::reorder_interval,
@@ -83,10 +86,12 @@ void set_parameter(ShearCellParameters& params, const std::string& name, const n
         } else if constexpr (std::is_same_v<T, int>) {
           if (!value.is_number_integer()) throw wrong_type("an integer");
           const auto v = value.get<long long>();
-          if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max()) throw wrong_type("a 32-bit integer");
+          if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+            throw wrong_type("a 32-bit integer");
           params.*member = static_cast<int>(v);
         } else if constexpr (std::is_same_v<T, std::uint64_t>) {
-          if (!value.is_number_integer() || (value.is_number_integer() && !value.is_number_unsigned() && value.get<long long>() < 0))
+          if (!value.is_number_integer() ||
+              (value.is_number_integer() && !value.is_number_unsigned() && value.get<long long>() < 0))
             throw wrong_type("a non-negative integer");
           params.*member = value.get<std::uint64_t>();
         } else {
@@ -129,15 +134,13 @@ nlohmann::json resolved_inputs(const ShearCellParameters& params) {
                              {"restitution", params.restitution},
                              {"friction", params.friction},
                              {"stiffness_ratio_kt_over_kn", params.stiffness_ratio}};
-  inputs["derived"] = {{"shear_rate", derived.shear_rate},
-                       {"adhesion_force", derived.adhesion_force},
-                       {"damping_ratio", derived.damping_ratio},
-                       {"contact_time_min", derived.contact_time_min},
-                       {"time_step", derived.time_step},
-                       {"strain_per_step", derived.strain_per_step},
-                       {"grain_count", derived.grain_count},
-                       {"length_x", derived.length_x}};
-  inputs["units"] = "lengths in d (mean diameter), times in t_i = d sqrt(rho/P), stresses in P, forces in P d^2";
+  inputs["derived"] = {
+      {"shear_rate", derived.shear_rate},       {"adhesion_force", derived.adhesion_force},
+      {"damping_ratio", derived.damping_ratio}, {"contact_time_min", derived.contact_time_min},
+      {"time_step", derived.time_step},         {"strain_per_step", derived.strain_per_step},
+      {"grain_count", derived.grain_count},     {"length_x", derived.length_x}};
+  inputs["units"] =
+      "lengths in d (mean diameter), times in t_i = d sqrt(rho/P), stresses in P, forces in P d^2";
   inputs["seed"] = params.seed;
   inputs["version"] = version_string;
   return inputs;

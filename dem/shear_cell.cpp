@@ -15,22 +15,25 @@
 namespace granmix::dem {
 
 namespace {
-double combine_max(double a, double b) { return std::max(a, b); }
-double combine_sum(double a, double b) { return a + b; }
+double combine_max(double a, double b) {
+  return std::max(a, b);
+}
+double combine_sum(double a, double b) {
+  return a + b;
+}
 // Imposed normal stress in the unit system (P = 1); named so no bare 1.0 stands for it.
 constexpr double imposed_pressure = 1.0;
 // Overlap beyond which the Hookean contact model is no longer meaningful (DESIGN.md §4) [d].
 constexpr double max_physical_overlap = 0.1;
 }  // namespace
 
-ShearCell::ShearCell(const ShearCellParameters& params)
-    : ShearCell(params, {}, {}) {}
+ShearCell::ShearCell(const ShearCellParameters& params) : ShearCell(params, {}, {}) {}
 
 ShearCell::ShearCell(const ShearCellParameters& params, Particles particles, LeesEdwardsBox box)
     : params_(params),
       derived_(derive(params)),
       law_(make_contact_law(params)),
-      neighbor_list_(params.skin, params.threads) {
+      neighbor_list_(params.skin, params.threads, interaction_reach(make_contact_law(params))) {
   params_.validate();
   if (particles.size() == 0) {
     auto packing = random_loose_packing(params_);
@@ -292,10 +295,11 @@ void ShearCell::step() {
   if (last_contacts_.max_overlap > max_physical_overlap || !std::isfinite(last_contacts_.virial_yy)) {
     const auto k = last_contacts_.max_overlap_pair;
     const auto i = neighbor_list_.pairs().first[k];
-    throw PhysicalBreakdown(fmt::format(
-        "overlap {:.4g} d (limit {}) between grains {} at ({:.4g}, {:.4g}) and {} at strain {:.4g}, time {:.6g} t_i",
-        last_contacts_.max_overlap, max_physical_overlap, p.id[i], p.x[i], p.y[i],
-        p.id[neighbor_list_.pairs().second[k]], strain_, time_));
+    throw PhysicalBreakdown(
+        fmt::format("overlap {:.4g} d (limit {}) between grains {} at ({:.4g}, {:.4g}) and {} at strain "
+                    "{:.4g}, time {:.6g} t_i",
+                    last_contacts_.max_overlap, max_physical_overlap, p.id[i], p.x[i], p.y[i],
+                    p.id[neighbor_list_.pairs().second[k]], strain_, time_));
   }
 }
 
@@ -306,15 +310,18 @@ void ShearCell::check_sanity() const {
                         std::isfinite(p.vy[i]) && std::isfinite(p.omega[i]);
     const bool inside = p.x[i] >= 0.0 && p.x[i] < box_.length_x && p.y[i] >= 0.0 && p.y[i] < box_.length_y;
     if (!finite || !inside)
-      throw PhysicalBreakdown(fmt::format("grain {} {} at ({:.6g}, {:.6g}) with velocity ({:.6g}, {:.6g}) at strain {:.4g}",
-                                          p.id[i], finite ? "lost from the cell" : "has a non-finite state", p.x[i],
-                                          p.y[i], p.vx[i], p.vy[i], strain_));
+      throw PhysicalBreakdown(
+          fmt::format("grain {} {} at ({:.6g}, {:.6g}) with velocity ({:.6g}, {:.6g}) at strain {:.4g}",
+                      p.id[i], finite ? "lost from the cell" : "has a non-finite state", p.x[i], p.y[i],
+                      p.vx[i], p.vy[i], strain_));
   }
   if (!std::isfinite(box_.length_y) || box_.length_y <= 0.0)
     throw PhysicalBreakdown(fmt::format("cell height became {} at strain {:.4g}", box_.length_y, strain_));
 }
 
-StressTensor ShearCell::stress() const { return measure().stress; }
+StressTensor ShearCell::stress() const {
+  return measure().stress;
+}
 
 CellMeasures ShearCell::measure() const {
   const auto& p = particles_;
@@ -524,10 +531,13 @@ void ShearCell::load(const common::Hdf5File& file, const std::string& group) {
   const auto first = file.read_int64(group + "/pairs/first");
   const auto second = file.read_int64(group + "/pairs/second");
   get("pairs/tangential_stretch", pairs.tangential_stretch, first.size());
-  if (second.size() != first.size()) throw std::runtime_error("checkpoint " + file.path().string() + ": pair arrays differ in length");
+  if (second.size() != first.size())
+    throw std::runtime_error("checkpoint " + file.path().string() + ": pair arrays differ in length");
   for (std::size_t k = 0; k < first.size(); ++k) {
-    if (first[k] < 0 || second[k] < 0 || static_cast<std::size_t>(first[k]) >= n || static_cast<std::size_t>(second[k]) >= n)
-      throw std::runtime_error("checkpoint " + file.path().string() + ": pair " + std::to_string(k) + " names a missing grain");
+    if (first[k] < 0 || second[k] < 0 || static_cast<std::size_t>(first[k]) >= n ||
+        static_cast<std::size_t>(second[k]) >= n)
+      throw std::runtime_error("checkpoint " + file.path().string() + ": pair " + std::to_string(k) +
+                               " names a missing grain");
     pairs.first.push_back(static_cast<std::uint32_t>(first[k]));
     pairs.second.push_back(static_cast<std::uint32_t>(second[k]));
   }
@@ -560,11 +570,14 @@ void ShearCell::load(const common::Hdf5File& file, const std::string& group) {
   if (last_contacts_.max_overlap_pair >= std::max<std::size_t>(pairs.size(), 1)) refuse("max_overlap_pair");
   const double tolerance = checkpoint_relative_tolerance * params_.diameter_max;
   for (std::size_t i = 0; i < n; ++i)
-    if (!(p.radius[i] >= 0.5 * params_.diameter_min - tolerance && p.radius[i] <= 0.5 * params_.diameter_max + tolerance))
+    if (!(p.radius[i] >= 0.5 * params_.diameter_min - tolerance &&
+          p.radius[i] <= 0.5 * params_.diameter_max + tolerance))
       refuse("grain " + std::to_string(p.id[i]) + " has radius " + std::to_string(p.radius[i]));
   if (std::abs(box_.length_x - derived_.length_x) > checkpoint_relative_tolerance * derived_.length_x)
-    refuse("cell width " + std::to_string(box_.length_x) + ", the parameters give " + std::to_string(derived_.length_x));
-  if (!(std::abs(box_.shear_offset) <= box_.length_x) || !(box_.length_y > 0.0)) refuse("cell offset or height");
+    refuse("cell width " + std::to_string(box_.length_x) + ", the parameters give " +
+           std::to_string(derived_.length_x));
+  if (!(std::abs(box_.shear_offset) <= box_.length_x) || !(box_.length_y > 0.0))
+    refuse("cell offset or height");
   neighbor_list_.restore(std::move(pairs), list_range, file.read_int64_attribute(group, "list_builds"), n);
   body_force_per_mass_ = dem::body_force_per_mass(params_.modulation, box_.length_x, grain_area_);
   body_sine_.assign(n, 0.0);

@@ -147,3 +147,69 @@ TEST(Contacts, AdhesiveGrainsRestAtOverlapF0OverKn) {
   const double expected = params.cohesion_number / params.normal_stiffness;
   EXPECT_NEAR(overlap, expected, tolerance_relative * expected);
 }
+
+// Adhesion range (issue 11's sensitivity option): with r_a > 0 two adhesive grains apart by less than
+// r_a attract with f0 and end at the same rest overlap f0/k_n as touching ones; with r_a = 0, or apart
+// by more than r_a, nothing acts and they stay exactly where they are. Same damping-time argument and
+// tolerance as AdhesiveGrainsRestAtOverlapF0OverKn.
+TEST(Contacts, AdhesionRangeDrawsGrainsIntoContactOnlyWithinIt) {
+  constexpr double tolerance_relative = 1e-8;
+  const double ra = 0.45, rb = 0.55, range = 0.05;
+  auto run = [&](double adhesion_range, double gap) {
+    auto params = collision_parameters();
+    params.cohesion_number = 5.0;
+    params.adhesion_range = adhesion_range;
+    auto particles =
+        make_particles({{5.0, 5.0, 0.0, 0.0, 0.0, ra}, {5.0 + ra + rb + gap, 5.0, 0.0, 0.0, 0.0, rb}});
+    ShearCell cell(params, std::move(particles), make_box(20.0, 20.0));
+    cell.set_barostat(false);
+    cell.run(static_cast<std::int64_t>(5.0 / cell.time_step()));
+    const auto& p = cell.particles();
+    return ra + rb - (p.x[1] - p.x[0]);  // overlap δ
+  };
+  const double rest_overlap = 5.0 / ShearCellParameters{}.normal_stiffness;
+  EXPECT_NEAR(run(range, 0.5 * range), rest_overlap, tolerance_relative * rest_overlap);
+  // Untouched grains keep their positions exactly; the overlap recomputed from them (x ≈ 6 d) carries
+  // a few ulp of 6, ~1e-15.
+  constexpr double position_round_off = 1e-14;
+  EXPECT_NEAR(run(0.0, 0.5 * range), -0.5 * range, position_round_off);    // the paper's law: no force apart
+  EXPECT_NEAR(run(range, 2.0 * range), -2.0 * range, position_round_off);  // beyond the range: no force
+}
+
+// The three Coulomb caps on a sliding contact (|f_trial| far above any cap), each from its definition
+// (contact_law.hpp): elastic μ k_n δ, total μ max(f_n, 0) with f_n = k_n δ + η δ̇ − f0, damped (LAMMPS's
+// granular pair) μ |k_n δ + η δ̇| with η = 2ζ√(m_eff k_n). Apart, within the adhesion range, only −f0
+// acts and the tangential stretch is forgotten. Pure functions: exact up to round-off.
+TEST(Contacts, CoulombCapsFollowTheirDefinitions) {
+  constexpr double round_off = 1e-12;
+  LinearSpringDashpot law;
+  law.damping_ratio = restitution_to_damping_ratio(0.5);
+  law.adhesion = 2.0;
+  law.adhesion_range = 0.05;
+  const ContactKinematics contact{1e-3, 0.2, 5.0, 0.4};  // δ, δ̇ (approaching), sliding speed, m_eff
+  const double eta = 2.0 * law.damping_ratio * std::sqrt(contact.effective_mass * law.normal_stiffness);
+  const double elastic = law.normal_stiffness * contact.overlap;
+  const double dt = 1e-3;
+  auto sliding_force = [&](FrictionCap cap) {
+    law.friction_cap = cap;
+    double stretch = 0.0;
+    return -contact_force(law, contact, stretch, dt).tangential;  // opposes the sliding
+  };
+  EXPECT_NEAR(sliding_force(FrictionCap::elastic), law.friction * elastic, round_off);
+  EXPECT_NEAR(sliding_force(FrictionCap::total),
+              law.friction * std::max(elastic + eta * contact.approach_velocity - law.adhesion, 0.0),
+              round_off);
+  EXPECT_NEAR(sliding_force(FrictionCap::damped),
+              law.friction * std::abs(elastic + eta * contact.approach_velocity), round_off);
+  EXPECT_GT(sliding_force(FrictionCap::damped), sliding_force(FrictionCap::elastic));  // approaching: δ̇ > 0
+
+  const ContactKinematics apart{-0.02, 0.2, 5.0, 0.4};
+  for (FrictionCap cap : {FrictionCap::elastic, FrictionCap::total, FrictionCap::damped}) {
+    law.friction_cap = cap;
+    double stretch = 0.3;
+    const auto f = contact_force(law, apart, stretch, dt);
+    EXPECT_EQ(f.normal, -law.adhesion);
+    EXPECT_EQ(f.tangential, 0.0);
+    EXPECT_EQ(stretch, 0.0);
+  }
+}
