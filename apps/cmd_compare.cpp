@@ -162,8 +162,9 @@ int compare_runs(const fs::path& dem_dir, const fs::path& continuum_dir, const f
 int compare_local(const fs::path& dem_dir, const fs::path& closure, const std::string& closure_law,
                   const fs::path& out, bool force, bool quiet) {
   if (closure.empty())
-    throw std::invalid_argument("--closure is required to compare a modulated run (--dem '" +
-                                dem_dir.string() + "'): the closure is the local law under test");
+    throw std::invalid_argument("--closure is required to compare --dem '" + dem_dir.string() +
+                                "' as a local law (a modulated run, or a run given without --continuum): the "
+                                "closure is the law under test");
   if (!fs::is_regular_file(closure))
     throw std::invalid_argument("--closure: file '" + closure.string() + "' does not exist");
   common::prepare_output_dir(out, "heterogeneous.json", force);
@@ -349,24 +350,27 @@ Subcommand add_compare_command(CLI::App& parent) {
   app->add_flag("--quiet", o->quiet, "no summary on stdout");
   return {
       app, [o] {
+        // A modulated run is compared as a local law; so is any run that measured the local diffusion
+        // (every run of this version, A = 0 included) when no --continuum run is given to compare with.
         const fs::path summary = fs::path(o->dem) / "summary.json";
-        const bool modulated =
-            fs::exists(summary) &&
-            common::read_shear_summary(summary, /*require_results=*/false).has_local_diffusion;
+        common::ShearSummary dem;
+        if (fs::exists(summary)) dem = common::read_shear_summary(summary, /*require_results=*/false);
+        const bool modulated = dem.modulation != 0.0;
         if (modulated && !o->continuum.empty())
           throw std::invalid_argument("--continuum: --dem '" + o->dem +
                                       "' is a modulated run, compared with the closure as a local law, not "
                                       "with a granmix mix run; drop --continuum");
-        if (modulated) return compare_local(o->dem, o->closure, o->closure_law, o->out, o->force, o->quiet);
+        if (modulated || (o->continuum.empty() && dem.has_local_diffusion))
+          return compare_local(o->dem, o->closure, o->closure_law, o->out, o->force, o->quiet);
         if (o->continuum.empty()) {
           compare::load_dem_mixing(o->dem);  // an unfinished --dem is reported as such first
           throw std::invalid_argument(
-              "--continuum is required (a granmix mix run) unless --dem is a modulated run (granmix shear "
-              "--modulation A)");
+              "--continuum is required (a granmix mix run): --dem '" + o->dem +
+              "' has no local diffusion to compare as a local law");
         }
         if (!o->closure_law.empty())
           throw std::invalid_argument(
-              "--closure-law: only for a modulated --dem run (the mix run fixed its law)");
+              "--closure-law: only for a local-law comparison (without --continuum; the mix run fixed its law)");
         return compare_runs(o->dem, o->continuum, o->bagnold, o->closure, o->out, o->force, !o->no_figures,
                             o->quiet);
       }};
