@@ -32,16 +32,28 @@ bool figure_python_available() {
              0;
 }
 
+namespace {
+// A usable package folder: the pure-Python part and the compiled module (configure copies the former
+// even when the module is not built yet).
+bool holds_package(const fs::path& dir) {
+  if (!fs::exists(dir / "granmix" / "__init__.py")) return false;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir / "granmix", ec))
+    if (entry.path().filename().string().rfind("_granmix", 0) == 0 && entry.path().extension() == ".so")
+      return true;
+  return false;
+}
+}  // namespace
+
 fs::path python_package_dir() {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
     const fs::path installed = exe.parent_path().parent_path() / GRANMIX_PYTHON_INSTALL_DIR;
-    if (fs::exists(installed / "granmix" / "__init__.py")) return installed;
+    if (holds_package(installed)) return installed;
   }
 #ifdef GRANMIX_PYTHON_BUILD_DIR
-  if (fs::exists(fs::path(GRANMIX_PYTHON_BUILD_DIR) / "granmix" / "__init__.py"))
-    return GRANMIX_PYTHON_BUILD_DIR;
+  if (holds_package(GRANMIX_PYTHON_BUILD_DIR)) return GRANMIX_PYTHON_BUILD_DIR;
 #endif
   return {};
 }
@@ -51,7 +63,8 @@ int run_python(const std::vector<std::string>& argv, const fs::path& log) {
   const fs::path package = python_package_dir();
   if (package.empty())
     throw std::runtime_error(
-        "the granmix Python package is not built (configure with GRANMIX_BUILD_PYTHON=ON)");
+        "the granmix Python package is not built (ninja -C build granmix_python; configure with "
+        "GRANMIX_BUILD_PYTHON=ON)");
   std::string path = package.string();
   if (const char* existing = std::getenv("PYTHONPATH"); existing && *existing)
     path += std::string(":") + existing;

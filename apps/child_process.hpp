@@ -30,9 +30,9 @@ inline constexpr const char* figure_python = "/usr/bin/python3";
 // True if figure_python exists and imports matplotlib and h5py.
 bool figure_python_available();
 
-// The folder holding the granmix Python package (granmix/__init__.py): the installed
-// <prefix>/lib/python3/dist-packages beside this executable, else the build tree's; empty when the
-// package was not built (GRANMIX_BUILD_PYTHON=OFF).
+// The folder holding the granmix Python package (granmix/__init__.py and its compiled _granmix module):
+// the installed <prefix>/lib/python3/dist-packages beside this executable, else the build tree's; empty
+// when the package is not built (GRANMIX_BUILD_PYTHON=OFF, or its target not built yet).
 std::filesystem::path python_package_dir();
 
 // Runs `figure_python script args...` with the package folder first on PYTHONPATH (the figure scripts

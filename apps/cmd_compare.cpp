@@ -364,13 +364,13 @@ Subcommand add_compare_command(CLI::App& parent) {
           return compare_local(o->dem, o->closure, o->closure_law, o->out, o->force, o->quiet);
         if (o->continuum.empty()) {
           compare::load_dem_mixing(o->dem);  // an unfinished --dem is reported as such first
-          throw std::invalid_argument(
-              "--continuum is required (a granmix mix run): --dem '" + o->dem +
-              "' has no local diffusion to compare as a local law");
+          throw std::invalid_argument("--continuum is required (a granmix mix run): --dem '" + o->dem +
+                                      "' has no local diffusion to compare as a local law");
         }
         if (!o->closure_law.empty())
           throw std::invalid_argument(
-              "--closure-law: only for a local-law comparison (without --continuum; the mix run fixed its law)");
+              "--closure-law: only for a local-law comparison (without --continuum; the mix run fixed its "
+              "law)");
         return compare_runs(o->dem, o->continuum, o->bagnold, o->closure, o->out, o->force, !o->no_figures,
                             o->quiet);
       }};
@@ -433,7 +433,11 @@ Subcommand add_demo_command(CLI::App& parent) {
         }
         if (!fs::exists(closure))
           throw std::runtime_error("demo: reference closure " + closure.string() + " not found");
-        if (o->local_modulation != 0.0) {
+        if (o->local_modulation != 0.0 && python_package_dir().empty()) {
+          fmt::print(stderr,
+                     "granmix demo: the modulated panel is skipped: it needs the granmix Python package, "
+                     "which is not built (ninja -C build granmix_python)\n");
+        } else if (o->local_modulation != 0.0) {
           // Panel 2 first, so that panel 1's report can show it: the same cell and strains, modulated.
           PredictOptions local = *o;
           local.inertial_number = o->local_inertial_number;

@@ -25,14 +25,16 @@ import granmix  # noqa: E402  (the paper's coefficients)
 INERTIAL = [0.05, 0.1, 0.2, 0.5]
 COHESION = [0, 10]
 # Variants whose option acts only through adhesion: their C = 0 cases are the reference's.
-ADHESION_ONLY = {"range005", "range02"}
+ADHESION_ONLY = {"range001", "range002", "range005", "range02"}
 VARIANTS = {
     "reference": "the paper's law (40x40 reference cases)",
+    "range001": "adhesion range r_a = 0.01 d",
+    "range002": "adhesion range r_a = 0.02 d",
     "range005": "adhesion range r_a = 0.05 d",
     "range02": "adhesion range r_a = 0.2 d",
-    "damped_cap": "Coulomb cap mu |k_n delta + eta delta_dot| (LAMMPS)",
+    "damped_cap": "Coulomb cap μ·abs(k_n δ + η δ̇) (LAMMPS)",
     "restitution01": "restitution e = 0.1 (paper 0.5)",
-    "friction1": "contact friction mu = 1 (paper 0.5)",
+    "friction1": "contact friction μ = 1 (paper 0.5)",
     "wide_poly": "diameters uniform in [0.5, 1.5] d (paper [0.8, 1.2])",
 }
 
