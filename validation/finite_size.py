@@ -88,6 +88,8 @@ def main():
     parser.add_argument("--figures", default=os.path.join(ROOT, "docs/figures"))
     parser.add_argument("--out-law", default=os.path.join(ROOT, "data/cell_size_law.json"),
                         help="the cell-size law a closure carries (granmix calibrate --cell-size-law FILE)")
+    parser.add_argument("--law-inertial-number", type=float, default=0.1,
+                        help="the I whose series make the law (one level per C; other I are printed beside it)")
     args = parser.parse_args()
     data = cases()
     if not data:
@@ -176,8 +178,19 @@ def main():
     with open(tmp, "w") as f:
         json.dump(fits, f, indent=1)
     os.replace(tmp, args.out_json)
-    # The cell-size law: p of D_E ∝ L^p per (I, C) series with at least 3 sizes, sorted by C (one I).
-    series = [v for v in fits.values() if "power_L" in v["D_E/(γ̇d²)"]]
+    # The cell-size law: p of D_E ∝ L^p per (I, C) series with at least 3 sizes at the law's I, sorted
+    # by C (one level per C); series at other I show how far p depends on I.
+    measured = [v for v in fits.values() if "power_L" in v["D_E/(γ̇d²)"]]
+    series = [v for v in measured if abs(v["I"] - args.law_inertial_number) < 1e-12]
+    others = [v for v in measured if v not in series]
+    if others:
+        print(f"\nExponent p of D_E ∝ L^p at other I than the law's {args.law_inertial_number:g} (not in the law):")
+        for v in others:
+            same_c = [w for w in series if w["C"] == v["C"]]
+            beside = (f"; at I = {args.law_inertial_number:g}: p = {same_c[0]['D_E/(γ̇d²)']['power_L']['p']:.3f} ± "
+                      f"{same_c[0]['D_E/(γ̇d²)']['power_L']['p_err']:.3f}") if same_c else ""
+            fit = v["D_E/(γ̇d²)"]["power_L"]
+            print(f"  I = {v['I']:g}, C = {v['C']:g}, L = {v['L']}: p = {fit['p']:.3f} ± {fit['p_err']:.3f}{beside}")
     levels = sorted(({"C": v["C"], "I": v["I"], "p": v["D_E/(γ̇d²)"]["power_L"]["p"],
                       "p_err": v["D_E/(γ̇d²)"]["power_L"]["p_err"]} for v in series), key=lambda e: e["C"])
     law = {"cell_size_law": {
