@@ -50,7 +50,9 @@ def main():
         key = case_key(name)
         if key is None:
             continue
-        result = het.compare(os.path.dirname(path), args.closure, args.law, args.size_exponent)
+        # The study's two variants: the closure as calibrated, or carried by one exponent p (--size-exponent);
+        # not the closure's own p(C) law (size_law="closure", the granmix compare default).
+        result = het.compare(os.path.dirname(path), args.closure, args.law, args.size_exponent, size_law="none")
         results[key] = (name, result)
         het._write_json_atomically(os.path.join(args.archive, name + ".json"), result)
         if key[3] == 1:  # the figure of each (L, C, A) is its first seed's

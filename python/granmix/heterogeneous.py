@@ -150,16 +150,24 @@ class Flow:
         self.diffusivity_cells, self.phi_cells = diffusivity_cells, phi_cells
 
 
-def size_factor(run, closure, size_exponent):
-    """(N_y / N_y,cal)^p: the finite-size law D ∝ L^p (docs/finite-size.md) carrying a closure calibrated in a
-    cell of N_y,cal grains across to the run's N_y; 1 when size_exponent is None."""
-    if size_exponent is None:
-        return 1.0
+def size_factor(run, closure, size_exponent, size_law="closure"):
+    """The factor carrying a closure calibrated in a cell of N_y,cal grains across to the run's N_y:
+    (N_y / N_y,cal)^p with p = size_exponent when given; else, with size_law "closure", the cell-size
+    law the closure carries (p(C), docs/finite-size.md; 1 when it carries none), as granmix mix applies
+    it; with size_law "none", 1 (the closure as calibrated)."""
     grains = float(run.summary["inputs"]["parameters"]["grains_y"])
-    return (grains / float(closure.cell.grains_y)) ** float(size_exponent)
+    if size_exponent is not None:
+        return (grains / float(closure.cell.grains_y)) ** float(size_exponent)
+    if size_law == "none":
+        return 1.0
+    if size_law != "closure":
+        raise ValueError(f"size_law = '{size_law}' is invalid; valid values: closure, none")
+    cohesion = float(run.summary["inputs"]["parameters"]["cohesion_number"])
+    factor = closure.cell_size_factor(grains, cohesion) if closure.cell is not None else None
+    return 1.0 if factor is None else float(factor)
 
 
-def law_flows(run, closure_path, law=None, size_exponent=None, predictive=True):
+def law_flows(run, closure_path, law=None, size_exponent=None, predictive=True, size_law="closure"):
     """The laws' flows for a DEM run directory (read_run) and a calibration's closure.json. With
     size_exponent p, every law calibrated in the closure's cell is multiplied by size_factor. The
     predictive law needs the closure's rheology: ValueError (the CLI's message) if it has none, unless
@@ -178,7 +186,7 @@ def law_flows(run, closure_path, law=None, size_exponent=None, predictive=True):
     phi_cells = _periodic_interpolate(y_bins, phi_dem, y_cells, height)
     closure = _granmix.load_closure(closure_path, law)
     bagnold = _granmix.load_closure(closure_path, "bagnold")
-    factor = size_factor(run, closure, size_exponent)
+    factor = size_factor(run, closure, size_exponent, size_law)
     if predictive and not closure.has_rheology:
         closure.friction(inertial_mean, cohesion)  # raises ValueError: "... needs the rheology mu(I, C) ..."
     flows = {}
@@ -229,15 +237,15 @@ def _half_slope(times, values, errors, start, end):
     return 0.5 * np.sum(w * (t - tm) * (v - vm)) / np.sum(w * (t - tm) ** 2)
 
 
-def compare(run_dir, closure_path, law=None, size_exponent=None, predictive=True):
-    """Everything compared, as a JSON-able dict (see the module docstring). size_exponent, predictive: see
-    law_flows."""
+def compare(run_dir, closure_path, law=None, size_exponent=None, predictive=True, size_law="closure"):
+    """Everything compared, as a JSON-able dict (see the module docstring). size_exponent, size_law:
+    size_factor; predictive: law_flows."""
     run = read_run(run_dir)
     if run.kind != "shear" or "local_diffusion/variance" not in run.data:
         raise ValueError(f"{run_dir}: not a granmix shear run with local diffusion (run granmix shear)")
     params = run.summary["inputs"]["parameters"]
     inertial_mean = float(params["inertial_number"])
-    flows, y_bins, height, factor = law_flows(run, closure_path, law, size_exponent, predictive)
+    flows, y_bins, height, factor = law_flows(run, closure_path, law, size_exponent, predictive, size_law)
     lags = np.asarray(run["local_diffusion/lag_time"])
     variance_dem = np.asarray(run["local_diffusion/variance"])
     variance_dem_err = np.asarray(run["local_diffusion/variance_err"])
@@ -264,7 +272,8 @@ def compare(run_dir, closure_path, law=None, size_exponent=None, predictive=True
         "modulation_measured_err": run.summary["profiles"]["modulation_measured_err"],
         "momentum_chi2_per_bin": run.summary["profiles"]["momentum_chi2_per_bin"],
         "agreement_fraction": AGREEMENT_FRACTION,
-        "size_exponent": size_exponent, "size_factor": factor,
+        "size_exponent": size_exponent, "size_law": "exponent" if size_exponent is not None else size_law,
+        "size_factor": factor,
         "units": "y, drift in d; D in d^2/t_i; variance in d^2; lag in t_i",
         "y": y_bins.tolist(), "lag_time": lags.tolist(), "fit_window": [start, end],
         "dem": {"inertial_number": run.summary["profiles"]["inertial_number"]["mean"],
@@ -439,11 +448,14 @@ def main(argv=None):
                         help="output directory (heterogeneous.json, heterogeneous.png, report.html)")
     parser.add_argument("--size-exponent", type=float, default=None,
                         help="p of D ∝ L^p: scale the closure's laws by (N_y/N_y,cal)^p (docs/finite-size.md)")
+    parser.add_argument("--size-law", choices=("closure", "none"), default="closure",
+                        help="without --size-exponent: carry the closure by the cell-size law it carries "
+                             "(closure, as granmix mix does) or use it as calibrated (none)")
     parser.add_argument("--no-predictive", action="store_true",
                         help="leave out the stress-only prediction (for a closure without a rheology)")
     args = parser.parse_args(argv)
     try:
-        result = compare(args.run, args.closure, args.law, args.size_exponent, not args.no_predictive)
+        result = compare(args.run, args.closure, args.law, args.size_exponent, not args.no_predictive, args.size_law)
     except (ValueError, OSError, KeyError) as error:
         print(f"granmix.heterogeneous: {error}", file=sys.stderr)
         return 2

@@ -69,6 +69,25 @@ def test_compare_on_a_tiny_modulated_run(tiny_modulated, reference_closure):
     np.testing.assert_allclose(constant["stripe_growth"], 2 * d_cell * t, rtol=CONSTANT_PROPAGATOR_RTOL)
 
 
+def test_the_closure_is_carried_to_the_runs_cell_by_its_own_size_law(tiny_modulated, reference_closure):
+    """By default (size_law="closure", as granmix mix and granmix compare) every closure-derived law is
+    scaled by the cell-size law the closure carries, (N/N_cal)^p(C) with p of its C = 0 level here; with
+    size_law="none" the closure is used as calibrated. The constant law (the run's own D) is not scaled."""
+    doc = json.load(open(reference_closure))
+    level = next(e for e in doc["cell_size_law"]["exponents"] if e["C"] == 0.0)
+    expected = (16 / doc["calibration_cell"]["grains_y"]) ** level["p"]
+    carried = het.compare(tiny_modulated, reference_closure, "free")
+    plain = het.compare(tiny_modulated, reference_closure, "free", size_law="none")
+    assert carried["size_law"] == "closure" and plain["size_law"] == "none" and plain["size_factor"] == 1.0
+    assert carried["size_factor"] == pytest.approx(expected, rel=1e-12)
+    for name in ("closure", "homogeneous-dem", "bagnold"):
+        np.testing.assert_allclose(np.array(carried["laws"][name]["diffusivity_law"]) /
+                                   np.array(plain["laws"][name]["diffusivity_law"]), expected, rtol=1e-12)
+    assert carried["laws"]["constant"]["diffusivity_law"] == plain["laws"]["constant"]["diffusivity_law"]
+    with pytest.raises(ValueError, match="size_law = 'sometimes' is invalid"):
+        het.compare(tiny_modulated, reference_closure, "free", size_law="sometimes")
+
+
 def test_mix_with_a_packing_profile_keeps_a_uniform_field_and_its_mass():
     """d(phi c)/dt = d/dy(phi D dc/dy): c = 1 everywhere (here: red in one band as wide as the cell) stays
     1 to round-off whatever phi(y) and D(y), and the phi-weighted mass is conserved."""
