@@ -168,6 +168,7 @@ int compare_local(const fs::path& dem_dir, const fs::path& closure, const std::s
   if (!fs::is_regular_file(closure))
     throw std::invalid_argument("--closure: file '" + closure.string() + "' does not exist");
   common::prepare_output_dir(out, "heterogeneous.json", force);
+  const bool created = !fs::exists(out);
   fs::create_directories(out);
   const fs::path log = out / "heterogeneous.log";
   fs::remove(log);
@@ -179,6 +180,9 @@ int compare_local(const fs::path& dem_dir, const fs::path& closure, const std::s
     std::string message = last_line_of(log);
     const std::string prefix = "granmix.heterogeneous: ";
     if (message.rfind(prefix, 0) == 0) message = message.substr(prefix.size());
+    // Bad input leaves nothing behind (the module wrote nothing; only its log is ours).
+    fs::remove(log);
+    if (created) fs::remove(out);
     throw std::invalid_argument(message);
   }
   if (code != exit_success)

@@ -9,6 +9,7 @@ import pytest
 
 import granmix
 import granmix.heterogeneous as het
+from conftest import cli_error_message
 
 # The propagator of a constant D (no packing gradient) spreads as exactly 2Dt; its fitted half-slope
 # over the DEM's lags differs from D only by the time discretisation (rtol 1e-6 of the integrator) and
@@ -122,3 +123,26 @@ def test_predictive_path_needs_a_rheology(tiny_modulated, reference_closure, tmp
     assert len(err) == 1 and "needs the rheology mu" in err[0] and not out.exists()
     result = het.compare(tiny_modulated, str(bare), "free", predictive=False)
     assert "closure-predictive" not in result["laws"] and "closure" in result["laws"]
+
+
+def test_granmix_compare_runs_the_local_law_comparison(run_cli, tiny_modulated, reference_closure, tmp_path):
+    """granmix compare on a modulated run is this module's comparison (the same numbers), and its bad
+    input is one line, exit 2, with nothing written."""
+    out = tmp_path / "cli"
+    completed = run_cli("compare", "--dem", tiny_modulated, "--closure", reference_closure, "--closure-law", "free",
+                        "--out", out, "--quiet")
+    assert completed.returncode == 0, completed.stderr
+    for name in ("heterogeneous.json", "heterogeneous.png", "report.html"):
+        assert (out / name).stat().st_size > 0, name
+    cli = json.load(open(out / "heterogeneous.json"))
+    direct = het.compare(tiny_modulated, reference_closure, "free")
+    for name, law in direct["laws"].items():
+        assert cli["laws"][name]["diffusivity_propagator"] == law["diffusivity_propagator"], name
+    doc = json.load(open(reference_closure))
+    doc.pop("rheology")
+    bare = tmp_path / "closure.json"
+    bare.write_text(json.dumps(doc))
+    refused = tmp_path / "refused"
+    completed = run_cli("compare", "--dem", tiny_modulated, "--closure", bare, "--out", refused)
+    assert "needs the rheology mu" in cli_error_message(completed, "compare")
+    assert not refused.exists()
