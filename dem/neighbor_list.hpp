@@ -55,7 +55,6 @@ class NeighborList {
   const PairList& pairs() const { return pairs_; }
   PairList& pairs() { return pairs_; }
   double skin() const { return skin_; }
-  double reach() const { return reach_; }
   // Largest centre distance kept in the list, 2 R_max + reach + skin [d].
   double list_range() const { return list_range_; }
   std::int64_t builds() const { return builds_; }

@@ -105,9 +105,7 @@ template <class Law>
 void pair_range(const Law& law, const Particles& p, const LeesEdwardsBox& box, PairList& pairs, double dt,
                 std::size_t begin, std::size_t end, TouchingPairs& touching, double* force_x, double* force_y,
                 double* torque, ContactSums& result) {
-  double reach = 0.0;
-  if constexpr (requires { interaction_reach(law); }) reach = interaction_reach(law);
-  find_touching_pairs(p, box, pairs, begin, end, touching, reach);
+  find_touching_pairs(p, box, pairs, begin, end, touching, interaction_reach(law));
   const std::size_t count = touching.indices.size();
   for (auto* v : {&touching.force_x, &touching.force_y, &touching.torque_first, &touching.torque_second,
                   &touching.overlap})

@@ -33,7 +33,7 @@ ShearCell::ShearCell(const ShearCellParameters& params, Particles particles, Lee
     : params_(params),
       derived_(derive(params)),
       law_(make_contact_law(params)),
-      neighbor_list_(params.skin, params.threads, interaction_reach(make_contact_law(params))) {
+      neighbor_list_(params.skin, params.threads, interaction_reach(law_)) {
   params_.validate();
   if (particles.size() == 0) {
     auto packing = random_loose_packing(params_);
