@@ -14,20 +14,12 @@ sweep=${2:-validation/runs/paper-scale-fit}
 rm -rf "$sweep" && mkdir -p "$sweep/cases"
 /usr/bin/python3 - "$sweep" <<'PY'
 import json, pathlib, sys
-sweep = pathlib.Path(sys.argv[1])
-inertial, cohesion = [0.5, 0.2, 0.1, 0.05, 0.02, 0.01], [0, 2, 5, 10]
-(sweep / "sweep.json").write_text(json.dumps({
-    "inertial_numbers": inertial, "cohesion_numbers": cohesion, "grains": "100x100", "strain": 30.0,
-    "transient_strain": 5.0, "preparation_time": None, "seed": 1, "threads_per_case": 1}, indent=1))
-for path in sorted(pathlib.Path("data/studies/paper-scale").glob("*.json")):
-    kept = json.loads(path.read_text())
-    summary = kept["summary"]
-    if not summary["rheology"]["homogeneous"]:
-        print(f"paper_scale_fit: leaving out {kept['case']} (shear not homogeneous)")
-        continue
-    case = sweep / "cases" / kept["case"]
-    case.mkdir(parents=True)
-    (case / "summary.json").write_text(json.dumps(summary))
+sys.path.insert(0, "validation")
+from archived_sweep import write_sweep
+kept = [json.loads(path.read_text()) for path in sorted(pathlib.Path("data/studies/paper-scale").glob("*.json"))]
+for name in write_sweep(sys.argv[1], [0.5, 0.2, 0.1, 0.05, 0.02, 0.01], [0, 2, 5, 10], "100x100", 30.0, 5.0, 1,
+                        ((k["case"], k["summary"]) for k in kept)):
+    print(f"paper_scale_fit: leaving out {name} (shear not homogeneous)")
 PY
 # exit 1 = fitted, with the cases not (yet) run reported missing
 "$granmix" calibrate --fit-only "$sweep" --cell-size-law data/cell_size_law.json || [[ $? -eq 1 ]]

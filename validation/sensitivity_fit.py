@@ -21,6 +21,7 @@ import sys
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "build" / "python"))
 import granmix  # noqa: E402  (the paper's coefficients)
+from archived_sweep import write_sweep  # noqa: E402
 
 INERTIAL = [0.05, 0.1, 0.2, 0.5]
 COHESION = [0, 10]
@@ -51,11 +52,7 @@ def kept(variant, inertial, cohesion):
 def fit(variant, granmix_binary):
     sweep = ROOT / "validation/runs/sensitivity-fit" / variant
     subprocess.run(["rm", "-rf", str(sweep)], check=True)
-    (sweep / "cases").mkdir(parents=True)
-    (sweep / "sweep.json").write_text(json.dumps({
-        "inertial_numbers": INERTIAL, "cohesion_numbers": COHESION, "grains": "40x40", "strain": 20.0,
-        "transient_strain": 5.0, "preparation_time": None, "seed": 1, "threads_per_case": 1}))
-    rheology, notes = {}, []
+    rheology, notes, summaries = {}, [], []
     for c in COHESION:
         for i in INERTIAL:
             name, summary = kept(variant, i, c)
@@ -64,11 +61,9 @@ def fit(variant, granmix_binary):
                 continue
             r = summary["rheology"]
             rheology[name] = (r["mu"], r["mu_err"], r["phi"], r["phi_err"], r["homogeneous"])
-            if not r["homogeneous"]:
-                notes.append(f"{name} bands (left out)")
-                continue
-            (sweep / "cases" / name).mkdir()
-            (sweep / "cases" / name / "summary.json").write_text(json.dumps(summary))
+            summaries.append((name, summary))
+    banded = write_sweep(sweep, INERTIAL, COHESION, "40x40", 20.0, 5.0, 1, summaries)
+    notes += [f"{name} bands (left out)" for name in banded]
     completed = subprocess.run([granmix_binary, "calibrate", "--fit-only", str(sweep), "--no-figures",
                                 "--bootstrap", "500"], capture_output=True, text=True)
     closure_path = sweep / "closure.json"
