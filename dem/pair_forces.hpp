@@ -49,14 +49,19 @@ struct TouchingPairs {
   std::vector<double> overlap;                      // [d]
 };
 
-// Per-thread pair scratch, reused across steps: one TouchingPairs per grain block (thread), and one
-// more for the pairs that cross blocks. After a force evaluation it holds every contact's force.
+// Per-thread pair scratch, reused across steps: one TouchingPairs per grain block (thread), and one per
+// thread for its share of the pairs that cross blocks. After a force evaluation it holds every contact's
+// force; entries 0..2T−1 in that order list the contacts in pair-list order.
 class PairLoopScratch {
  public:
-  void resize(int threads) { touching_.resize(static_cast<std::size_t>(threads) + 1); }
-  int threads() const { return static_cast<int>(touching_.size()) - 1; }
-  TouchingPairs& touching(int segment) { return touching_[static_cast<std::size_t>(segment)]; }
-  const TouchingPairs& touching(int segment) const { return touching_[static_cast<std::size_t>(segment)]; }
+  void resize(int threads) { touching_.resize(2 * static_cast<std::size_t>(threads)); }
+  int threads() const { return static_cast<int>(touching_.size()) / 2; }
+  // Block segments are entries 0..T−1, crossing shares T..2T−1.
+  int entries() const { return static_cast<int>(touching_.size()); }
+  TouchingPairs& touching(int entry) { return touching_[static_cast<std::size_t>(entry)]; }
+  const TouchingPairs& touching(int entry) const { return touching_[static_cast<std::size_t>(entry)]; }
+  TouchingPairs& crossing(int share) { return touching(threads() + share); }
+  const TouchingPairs& crossing(int share) const { return touching(threads() + share); }
 
  private:
   std::vector<TouchingPairs> touching_;
@@ -98,13 +103,12 @@ inline void find_touching_pairs(const Particles& p, const LeesEdwardsBox& box, P
   touching.indices.resize(count);
 }
 
-// Pass 2: the contact law on the touching pairs, many at once (SIMD; the law is a pure function and
-// each pair's history is its own), then the forces and torques scattered onto both grains in pair
-// order (a scalar loop, since two pairs may share a grain).
+// Pass 2: the contact law on the touching pairs of [begin, end), many at once (SIMD; the law is a pure
+// function and each pair's history is its own), into `touching`; their virial, count and largest
+// overlap into `result`. Nothing is written onto the grains yet (scatter_pairs).
 template <class Law>
-void pair_range(const Law& law, const Particles& p, const LeesEdwardsBox& box, PairList& pairs, double dt,
-                std::size_t begin, std::size_t end, TouchingPairs& touching, double* force_x, double* force_y,
-                double* torque, ContactSums& result) {
+void evaluate_pairs(const Law& law, const Particles& p, const LeesEdwardsBox& box, PairList& pairs, double dt,
+                    std::size_t begin, std::size_t end, TouchingPairs& touching, ContactSums& result) {
   find_touching_pairs(p, box, pairs, begin, end, touching, interaction_reach(law));
   const std::size_t count = touching.indices.size();
   for (auto* v : {&touching.force_x, &touching.force_y, &touching.torque_first, &touching.torque_second,
@@ -168,58 +172,113 @@ void pair_range(const Law& law, const Particles& p, const LeesEdwardsBox& box, P
   sums.virial_yy = virial_yy;
   sums.contacts = count;
   for (std::size_t c = 0; c < count; ++c) {
-    const std::uint32_t k = indices[c];
-    const std::uint32_t i = first[k], j = second[k];
-    force_x[j] += out_fx[c];
-    force_y[j] += out_fy[c];
-    force_x[i] -= out_fx[c];
-    force_y[i] -= out_fy[c];
-    torque[i] += out_torque_first[c];
-    torque[j] += out_torque_second[c];
     if (out_overlap[c] > sums.max_overlap) {
       sums.max_overlap = out_overlap[c];
-      sums.max_overlap_pair = k;
+      sums.max_overlap_pair = indices[c];
     }
   }
   result.add(sums);
 }
 
+// Adds the forces and torques of `touching` onto the grains, in pair order (a scalar loop, since two
+// pairs may share a grain). scatter_pairs_onto_block adds only onto grains of slots [block_begin,
+// block_end): how each block's thread takes its part of the pairs that cross blocks.
+inline void scatter_pairs(const PairList& pairs, const TouchingPairs& touching, double* force_x,
+                          double* force_y, double* torque) {
+  const std::uint32_t* indices = touching.indices.data();
+  for (std::size_t c = 0; c < touching.indices.size(); ++c) {
+    const std::uint32_t k = indices[c];
+    const std::uint32_t i = pairs.first[k], j = pairs.second[k];
+    force_x[j] += touching.force_x[c];
+    force_y[j] += touching.force_y[c];
+    force_x[i] -= touching.force_x[c];
+    force_y[i] -= touching.force_y[c];
+    torque[i] += touching.torque_first[c];
+    torque[j] += touching.torque_second[c];
+  }
+}
+inline void scatter_pairs_onto_block(const PairList& pairs, const TouchingPairs& touching,
+                                     std::size_t block_begin, std::size_t block_end, double* force_x,
+                                     double* force_y, double* torque) {
+  const std::uint32_t* indices = touching.indices.data();
+  auto in_block = [&](std::uint32_t slot) { return slot >= block_begin && slot < block_end; };
+  for (std::size_t c = 0; c < touching.indices.size(); ++c) {
+    const std::uint32_t k = indices[c];
+    const std::uint32_t i = pairs.first[k], j = pairs.second[k];
+    if (in_block(j)) {
+      force_x[j] += touching.force_x[c];
+      force_y[j] += touching.force_y[c];
+      torque[j] += touching.torque_second[c];
+    }
+    if (in_block(i)) {
+      force_x[i] -= touching.force_x[c];
+      force_y[i] -= touching.force_y[c];
+      torque[i] += touching.torque_first[c];
+    }
+  }
+}
+
 }  // namespace detail
 
-// Replaces p.fx, p.fy, p.torque by the contact forces of the current configuration, updating the
-// contact history over dt. Returns the contact sums (virial, overlaps, contact count). With several
-// threads, thread b zeroes and fills the forces of its own grain block from the pairs inside it (no
-// two threads write the same grain), then one thread adds the pairs that cross blocks; sums are
-// combined in block order, so a given thread count is bit-reproducible.
+// Thread t's part of a force evaluation on a team of T = scratch.threads() threads: it zeroes and fills
+// the forces of its own grain block from the pairs inside it (no two threads write the same grain) and
+// evaluates the law on its share (1/T) of the pairs that cross blocks; after a barrier, it adds the
+// crossing pairs' forces onto its own grains, all shares in pair order. A grain thus receives its forces
+// in the same order for any split, and nothing runs on one thread alone. Call it from every thread of
+// the team (inside a parallel region), or with T = 1 outside one. sums_of[t] and sums_of[T + t] receive
+// the thread's sums; combine them in index order (combine_contact_sums).
 template <class Law>
-ContactSums compute_contact_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, PairList& pairs,
-                                   double dt, PairLoopScratch& scratch) {
+void contact_forces_of_block(const Law& law, Particles& p, const LeesEdwardsBox& box, PairList& pairs,
+                             double dt, PairLoopScratch& scratch, int t, std::vector<ContactSums>& sums_of) {
   const std::size_t n = p.size();
   const int blocks = pairs.blocks();
   const int threads = scratch.threads();
   assert(blocks == threads);
+  const std::size_t first_grain = grain_block_start(n, blocks, t),
+                    last_grain = grain_block_start(n, blocks, t + 1);
+  std::fill(p.fx.begin() + first_grain, p.fx.begin() + last_grain, 0.0);
+  std::fill(p.fy.begin() + first_grain, p.fy.begin() + last_grain, 0.0);
+  std::fill(p.torque.begin() + first_grain, p.torque.begin() + last_grain, 0.0);
+  auto& block = scratch.touching(t);
+  sums_of[static_cast<std::size_t>(t)] = ContactSums{};
+  sums_of[static_cast<std::size_t>(threads + t)] = ContactSums{};
+  detail::evaluate_pairs(law, p, box, pairs, dt, pairs.segment_begin(t), pairs.segment_end(t), block,
+                         sums_of[static_cast<std::size_t>(t)]);
+  detail::scatter_pairs(pairs, block, p.fx.data(), p.fy.data(), p.torque.data());
+  const std::size_t crossing_begin = pairs.segment_begin(blocks), crossing_end = pairs.segment_end(blocks);
+  const std::size_t crossing = crossing_end - crossing_begin;
+  const auto share = [&](int s) { return crossing_begin + crossing * static_cast<std::size_t>(s) / threads; };
+  detail::evaluate_pairs(law, p, box, pairs, dt, share(t), share(t + 1), scratch.crossing(t),
+                         sums_of[static_cast<std::size_t>(threads + t)]);
+  if (crossing == 0) return;  // the same for every thread of the team
+#pragma omp barrier
+  for (int s = 0; s < threads; ++s)
+    detail::scatter_pairs_onto_block(pairs, scratch.crossing(s), first_grain, last_grain, p.fx.data(),
+                                     p.fy.data(), p.torque.data());
+}
+
+// The contact sums of a force evaluation from its threads' parts, in a fixed order (bit-reproducible).
+inline ContactSums combine_contact_sums(const std::vector<ContactSums>& sums_of) {
   ContactSums sums;
-  std::vector<ContactSums> block_sums(static_cast<std::size_t>(blocks) + 1);
-  auto block_pairs = [&](int t) {
-    const std::size_t first_grain = grain_block_start(n, blocks, t),
-                      last_grain = grain_block_start(n, blocks, t + 1);
-    std::fill(p.fx.begin() + first_grain, p.fx.begin() + last_grain, 0.0);
-    std::fill(p.fy.begin() + first_grain, p.fy.begin() + last_grain, 0.0);
-    std::fill(p.torque.begin() + first_grain, p.torque.begin() + last_grain, 0.0);
-    detail::pair_range(law, p, box, pairs, dt, pairs.segment_begin(t), pairs.segment_end(t),
-                       scratch.touching(t), p.fx.data(), p.fy.data(), p.torque.data(),
-                       block_sums[static_cast<std::size_t>(t)]);
-  };
+  for (const auto& s : sums_of) sums.add(s);
+  return sums;
+}
+
+// Replaces p.fx, p.fy, p.torque by the contact forces of the current configuration, updating the
+// contact history over dt, on scratch.threads() threads (contact_forces_of_block). Returns the contact
+// sums (virial, overlaps, contact count); a given thread count is bit-reproducible.
+template <class Law>
+ContactSums compute_contact_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, PairList& pairs,
+                                   double dt, PairLoopScratch& scratch) {
+  const int threads = scratch.threads();
+  std::vector<ContactSums> sums_of(2 * static_cast<std::size_t>(threads));
   if (threads <= 1) {
-    block_pairs(0);
+    contact_forces_of_block(law, p, box, pairs, dt, scratch, 0, sums_of);
   } else {
 #pragma omp parallel num_threads(threads)
-    block_pairs(omp_get_thread_num());
+    contact_forces_of_block(law, p, box, pairs, dt, scratch, omp_get_thread_num(), sums_of);
   }
-  detail::pair_range(law, p, box, pairs, dt, pairs.segment_begin(blocks), pairs.segment_end(blocks),
-                     scratch.touching(blocks), p.fx.data(), p.fy.data(), p.torque.data(), block_sums.back());
-  for (const auto& s : block_sums) sums.add(s);
-  return sums;
+  return combine_contact_sums(sums_of);
 }
 
 }  // namespace granmix::dem

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <type_traits>
 
 #include "common/hdf5_file.hpp"
@@ -15,12 +16,6 @@
 namespace granmix::dem {
 
 namespace {
-double combine_max(double a, double b) {
-  return std::max(a, b);
-}
-double combine_sum(double a, double b) {
-  return a + b;
-}
 // Imposed normal stress in the unit system (P = 1); named so no bare 1.0 stands for it.
 constexpr double imposed_pressure = 1.0;
 // Overlap beyond which the Hookean contact model is no longer meaningful (DESIGN.md §4) [d].
@@ -233,25 +228,6 @@ double second_half_kick(Particles& p, double half_dt, std::size_t begin, std::si
 
 }  // namespace
 
-// Runs block(begin, end) → double over [0, n) on the cell's threads (one fixed block per thread) and
-// combines the block results in block order, so a given thread count is bit-reproducible; with one
-// thread it is a plain loop.
-template <typename Block, typename Combine>
-double ShearCell::for_grain_blocks(std::size_t n, const Block& block, const Combine& combine) const {
-  const int threads = params_.threads;
-  if (threads <= 1) return block(0, n);
-  std::vector<double> results(static_cast<std::size_t>(threads), 0.0);
-#pragma omp parallel num_threads(threads)
-  {
-    const int t = omp_get_thread_num();
-    results[static_cast<std::size_t>(t)] =
-        block(grain_block_start(n, threads, t), grain_block_start(n, threads, t + 1));
-  }
-  double combined = results.front();
-  for (std::size_t t = 1; t < results.size(); ++t) combined = combine(combined, results[t]);
-  return combined;
-}
-
 void ShearCell::step() {
   const double dt = derived_.time_step;
   const double half_dt = 0.5 * dt;
@@ -269,24 +245,50 @@ void ShearCell::step() {
   box_.advance_offset(dt);
   box_.length_y *= scale;
 
-  // First half kick and drift, grain by grain; with several threads each takes a fixed block of
-  // grains, and the per-block maxima are combined in block order (deterministic).
+  // One parallel region for the whole step (each fork and join costs a few µs, a tenth of a 10⁴-grain
+  // step on 2 threads). Thread t owns grain block t throughout: first half kick and drift, then (one
+  // thread, the others waiting) the list check and rebuild, the forces of its block
+  // (contact_forces_of_block), then the second half kick. Per-block results are combined in block order,
+  // so a given thread count is bit-reproducible.
   const LeesEdwardsBox box = box_;
-  auto kick_and_drift = [&](std::size_t begin, std::size_t end) {
-    return first_half_step(p, drift_x_.data(), drift_y_.data(), box, begin, end,
-                           {half_dt, dt, shear_rate, mid_height, scale});
+  const int threads = params_.threads;
+  block_results_.assign(static_cast<std::size_t>(threads), 0.0);
+  contact_sums_of_.resize(2 * static_cast<std::size_t>(threads));
+  std::exception_ptr rebuild_error;
+  auto team_step = [&](int t) {
+    const std::size_t begin = grain_block_start(n, threads, t), end = grain_block_start(n, threads, t + 1);
+    block_results_[static_cast<std::size_t>(t)] = first_half_step(
+        p, drift_x_.data(), drift_y_.data(), box, begin, end, {half_dt, dt, shear_rate, mid_height, scale});
+#pragma omp barrier
+#pragma omp single
+    {
+      for (double block_max : block_results_) max_drift_sq_ = std::max(max_drift_sq_, block_max);
+      strain_since_build_ += std::abs(shear_rate) * dt;
+      try {
+        if (list_needs_rebuild()) rebuild_list();
+      } catch (...) {
+        rebuild_error = std::current_exception();  // rethrown after the region (no throw across it)
+      }
+    }
+    if (rebuild_error) return;
+    contact_forces_of_block(law_, p, box_, neighbor_list_.pairs(), dt, pair_scratch_, t, contact_sums_of_);
+    if (body_force_per_mass_ != 0.0) {
+#pragma omp barrier
+#pragma omp single
+      add_body_force();
+    }
+    block_results_[static_cast<std::size_t>(t)] = second_half_kick(p, half_dt, begin, end);
   };
-  double max_drift_sq = std::max(max_drift_sq_, for_grain_blocks(n, kick_and_drift, combine_max));
-  max_drift_sq_ = max_drift_sq;
-  strain_since_build_ += std::abs(shear_rate) * dt;
-  if (list_needs_rebuild()) rebuild_list();
-
-  compute_forces();
-
-  auto final_kick = [&](std::size_t begin, std::size_t end) {
-    return second_half_kick(p, half_dt, begin, end);
-  };
-  const double kinetic_virial_yy = for_grain_blocks(n, final_kick, combine_sum);
+  if (threads <= 1) {
+    team_step(0);
+  } else {
+#pragma omp parallel num_threads(threads)
+    team_step(omp_get_thread_num());
+  }
+  if (rebuild_error) std::rethrow_exception(rebuild_error);
+  last_contacts_ = combine_contact_sums(contact_sums_of_);
+  double kinetic_virial_yy = block_results_.front();
+  for (std::size_t t = 1; t < block_results_.size(); ++t) kinetic_virial_yy += block_results_[t];
   kinetic_virial_yy_ = kinetic_virial_yy;
   time_ += dt;
   ++steps_;
@@ -496,6 +498,13 @@ void ShearCell::restore_contacts(const common::Hdf5File& file, const std::string
       touching.force_x.push_back(fx[c]);
       touching.force_y.push_back(fy[c]);
     }
+  }
+  // The crossing segment went whole into the first crossing share (entry `blocks`); the others are empty.
+  for (int entry = segments; entry < pair_scratch_.entries(); ++entry) {
+    auto& touching = pair_scratch_.touching(entry);
+    touching.indices.clear();
+    touching.force_x.clear();
+    touching.force_y.clear();
   }
 }
 

@@ -36,9 +36,9 @@ struct CellMeasures {
   StressTensor stress;          // contact + kinetic [P]
   StressTensor kinetic_stress;  // kinetic part only [P]
   double packing_fraction = 0.0;
-  double coordination = 0.0;    // 2 × contacts / grains
-  double length_y = 0.0;        // [d]
-  double kinetic_energy = 0.0;  // of velocities relative to the streaming flow, per grain [Pd³]
+  double coordination = 0.0;       // 2 × contacts / grains
+  double length_y = 0.0;           // [d]
+  double kinetic_energy = 0.0;     // of velocities relative to the streaming flow, per grain [Pd³]
   double rotational_energy = 0.0;  // per grain [Pd³]
   double elastic_energy = 0.0;     // in contact springs, per grain [Pd³]
   double max_overlap = 0.0;        // [d]
@@ -95,7 +95,7 @@ class ShearCell {
   template <typename F>
   void for_each_contact(F&& f) const {
     const auto& pairs = neighbor_list_.pairs();
-    for (int t = 0; t <= pair_scratch_.threads(); ++t) {
+    for (int t = 0; t < pair_scratch_.entries(); ++t) {
       const auto& touching = pair_scratch_.touching(t);
       for (std::size_t c = 0; c < touching.indices.size(); ++c) {
         const auto k = touching.indices[c];
@@ -110,8 +110,6 @@ class ShearCell {
   static void for_each_grain_array(Cell& cell, F&& f);
   template <typename Cell, typename F>
   static void for_each_state_value(Cell& cell, F&& f);
-  template <typename Block, typename Combine>
-  double for_grain_blocks(std::size_t n, const Block& block, const Combine& combine) const;
   bool list_needs_rebuild() const;
   void rebuild_list();
   void reorder_grains();
@@ -140,9 +138,11 @@ class ShearCell {
   std::int64_t builds_since_reorder_ = 0;
   std::vector<std::uint32_t> reorder_scratch_, cell_of_slot_;
   std::vector<double> permute_scratch_;
-  double body_force_per_mass_ = 0.0;  // G [d/t_i²]
-  double mean_body_sine_ = 0.0;       // s̄ of the last force evaluation
-  std::vector<double> body_sine_;     // sin(2πy/L_y) per slot, scratch
+  std::vector<double> block_results_;         // per grain block, scratch of step()
+  std::vector<ContactSums> contact_sums_of_;  // per thread part of the force evaluation, scratch of step()
+  double body_force_per_mass_ = 0.0;          // G [d/t_i²]
+  double mean_body_sine_ = 0.0;               // s̄ of the last force evaluation
+  std::vector<double> body_sine_;             // sin(2πy/L_y) per slot, scratch
 };
 
 }  // namespace granmix::dem
