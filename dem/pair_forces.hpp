@@ -180,43 +180,29 @@ void evaluate_pairs(const Law& law, const Particles& p, const LeesEdwardsBox& bo
   result.add(sums);
 }
 
-// Adds the forces and torques of `touching` onto the grains, in pair order (a scalar loop, since two
-// pairs may share a grain). scatter_pairs_onto_block adds only onto grains of slots [block_begin,
-// block_end): how each block's thread takes its part of the pairs that cross blocks.
-inline void scatter_pairs(const PairList& pairs, const TouchingPairs& touching, double* force_x,
-                          double* force_y, double* torque) {
+// Adds the forces and torques of `touching` onto the grains for which onto(slot) holds, in pair order
+// (a scalar loop, since two pairs may share a grain). A block's own segment touches only its grains
+// (onto_all); the pairs that cross blocks are added by each block's thread onto its own (onto_block).
+template <class Onto>
+void scatter_pairs(const PairList& pairs, const TouchingPairs& touching, const Onto& onto, double* force_x,
+                   double* force_y, double* torque) {
   const std::uint32_t* indices = touching.indices.data();
   for (std::size_t c = 0; c < touching.indices.size(); ++c) {
     const std::uint32_t k = indices[c];
     const std::uint32_t i = pairs.first[k], j = pairs.second[k];
-    force_x[j] += touching.force_x[c];
-    force_y[j] += touching.force_y[c];
-    force_x[i] -= touching.force_x[c];
-    force_y[i] -= touching.force_y[c];
-    torque[i] += touching.torque_first[c];
-    torque[j] += touching.torque_second[c];
-  }
-}
-inline void scatter_pairs_onto_block(const PairList& pairs, const TouchingPairs& touching,
-                                     std::size_t block_begin, std::size_t block_end, double* force_x,
-                                     double* force_y, double* torque) {
-  const std::uint32_t* indices = touching.indices.data();
-  auto in_block = [&](std::uint32_t slot) { return slot >= block_begin && slot < block_end; };
-  for (std::size_t c = 0; c < touching.indices.size(); ++c) {
-    const std::uint32_t k = indices[c];
-    const std::uint32_t i = pairs.first[k], j = pairs.second[k];
-    if (in_block(j)) {
+    if (onto(j)) {
       force_x[j] += touching.force_x[c];
       force_y[j] += touching.force_y[c];
       torque[j] += touching.torque_second[c];
     }
-    if (in_block(i)) {
+    if (onto(i)) {
       force_x[i] -= touching.force_x[c];
       force_y[i] -= touching.force_y[c];
       torque[i] += touching.torque_first[c];
     }
   }
 }
+inline constexpr auto onto_all = [](std::uint32_t) { return true; };
 
 }  // namespace detail
 
@@ -244,7 +230,7 @@ void contact_forces_of_block(const Law& law, Particles& p, const LeesEdwardsBox&
   sums_of[static_cast<std::size_t>(threads + t)] = ContactSums{};
   detail::evaluate_pairs(law, p, box, pairs, dt, pairs.segment_begin(t), pairs.segment_end(t), block,
                          sums_of[static_cast<std::size_t>(t)]);
-  detail::scatter_pairs(pairs, block, p.fx.data(), p.fy.data(), p.torque.data());
+  detail::scatter_pairs(pairs, block, detail::onto_all, p.fx.data(), p.fy.data(), p.torque.data());
   const std::size_t crossing_begin = pairs.segment_begin(blocks), crossing_end = pairs.segment_end(blocks);
   const std::size_t crossing = crossing_end - crossing_begin;
   const auto share = [&](int s) { return crossing_begin + crossing * static_cast<std::size_t>(s) / threads; };
@@ -252,9 +238,9 @@ void contact_forces_of_block(const Law& law, Particles& p, const LeesEdwardsBox&
                          sums_of[static_cast<std::size_t>(threads + t)]);
   if (crossing == 0) return;  // the same for every thread of the team
 #pragma omp barrier
+  const auto onto_block = [&](std::uint32_t slot) { return slot >= first_grain && slot < last_grain; };
   for (int s = 0; s < threads; ++s)
-    detail::scatter_pairs_onto_block(pairs, scratch.crossing(s), first_grain, last_grain, p.fx.data(),
-                                     p.fy.data(), p.torque.data());
+    detail::scatter_pairs(pairs, scratch.crossing(s), onto_block, p.fx.data(), p.fy.data(), p.torque.data());
 }
 
 // The contact sums of a force evaluation from its threads' parts, in a fixed order (bit-reproducible).
