@@ -130,13 +130,9 @@ int fit_and_report(const std::vector<closure::SweepCase>& cases, const Calibrate
     fmt::print("  D_einstein against each law, chi2/dof: {} -> default law (--closure-law best): {}\n", laws,
                closure::to_string(cal.law_selection.preferred));
   }
-  if (cal.cell_size_law) {
-    std::string levels;
-    for (const auto& e : cal.cell_size_law->exponents)
-      levels += fmt::format("{}C = {:g}: p = {:.3g} ± {:.2g}", levels.empty() ? "" : ", ", e.cohesion_number,
-                            e.exponent, e.exponent_err);
-    fmt::print("  carries the cell-size law D ∝ N^p(C) from {} ({})\n", o.cell_size_law_file, levels);
-  }
+  if (cal.cell_size_law)
+    fmt::print("  carries the cell-size law from {}: {}\n", o.cell_size_law_file,
+               cal.cell_size_law->describe());
   fmt::print("  closure written to {}\n", (dir / "closure.json").string());
   std::fflush(stdout);
   if (!o.no_figures) make_figures(dir, o.quiet);

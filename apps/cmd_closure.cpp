@@ -76,21 +76,21 @@ int run_eval(const EvalOptions& o) {
     const closure::CellSizeScaledDiffusivity scaled(
         std::make_unique<closure::CalibratedDiffusivity>(*calibrated), *o.cell_grains);
     const auto& size_law = scaled.cell_size_law();
-    const double factor = scaled.factor(o.cohesion_number), factor_err = scaled.factor_err(o.cohesion_number);
+    const double inertial = state.inertial_number();
+    const double factor = scaled.factor(inertial, o.cohesion_number);
+    const double factor_err = scaled.factor_err(inertial, o.cohesion_number);
     fmt::print(
-        "  in a {:g}x{:g} cell: D = {:.6g} ± {:.2g}  (D/(gamma_dot d^2) = {:.6g}; factor (N/{})^p = {:.4g} ± "
-        "{:.2g}, p(C = {:g}) = {:.3g} ± {:.2g}, cell_size_law from {})\n",
+        "  in a {:g}x{:g} cell: D = {:.6g} ± {:.2g}  (D/(gamma_dot d^2) = {:.6g}; factor D(N)/D({}) = {:.4g} "
+        "± "
+        "{:.2g} at I = {:g}, C = {:g}; cell_size_law from {}: {})\n",
         *o.cell_grains, *o.cell_grains, v.diffusivity * factor, v.diffusivity * factor_err,
-        v.diffusivity * factor / scale, calibrated->calibration_cell().grains_y, factor, factor_err,
-        o.cohesion_number, size_law.exponent_at(o.cohesion_number),
-        size_law.exponent_err_at(o.cohesion_number), size_law.source);
-    if (!size_law.covers(o.cohesion_number, *o.cell_grains))
-      fmt::print(
-          stderr,
-          "granmix closure eval: warning: the cell-size law was measured for C in [{:g}, {:g}] and cells of "
-          "{:g}..{:g} grains at I = {:g}; this use extrapolates it\n",
-          size_law.exponents.front().cohesion_number, size_law.exponents.back().cohesion_number,
-          size_law.grains_min, size_law.grains_max, size_law.exponents.front().inertial_number);
+        v.diffusivity * factor / scale, calibrated->calibration_cell().grains_y, factor, factor_err, inertial,
+        o.cohesion_number, size_law.source, size_law.describe());
+    if (!size_law.covers(inertial, o.cohesion_number, *o.cell_grains))
+      fmt::print(stderr,
+                 "granmix closure eval: warning: the cell-size law was measured for {}; this use "
+                 "(I = {:g}, C = {:g}, {:g} grains) extrapolates it\n",
+                 size_law.describe(), inertial, o.cohesion_number, *o.cell_grains);
   }
   if (!v.inside_calibrated_range) {
     const auto& r = calibrated->calibration_range();

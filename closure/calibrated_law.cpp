@@ -175,21 +175,21 @@ CellSizeScaledDiffusivity::CellSizeScaledDiffusivity(std::unique_ptr<CalibratedD
     throw std::invalid_argument("cell grains = " + std::to_string(grains_) + " is invalid; valid range: > 0");
 }
 
-double CellSizeScaledDiffusivity::factor(double cohesion_number) const {
-  return cell_size_law().factor(cohesion_number, grains_ratio());
+double CellSizeScaledDiffusivity::factor(double inertial_number, double cohesion_number) const {
+  return cell_size_law().factor(inertial_number, cohesion_number, grains_, calibration_grains());
 }
 
-double CellSizeScaledDiffusivity::factor_err(double cohesion_number) const {
-  return cell_size_law().factor_err(cohesion_number, grains_ratio());
+double CellSizeScaledDiffusivity::factor_err(double inertial_number, double cohesion_number) const {
+  return cell_size_law().factor_err(inertial_number, cohesion_number, grains_, calibration_grains());
 }
 
 double CellSizeScaledDiffusivity::diffusivity(const LocalFlowState& state) const {
-  return law_->diffusivity(state) * factor(state.cohesion_number);
+  return law_->diffusivity(state) * factor(state.inertial_number(), state.cohesion_number);
 }
 
 std::string CellSizeScaledDiffusivity::name() const {
   std::ostringstream out;
-  out << law_->name() << " x (N/" << law_->calibration_cell().grains_y << ")^p(C) for N = " << grains_
+  out << law_->name() << " x F(I, C; N/" << law_->calibration_cell().grains_y << ") for N = " << grains_
       << " grains across (cell_size_law)";
   return out.str();
 }

@@ -128,17 +128,17 @@ class CalibratedDiffusivity final : public DiffusivityLaw {
 };
 
 // The calibrated law carried to a square cell of `grains` across by the cell-size law it carries
-// (cell_size_law.hpp): D = D_cal · (N/N_cal)^p(C), N_cal = the calibration cell's grains_y. Throws
+// (cell_size_law.hpp): D = D_cal · F(I, C; N, N_cal), N_cal = the calibration cell's grains_y. Throws
 // std::invalid_argument when the law carries no cell-size law or N <= 0.
 class CellSizeScaledDiffusivity final : public DiffusivityLaw {
  public:
   CellSizeScaledDiffusivity(std::unique_ptr<CalibratedDiffusivity> law, double grains);
   double diffusivity(const LocalFlowState& state) const override;
   std::string name() const override;
-  double factor(double cohesion_number) const;      // (N/N_cal)^p(C)
-  double factor_err(double cohesion_number) const;  // from σ_p
+  double factor(double inertial_number, double cohesion_number) const;      // F = D(N)/D(N_cal)
+  double factor_err(double inertial_number, double cohesion_number) const;  // from the shapes' errors
   double grains() const { return grains_; }
-  double grains_ratio() const { return grains_ / law_->calibration_cell().grains_y; }
+  double calibration_grains() const { return law_->calibration_cell().grains_y; }
   const CalibratedDiffusivity& calibrated() const { return *law_; }
   const CellSizeLaw& cell_size_law() const { return *law_->parameters().cell_size_law; }
 

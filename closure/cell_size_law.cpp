@@ -1,6 +1,7 @@
 #include "closure/cell_size_law.hpp"
 
 #include <cmath>
+#include <span>
 #include <stdexcept>
 
 #include "common/number_format.hpp"
@@ -13,72 +14,196 @@ std::string number(double value) {
   return common::format_number(value, 10);
 }
 
-// Linear interpolation of member `value` of the levels at C, constant beyond the ends.
-template <class Member>
-double interpolated(const std::vector<CellSizeExponent>& levels, double cohesion_number, Member value) {
-  if (cohesion_number <= levels.front().cohesion_number) return levels.front().*value;
-  if (cohesion_number >= levels.back().cohesion_number) return levels.back().*value;
-  for (std::size_t k = 1; k < levels.size(); ++k)
-    if (cohesion_number <= levels[k].cohesion_number) {
-      const auto& a = levels[k - 1];
-      const auto& b = levels[k];
-      const double t = (cohesion_number - a.cohesion_number) / (b.cohesion_number - a.cohesion_number);
-      return (1.0 - t) * a.*value + t * b.*value;
+std::string valid_form_names() {
+  std::string out;
+  for (const auto& entry : cell_size_form_names) out += (out.empty() ? "" : ", ") + std::string(entry.name);
+  return out;
+}
+
+void require_cell(double grains, const char* what) {
+  if (!(grains > 0.0) || !std::isfinite(grains))
+    throw std::invalid_argument(std::string(what) + " = " + number(grains) +
+                                " grains is invalid; valid range: > 0");
+}
+
+struct LogFactor {
+  double value = 0.0, err = 0.0;
+};
+
+LogFactor series_log_factor(const CellSizeSeries& s, double grains, double calibration_grains) {
+  return {s.log_factor(grains, calibration_grains), s.log_factor_err(grains, calibration_grains)};
+}
+
+LogFactor blend(const LogFactor& a, const LogFactor& b, double t) {
+  return {(1.0 - t) * a.value + t * b.value, (1.0 - t) * a.err + t * b.err};
+}
+
+// The series of one I, sorted by C: linear in C between them, held beyond the ends.
+LogFactor at_level(std::span<const CellSizeSeries> level, double cohesion_number, double grains,
+                   double calibration_grains) {
+  if (cohesion_number <= level.front().cohesion_number)
+    return series_log_factor(level.front(), grains, calibration_grains);
+  for (std::size_t k = 1; k < level.size(); ++k)
+    if (cohesion_number <= level[k].cohesion_number) {
+      const auto& a = level[k - 1];
+      const auto& b = level[k];
+      return blend(series_log_factor(a, grains, calibration_grains),
+                   series_log_factor(b, grains, calibration_grains),
+                   (cohesion_number - a.cohesion_number) / (b.cohesion_number - a.cohesion_number));
     }
-  return levels.back().*value;
+  return series_log_factor(level.back(), grains, calibration_grains);
+}
+
+// The series grouped by I (the law is sorted by I, then C).
+std::vector<std::span<const CellSizeSeries>> levels_of(const std::vector<CellSizeSeries>& series) {
+  std::vector<std::span<const CellSizeSeries>> levels;
+  std::size_t begin = 0;
+  for (std::size_t k = 1; k <= series.size(); ++k)
+    if (k == series.size() || series[k].inertial_number != series[begin].inertial_number) {
+      levels.emplace_back(series.data() + begin, k - begin);
+      begin = k;
+    }
+  return levels;
+}
+
+// The one or two I levels that bracket I, with the weight of the second (linear in ln I).
+struct Bracket {
+  std::span<const CellSizeSeries> low, high;
+  double weight = 0.0;
+};
+
+Bracket bracket(const std::vector<CellSizeSeries>& series, double inertial_number) {
+  if (!(inertial_number > 0.0) || !std::isfinite(inertial_number))
+    throw std::invalid_argument("I = " + number(inertial_number) + " is invalid; valid range: > 0");
+  const auto levels = levels_of(series);
+  if (inertial_number <= levels.front().front().inertial_number) return {levels.front(), levels.front(), 0.0};
+  for (std::size_t k = 1; k < levels.size(); ++k) {
+    const double high = levels[k].front().inertial_number;
+    if (inertial_number == high) return {levels[k], levels[k], 0.0};  // a measured I: its series alone
+    if (inertial_number < high) {
+      const double low = levels[k - 1].front().inertial_number;
+      return {levels[k - 1], levels[k], std::log(inertial_number / low) / std::log(high / low)};
+    }
+  }
+  return {levels.back(), levels.back(), 0.0};
+}
+
+LogFactor interpolated(const std::vector<CellSizeSeries>& series, double inertial_number,
+                       double cohesion_number, double grains, double calibration_grains) {
+  require_cell(grains, "cell");
+  require_cell(calibration_grains, "calibration cell");
+  const Bracket b = bracket(series, inertial_number);
+  return blend(at_level(b.low, cohesion_number, grains, calibration_grains),
+               at_level(b.high, cohesion_number, grains, calibration_grains), b.weight);
+}
+
+bool level_covers(std::span<const CellSizeSeries> level, double cohesion_number, double grains) {
+  if (cohesion_number < level.front().cohesion_number || cohesion_number > level.back().cohesion_number)
+    return false;
+  for (const auto& s : level)
+    if (grains < s.grains_min || grains > s.grains_max) return false;
+  return true;
 }
 
 }  // namespace
 
+std::string_view to_string(CellSizeForm form) {
+  for (const auto& entry : cell_size_form_names)
+    if (entry.form == form) return entry.name;
+  return "unknown";
+}
+
+CellSizeForm parse_cell_size_form(std::string_view name) {
+  for (const auto& entry : cell_size_form_names)
+    if (entry.name == name) return entry.form;
+  throw std::invalid_argument("cell-size law form = " + std::string(name) +
+                              " is invalid; valid values: " + valid_form_names());
+}
+
+double CellSizeSeries::log_factor(double grains, double calibration_grains) const {
+  if (form == CellSizeForm::power) return shape * std::log(grains / calibration_grains);
+  // converging: D ∝ 1 + r/N, finite only above the pole N = −r.
+  const double at_cell = 1.0 + shape / grains, at_calibration = 1.0 + shape / calibration_grains;
+  if (!(at_cell > 0.0) || !(at_calibration > 0.0))
+    throw std::invalid_argument("cell of " + number(!(at_cell > 0.0) ? grains : calibration_grains) +
+                                " grains is invalid for the converging cell-size law D ∝ 1 + r/N with r = " +
+                                number(shape) + "; valid range: N > " + number(-shape));
+  return std::log(at_cell / at_calibration);
+}
+
+double CellSizeSeries::log_factor_err(double grains, double calibration_grains) const {
+  if (form == CellSizeForm::power) return std::abs(std::log(grains / calibration_grains)) * shape_err;
+  // d/dr ln[(1 + r/N)/(1 + r/N_cal)] = 1/(N + r) − 1/(N_cal + r).
+  return std::abs(1.0 / (grains + shape) - 1.0 / (calibration_grains + shape)) * shape_err;
+}
+
 void CellSizeLaw::validate() const {
-  if (exponents.empty())
-    throw std::invalid_argument("cell_size_law.exponents is empty; valid: at least one level");
-  for (std::size_t k = 0; k < exponents.size(); ++k) {
-    const auto& e = exponents[k];
-    const std::string key = "cell_size_law.exponents[" + std::to_string(k) + "]";
-    if (!std::isfinite(e.exponent) || std::abs(e.exponent) > 2.0)
-      throw std::invalid_argument(key + ".p = " + number(e.exponent) + " is invalid; valid range: [-2, 2]");
-    if (!std::isfinite(e.exponent_err) || e.exponent_err < 0.0)
-      throw std::invalid_argument(key + ".p_err = " + number(e.exponent_err) +
-                                  " is invalid; valid range: >= 0");
-    if (!std::isfinite(e.cohesion_number) || e.cohesion_number < 0.0)
-      throw std::invalid_argument(key + ".C = " + number(e.cohesion_number) +
-                                  " is invalid; valid range: >= 0");
-    if (!std::isfinite(e.inertial_number) || !(e.inertial_number > 0.0))
-      throw std::invalid_argument(key + ".I = " + number(e.inertial_number) +
+  if (series.empty())
+    throw std::invalid_argument("cell_size_law.series is empty; valid: at least one series");
+  for (std::size_t k = 0; k < series.size(); ++k) {
+    const auto& s = series[k];
+    const std::string key = "cell_size_law.series[" + std::to_string(k) + "]";
+    if (!std::isfinite(s.inertial_number) || !(s.inertial_number > 0.0))
+      throw std::invalid_argument(key + ".I = " + number(s.inertial_number) +
                                   " is invalid; valid range: > 0");
-    if (k > 0 && !(e.cohesion_number > exponents[k - 1].cohesion_number))
-      throw std::invalid_argument(key + ".C = " + number(e.cohesion_number) +
-                                  " is invalid; valid: levels sorted by C, each C once");
+    if (!std::isfinite(s.cohesion_number) || s.cohesion_number < 0.0)
+      throw std::invalid_argument(key + ".C = " + number(s.cohesion_number) +
+                                  " is invalid; valid range: >= 0");
+    if (!std::isfinite(s.shape) || (s.form == CellSizeForm::power && std::abs(s.shape) > 2.0))
+      throw std::invalid_argument(key + ".shape = " + number(s.shape) + " is invalid; valid range: " +
+                                  (s.form == CellSizeForm::power ? "p in [-2, 2]" : "finite r"));
+    if (!std::isfinite(s.shape_err) || s.shape_err < 0.0)
+      throw std::invalid_argument(key + ".shape_err = " + number(s.shape_err) +
+                                  " is invalid; valid range: >= 0");
+    if (!(s.grains_min > 0.0) || !(s.grains_max >= s.grains_min) || !std::isfinite(s.grains_max))
+      throw std::invalid_argument(key + ".grains = [" + number(s.grains_min) + ", " + number(s.grains_max) +
+                                  "] is invalid; valid: 0 < grains_min <= grains_max");
+    if (s.form == CellSizeForm::converging && !(s.grains_min + s.shape > 0.0))
+      throw std::invalid_argument(key + ".shape = " + number(s.shape) +
+                                  " is invalid; valid: the pole N = -r below the smallest cell " +
+                                  number(s.grains_min));
+    if (k > 0) {
+      const auto& previous = series[k - 1];
+      if (s.inertial_number < previous.inertial_number ||
+          (s.inertial_number == previous.inertial_number && !(s.cohesion_number > previous.cohesion_number)))
+        throw std::invalid_argument(key + " (I = " + number(s.inertial_number) +
+                                    ", C = " + number(s.cohesion_number) +
+                                    ") is invalid; valid: series sorted by I then C, each (I, C) once");
+    }
   }
-  if (!(grains_min > 0.0) || !(grains_max >= grains_min) || !std::isfinite(grains_max))
-    throw std::invalid_argument("cell_size_law.grains = [" + number(grains_min) + ", " + number(grains_max) +
-                                "] is invalid; valid: 0 < grains_min <= grains_max");
 }
 
-double CellSizeLaw::exponent_at(double cohesion_number) const {
-  return interpolated(exponents, cohesion_number, &CellSizeExponent::exponent);
+double CellSizeLaw::factor(double inertial_number, double cohesion_number, double grains,
+                           double calibration_grains) const {
+  return std::exp(interpolated(series, inertial_number, cohesion_number, grains, calibration_grains).value);
 }
 
-double CellSizeLaw::exponent_err_at(double cohesion_number) const {
-  return interpolated(exponents, cohesion_number, &CellSizeExponent::exponent_err);
+double CellSizeLaw::factor_err(double inertial_number, double cohesion_number, double grains,
+                               double calibration_grains) const {
+  const LogFactor f = interpolated(series, inertial_number, cohesion_number, grains, calibration_grains);
+  return std::exp(f.value) * f.err;
 }
 
-double CellSizeLaw::factor(double cohesion_number, double grains_ratio) const {
-  if (!(grains_ratio > 0.0) || !std::isfinite(grains_ratio))
-    throw std::invalid_argument("cell size ratio = " + number(grains_ratio) +
-                                " is invalid; valid range: > 0");
-  return std::pow(grains_ratio, exponent_at(cohesion_number));
+bool CellSizeLaw::covers(double inertial_number, double cohesion_number, double grains) const {
+  if (inertial_number < series.front().inertial_number || inertial_number > series.back().inertial_number)
+    return false;
+  const Bracket b = bracket(series, inertial_number);
+  return level_covers(b.low, cohesion_number, grains) && level_covers(b.high, cohesion_number, grains);
 }
 
-double CellSizeLaw::factor_err(double cohesion_number, double grains_ratio) const {
-  return factor(cohesion_number, grains_ratio) * std::abs(std::log(grains_ratio)) *
-         exponent_err_at(cohesion_number);
-}
-
-bool CellSizeLaw::covers(double cohesion_number, double grains) const {
-  return cohesion_number >= exponents.front().cohesion_number &&
-         cohesion_number <= exponents.back().cohesion_number && grains >= grains_min && grains <= grains_max;
+std::string CellSizeLaw::describe() const {
+  std::string out;
+  for (const auto& level : levels_of(series)) {
+    out += (out.empty() ? "I = " : "; I = ") + number(level.front().inertial_number) + ":";
+    for (std::size_t k = 0; k < level.size(); ++k) {
+      const auto& s = level[k];
+      out += std::string(k ? "," : "") + " C = " + number(s.cohesion_number) + " " +
+             std::string(to_string(s.form)) + (s.form == CellSizeForm::power ? " p = " : " r = ") +
+             common::format_number(s.shape, 3) + " ± " + common::format_number(s.shape_err, 2) + " (" +
+             number(s.grains_min) + ".." + number(s.grains_max) + " grains)";
+    }
+  }
+  return out;
 }
 
 }  // namespace granmix::closure

@@ -1,40 +1,67 @@
 #pragma once
 // How D carries from the calibration cell to another cell (issue 11, docs/finite-size.md). In the 2D
-// sheared cell D does not converge with the cell side L up to L = 140 grains: D_E ∝ L^p with p = 0.43 ±
-// 0.02 at I = 0.1, C = 0 and 0.28 ± 0.05 at C = 5 (power law χ²/ν 3.0/3; D_∞ + a/L and a + b ln L are
-// rejected). A closure that carries this law can be used at another size:
-//   D(N) = D(N_cal) (N/N_cal)^p(C),  N grains across the cell (square cells),
-// with p(C) interpolated linearly in C between the measured levels and held constant beyond them
-// (stated as an extrapolation). Measured at one I; its I-dependence is not (yet) known.
+// sheared cell the way D depends on the cell side L depends on the inertial number: at I = 0.1 D does not
+// converge up to L = 140 grains and grows as a power, D_E ∝ L^p (p = 0.43 ± 0.02 at C = 0; D_∞ + a/L and
+// a + b ln L are rejected), while at I = 0.02 it converges, D_E = D_∞ (1 + r/L) with r ≈ −10 grains (the
+// power law is rejected there). A cell-size law is therefore a table of measured (I, C) series, each with
+// the form its own data chose (lowest χ²/ν) and one shape parameter:
+//   power:      D(N)/D(N_cal) = (N/N_cal)^p
+//   converging: D(N)/D(N_cal) = (1 + r/N)/(1 + r/N_cal)
+// N grains across a square cell. Between series, ln[D(N)/D(N_cal)] is interpolated linearly in C among
+// the series at one I and then linearly in ln I between the measured I (held constant beyond the ends,
+// which `covers` reports as an extrapolation).
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace granmix::closure {
 
-struct CellSizeExponent {
-  double cohesion_number = 0.0;  // C of the finite-size series
-  double inertial_number = 0.0;  // I of the series
-  double exponent = 0.0;         // p in D ∝ L^p
-  double exponent_err = 0.0;     // standard error of p
+enum class CellSizeForm { power, converging };
+
+struct CellSizeFormName {
+  CellSizeForm form;
+  std::string_view name;
+};
+inline constexpr CellSizeFormName cell_size_form_names[] = {{CellSizeForm::power, "power"},
+                                                            {CellSizeForm::converging, "converging"}};
+std::string_view to_string(CellSizeForm form);
+// Throws std::invalid_argument naming the valid values.
+CellSizeForm parse_cell_size_form(std::string_view name);
+
+// One finite-size series: D_E measured against the cell side at fixed (I, C).
+struct CellSizeSeries {
+  double inertial_number = 0.0;  // I of the series [-]
+  double cohesion_number = 0.0;  // C of the series [-]
+  CellSizeForm form = CellSizeForm::power;
+  double shape = 0.0;                         // p of the power law [-], or r of the converging law [grains]
+  double shape_err = 0.0;                     // standard error of shape
+  double grains_min = 0.0, grains_max = 0.0;  // the cell sides the series covered [grains]
+  double chi2_per_dof = 0.0;                  // of the chosen form (informational)
+
+  // ln[D(N)/D(N_cal)] and its standard error from shape_err. Throws std::invalid_argument when a
+  // converging law is asked for a cell at or below its pole (N <= −r).
+  double log_factor(double grains, double calibration_grains) const;
+  double log_factor_err(double grains, double calibration_grains) const;
 };
 
 struct CellSizeLaw {
-  std::vector<CellSizeExponent> exponents;    // sorted by C, distinct C
-  double grains_min = 0.0, grains_max = 0.0;  // the cell sides the series covered [grains]
-  std::string source;                         // where it was measured (script, doc)
+  std::vector<CellSizeSeries> series;  // sorted by I, then C; each (I, C) once
+  std::string source;                  // where it was measured (script, doc)
 
-  // Throws std::invalid_argument naming the key: at least one level, finite p, p_err >= 0, distinct C
-  // sorted ascending, 0 < grains_min <= grains_max.
+  // Throws std::invalid_argument naming the key: at least one series, I > 0, C >= 0, sorted and
+  // distinct, finite shape, shape_err >= 0, |p| <= 2, 0 < grains_min <= grains_max, a converging law's
+  // pole below its smallest cell.
   void validate() const;
-  // p(C) and its error, linearly interpolated between levels, constant outside them.
-  double exponent_at(double cohesion_number) const;
-  double exponent_err_at(double cohesion_number) const;
-  // D(N)/D(N_cal) = (N/N_cal)^p(C).
-  double factor(double cohesion_number, double grains_ratio) const;
-  // Its standard error from p's: factor · |ln ratio| · σ_p.
-  double factor_err(double cohesion_number, double grains_ratio) const;
-  // True when C lies within the measured levels and N within [grains_min, grains_max].
-  bool covers(double cohesion_number, double grains) const;
+  // D(N)/D(N_cal) at (I, C), interpolated as the header says, and its standard error.
+  double factor(double inertial_number, double cohesion_number, double grains,
+                double calibration_grains) const;
+  double factor_err(double inertial_number, double cohesion_number, double grains,
+                    double calibration_grains) const;
+  // True when I lies within the measured I, C within the C of the series at the bracketing I, and N
+  // within their cells.
+  bool covers(double inertial_number, double cohesion_number, double grains) const;
+  // One line for messages: "I = 0.02: C = 0 converging, r = −9.8 ± 0.8 (20..200 grains); I = 0.1: ...".
+  std::string describe() const;
 };
 
 }  // namespace granmix::closure

@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
+#include <utility>
 
 #include "common/json_reader.hpp"
 #include "common/output_dir.hpp"
@@ -60,31 +62,72 @@ json parse_file(const fs::path& path) {
 }
 
 json cell_size_law_json(const CellSizeLaw& law) {
-  json levels = json::array();
-  for (const auto& e : law.exponents)
-    levels.push_back(
-        {{"C", e.cohesion_number}, {"I", e.inertial_number}, {"p", e.exponent}, {"p_err", e.exponent_err}});
-  return {
-      {"form", "D(N) = D(N_cal) (N/N_cal)^p(C), N grains across a square cell; p linear in C between levels"},
-      {"exponents", levels},
-      {"grains", {law.grains_min, law.grains_max}},
-      {"source", law.source}};
+  json series = json::array();
+  for (const auto& s : law.series)
+    series.push_back({{"I", s.inertial_number},
+                      {"C", s.cohesion_number},
+                      {"law", to_string(s.form)},
+                      {"shape", s.shape},
+                      {"shape_err", s.shape_err},
+                      {"grains", {s.grains_min, s.grains_max}},
+                      {"chi2_per_dof", s.chi2_per_dof}});
+  return {{"form",
+           "per (I, C) series, the form its data chose: power D(N)/D(N_cal) = (N/N_cal)^p (shape p), or "
+           "converging D(N)/D(N_cal) = (1 + r/N)/(1 + r/N_cal) (shape r, grains); N grains across a square "
+           "cell; ln factor linear in C between series at one I, then linear in ln I, held beyond"},
+          {"series", series},
+          {"source", law.source}};
+}
+
+std::pair<double, double> read_grains_range(const Reader& r, const json& node, const std::string& key) {
+  if (!node.is_array() || node.size() != 2 || !node[0].is_number() || !node[1].is_number())
+    r.fail(key, "must be [min, max], grains across");
+  return {node[0].get<double>(), node[1].get<double>()};
+}
+
+// The law as written before it depended on I (one power-law exponent per C at a single I, one range
+// of cells for all): read as power-law series, so closures written then still carry it.
+std::vector<CellSizeSeries> read_legacy_exponents(const Reader& r, const json& block) {
+  const json& levels = r.child(block, "cell_size_law", "exponents");
+  if (!levels.is_array()) r.fail("cell_size_law.exponents", "must be an array");
+  const auto [grains_min, grains_max] =
+      read_grains_range(r, r.child(block, "cell_size_law", "grains"), "cell_size_law.grains");
+  std::vector<CellSizeSeries> series;
+  for (std::size_t k = 0; k < levels.size(); ++k) {
+    const std::string key = "cell_size_law.exponents[" + std::to_string(k) + "]";
+    series.push_back({r.finite(levels[k], key, "I"), r.finite(levels[k], key, "C"), CellSizeForm::power,
+                      r.finite(levels[k], key, "p"), r.finite(levels[k], key, "p_err"), grains_min,
+                      grains_max, 0.0});
+  }
+  return series;
 }
 
 CellSizeLaw read_cell_size_law(const Reader& r, const json& block) {
   CellSizeLaw law;
-  const json& levels = r.child(block, "cell_size_law", "exponents");
-  if (!levels.is_array()) r.fail("cell_size_law.exponents", "must be an array");
-  for (std::size_t k = 0; k < levels.size(); ++k) {
-    const std::string key = "cell_size_law.exponents[" + std::to_string(k) + "]";
-    law.exponents.push_back({r.finite(levels[k], key, "C"), r.finite(levels[k], key, "I"),
-                             r.finite(levels[k], key, "p"), r.finite(levels[k], key, "p_err")});
+  if (block.is_object() && !block.contains("series") && block.contains("exponents")) {
+    law.series = read_legacy_exponents(r, block);
+  } else {
+    const json& series = r.child(block, "cell_size_law", "series");
+    if (!series.is_array()) r.fail("cell_size_law.series", "must be an array");
+    for (std::size_t k = 0; k < series.size(); ++k) {
+      const std::string key = "cell_size_law.series[" + std::to_string(k) + "]";
+      CellSizeSeries s;
+      s.inertial_number = r.finite(series[k], key, "I");
+      s.cohesion_number = r.finite(series[k], key, "C");
+      const json& form = r.child(series[k], key, "law");
+      try {
+        s.form = parse_cell_size_form(form.is_string() ? form.get<std::string>() : form.dump());
+      } catch (const std::invalid_argument& e) {
+        r.fail(key + ".law", e.what());
+      }
+      s.shape = r.finite(series[k], key, "shape");
+      s.shape_err = r.finite(series[k], key, "shape_err");
+      std::tie(s.grains_min, s.grains_max) =
+          read_grains_range(r, r.child(series[k], key, "grains"), key + ".grains");
+      if (series[k].contains("chi2_per_dof")) s.chi2_per_dof = r.finite(series[k], key, "chi2_per_dof");
+      law.series.push_back(s);
+    }
   }
-  const json& grains = r.child(block, "cell_size_law", "grains");
-  if (!grains.is_array() || grains.size() != 2 || !grains[0].is_number() || !grains[1].is_number())
-    r.fail("cell_size_law.grains", "must be [min, max], grains across");
-  law.grains_min = grains[0].get<double>();
-  law.grains_max = grains[1].get<double>();
   const json& source = r.child(block, "cell_size_law", "source");
   law.source = source.is_string() ? source.get<std::string>() : source.dump();
   try {

@@ -391,14 +391,11 @@ std::vector<std::string> closure_warnings(const closure::DiffusivityLaw& law, co
   const auto& cell = calibrated->calibration_cell();
   if (scaled) {
     const auto& size_law = scaled->cell_size_law();
-    if (!size_law.covers(p.cohesion_number, scaled->grains()))
-      warnings.push_back(
-          fmt::format("D is carried from the {} calibration cell to {:g} grains across by a cell-size law "
-                      "measured for C in "
-                      "[{:g}, {:g}] and {:g}..{:g} grains at I = {:g}; this extrapolates it",
-                      cell.describe(), scaled->grains(), size_law.exponents.front().cohesion_number,
-                      size_law.exponents.back().cohesion_number, size_law.grains_min, size_law.grains_max,
-                      size_law.exponents.front().inertial_number));
+    if (!size_law.covers(p.inertial_number, p.cohesion_number, scaled->grains()))
+      warnings.push_back(fmt::format(
+          "D is carried from the {} calibration cell to {:g} grains across by a cell-size law "
+          "measured for {}; I = {}, C = {} extrapolates it",
+          cell.describe(), scaled->grains(), size_law.describe(), p.inertial_number, p.cohesion_number));
     return warnings;
   }
   if (p.grid.height < (1 - calibration_cell_tolerance) * cell.length_y_min ||

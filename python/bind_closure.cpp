@@ -380,15 +380,15 @@ text `granmix closure eval` prints.
           "granmix.CalibrationCell of a calibration's closure.json, else None.")
       .def(
           "cell_size_factor",
-          [](const Closure& c, double grains, double cohesion) -> py::object {
+          [](const Closure& c, double grains, double cohesion, double inertial) -> py::object {
             if (!c.calibration || !c.calibration->cell_size_law) return py::none();
             return py::cast(c.calibration->cell_size_law->factor(
-                cohesion, grains / static_cast<double>(c.calibration->cell.grains_y)));
+                inertial, cohesion, grains, static_cast<double>(c.calibration->cell.grains_y)));
           },
-          "grains"_a, "C"_a = 0.0,
-          "D(N)/D(N_cal) = (N/N_cal)^p(C) of the cell-size law the closure carries, for a square cell of N "
-          "grains across (closure/cell_size_law.hpp; granmix mix applies it for cell_grains=N); None when "
-          "the "
+          "grains"_a, "C"_a = 0.0, "I"_a = 0.1,
+          "D(N)/D(N_cal) of the cell-size law the closure carries, at (I, C) for a square cell of N grains "
+          "across (closure/cell_size_law.hpp: per measured (I, C) series a power law or a converging "
+          "1 + r/N, interpolated in C and ln I; granmix mix applies it for cell_grains=N); None when the "
           "closure carries no such law.")
       .def_property_readonly("coefficients", &coefficients, R"doc(
 The law's coefficients as a dict: calibrated laws alpha0, alpha1, beta0, beta1 (with *_err standard

@@ -1,7 +1,7 @@
 """A sweep directory as `granmix calibrate` writes it, rebuilt from case summaries kept as data
 (validation/archive_cases.py), so that `granmix calibrate --fit-only DIR` can fit them: DIR/sweep.json
 and one DIR/cases/<name>/summary.json per case whose shear is homogeneous (summary rheology.homogeneous;
-a banded case is left out, as the reference calibrations do). Shared by validation/paper_scale_fit.sh and
+a banded case is left out, as the reference calibrations do). Shared by validation/archived_fit.sh and
 validation/sensitivity_fit.py.
 """
 import json

@@ -82,14 +82,56 @@ def weighted_fit(x, y, e, basis):
     return coef, np.sqrt(np.diag(cov)), chi2, nu, cov
 
 
+def sweep_check(law_path):
+    """The law against two sweeps it was not fitted to as a whole: every (I, C) where both the 40x40
+    reference sweep and the 100x100 paper-scale sweep shear homogeneously, the measured
+    D_E(100)/D_E(40) against the law's factor (granmix's own evaluation of the written law). Returns the
+    rows (I, C, measured, error, law, law error)."""
+    sys.path.insert(0, os.path.join(ROOT, "build", "python"))
+    try:
+        import granmix
+    except ImportError as e:
+        print(f"\n(sweep check skipped: the granmix Python module is not built: {e})")
+        return []
+    law = json.load(open(law_path))["cell_size_law"]
+    # A closure that carries the law, to evaluate it through the library (the law is all that is used).
+    carrier = json.load(open(os.path.join(ROOT, "data/closure_reference.json")))
+    carrier["cell_size_law"] = law
+    tmp = law_path + ".carrier.json"
+    with open(tmp, "w") as f:
+        json.dump(carrier, f)
+    closure = granmix.load_closure(tmp, "paper")
+    os.remove(tmp)
+    small = {r["case"]: r["summary"] for r in map(lambda p: json.load(open(p)),
+                                                  glob.glob(os.path.join(ROOT, "data/studies/reference-40x40/*.json")))}
+    large = {r["case"]: r["summary"] for r in map(lambda p: json.load(open(p)),
+                                                  glob.glob(os.path.join(ROOT, "data/studies/paper-scale/*.json")))}
+    rows = []
+    for name in sorted(set(small) & set(large), key=lambda n: tuple(float(x) for x in re.findall(r"[\d.]+", n))):
+        a, b = small[name], large[name]
+        if not (a["rheology"]["homogeneous"] and b["rheology"]["homogeneous"]):
+            continue
+        inertial = a["inputs"]["parameters"]["inertial_number"]
+        cohesion = a["inputs"]["parameters"]["cohesion_number"]
+        (d40, e40), (d100, e100) = value({"summary": a}, ("diffusion", "D_einstein")), value({"summary": b}, ("diffusion", "D_einstein"))
+        ratio = d100 / d40
+        err = ratio * math.hypot(e40 / d40, e100 / d100)
+        rows.append((inertial, cohesion, ratio, err, closure.cell_size_factor(100, cohesion, inertial)))
+    print("\nThe law against the two sweeps (D_E of the 100x100 paper-scale case over the 40x40 reference case,"
+          " seed 1 each; both homogeneous):\n")
+    print("| I | C | measured D_E(100)/D_E(40) | law | (law − measured)/σ |")
+    print("|---|---|---|---|---|")
+    for inertial, cohesion, ratio, err, factor in rows:
+        print(f"| {inertial:g} | {cohesion:g} | {ratio:.3f} ± {err:.3f} | {factor:.3f} | {(factor - ratio) / err:+.1f} |")
+    return rows
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out-json", default=os.path.join(ROOT, "data/studies/finite_size_fits.json"))
     parser.add_argument("--figures", default=os.path.join(ROOT, "docs/figures"))
     parser.add_argument("--out-law", default=os.path.join(ROOT, "data/cell_size_law.json"),
                         help="the cell-size law a closure carries (granmix calibrate --cell-size-law FILE)")
-    parser.add_argument("--law-inertial-number", type=float, default=0.1,
-                        help="the I whose series make the law (one level per C; other I are printed beside it)")
     args = parser.parse_args()
     data = cases()
     if not data:
@@ -125,10 +167,14 @@ def main():
             fits[key][name] = {"values": y.tolist(), "errors": e.tolist()}
             if len(x) < 3:
                 continue
-            inv, inv_err, inv_chi2, inv_nu, _ = weighted_fit(x, y, e, [lambda t: np.ones_like(t), lambda t: 1 / t])
+            inv, inv_err, inv_chi2, inv_nu, inv_cov = weighted_fit(x, y, e, [lambda t: np.ones_like(t), lambda t: 1 / t])
             log, log_err, log_chi2, log_nu, _ = weighted_fit(x, y, e, [lambda t: np.ones_like(t), np.log])
+            # The converging law's shape r = a/D_inf [grains] (D = D_inf (1 + r/L)), its error from the covariance.
+            r = inv[1] / inv[0]
+            r_err = abs(r) * math.sqrt(max(0.0, inv_cov[1, 1] / inv[1] ** 2 + inv_cov[0, 0] / inv[0] ** 2
+                                           - 2 * inv_cov[0, 1] / (inv[0] * inv[1])))
             fits[key][name]["inverse_L"] = {"D_inf": inv[0], "D_inf_err": inv_err[0], "a": inv[1], "a_err": inv_err[1],
-                                           "chi2": inv_chi2, "dof": inv_nu}
+                                           "r": r, "r_err": r_err, "chi2": inv_chi2, "dof": inv_nu}
             fits[key][name]["log_L"] = {"a": log[0], "a_err": log_err[0], "b": log[1], "b_err": log_err[1],
                                        "chi2": log_chi2, "dof": log_nu}
             # Power law, fitted as a line in ln D against ln(L/40) (relative errors e/D).
@@ -178,30 +224,39 @@ def main():
     with open(tmp, "w") as f:
         json.dump(fits, f, indent=1)
     os.replace(tmp, args.out_json)
-    # The cell-size law: p of D_E ∝ L^p per (I, C) series with at least 3 sizes at the law's I, sorted
-    # by C (one level per C); series at other I show how far p depends on I.
-    measured = [v for v in fits.values() if "power_L" in v["D_E/(γ̇d²)"]]
-    series = [v for v in measured if abs(v["I"] - args.law_inertial_number) < 1e-12]
-    others = [v for v in measured if v not in series]
-    if others:
-        print(f"\nExponent p of D_E ∝ L^p at other I than the law's {args.law_inertial_number:g} (not in the law):")
-        for v in others:
-            same_c = [w for w in series if w["C"] == v["C"]]
-            beside = (f"; at I = {args.law_inertial_number:g}: p = {same_c[0]['D_E/(γ̇d²)']['power_L']['p']:.3f} ± "
-                      f"{same_c[0]['D_E/(γ̇d²)']['power_L']['p_err']:.3f}") if same_c else ""
-            fit = v["D_E/(γ̇d²)"]["power_L"]
-            print(f"  I = {v['I']:g}, C = {v['C']:g}, L = {v['L']}: p = {fit['p']:.3f} ± {fit['p_err']:.3f}{beside}")
-    levels = sorted(({"C": v["C"], "I": v["I"], "p": v["D_E/(γ̇d²)"]["power_L"]["p"],
-                      "p_err": v["D_E/(γ̇d²)"]["power_L"]["p_err"]} for v in series), key=lambda e: e["C"])
+    # The cell-size law: one entry per (I, C) series with at least 3 sizes, in the form its own D_E data
+    # chose (the lower chi2 of the power law and the converging D_inf + a/L; both have two coefficients),
+    # sorted by I then C (closure/cell_size_law.hpp).
+    entries = []
+    print("\nThe cell-size law (per series, the form with the lower chi2 of D_E):")
+    for v in sorted(fits.values(), key=lambda v: (v["I"], v["C"])):
+        fit = v["D_E/(γ̇d²)"]
+        if "power_L" not in fit:
+            continue
+        power, inverse = fit["power_L"], fit["inverse_L"]
+        if power["chi2"] <= inverse["chi2"]:
+            entry = {"law": "power", "shape": power["p"], "shape_err": power["p_err"],
+                     "chi2_per_dof": power["chi2"] / power["dof"]}
+            other = f"converging chi2 {inverse['chi2']:.2f}/{inverse['dof']}"
+        else:
+            entry = {"law": "converging", "shape": inverse["r"], "shape_err": inverse["r_err"],
+                     "chi2_per_dof": inverse["chi2"] / inverse["dof"]}
+            other = f"power chi2 {power['chi2']:.2f}/{power['dof']}"
+        entries.append({"I": v["I"], "C": v["C"], **entry, "grains": [min(v["L"]), max(v["L"])]})
+        shape = "p" if entry["law"] == "power" else "r"
+        print(f"  I = {v['I']:g}, C = {v['C']:g}, L = {v['L']}: {entry['law']}, {shape} = {entry['shape']:.3f} ± "
+              f"{entry['shape_err']:.3f}, chi2/nu = {entry['chi2_per_dof']:.2f} ({other})")
     law = {"cell_size_law": {
-        "form": "D(N) = D(N_cal) (N/N_cal)^p(C), N grains across a square cell; p linear in C between levels",
-        "exponents": levels,
-        "grains": [min(min(v["L"]) for v in series), max(max(v["L"]) for v in series)],
-        "source": "validation/finite_size.py, power-law fits of D_einstein (docs/finite-size.md)"}}
+        "form": "per (I, C) series, the form its data chose: power D(N)/D(N_cal) = (N/N_cal)^p (shape p), or "
+                "converging D(N)/D(N_cal) = (1 + r/N)/(1 + r/N_cal) (shape r, grains); N grains across a square "
+                "cell; ln factor linear in C between series at one I, then linear in ln I, held beyond",
+        "series": entries,
+        "source": "validation/finite_size.py, fits of D_einstein against the cell side (docs/finite-size.md)"}}
     tmp = args.out_law + ".tmp"
     with open(tmp, "w") as f:
         json.dump(law, f, indent=1)
     os.replace(tmp, args.out_law)
+    sweep_check(args.out_law)
     print(f"\nfits in {os.path.relpath(args.out_json, ROOT)}; figures finite_size_quantities.png, finite_size_vacf.png")
 
 

@@ -150,21 +150,29 @@ class Flow:
         self.diffusivity_cells, self.phi_cells = diffusivity_cells, phi_cells
 
 
-def size_factor(run, closure, size_exponent, size_law="closure"):
-    """The factor carrying a closure calibrated in a cell of N_y,cal grains across to the run's N_y:
+def size_factor(run, closure, size_exponent, size_law="closure", inertial=None):
+    """The factor carrying a closure calibrated in a cell of N_y,cal grains across to the run's N_y, at
+    the inertial numbers `inertial` (an array; the run's mean I when None, a float then):
     (N_y / N_y,cal)^p with p = size_exponent when given; else, with size_law "closure", the cell-size
-    law the closure carries (p(C), docs/finite-size.md; 1 when it carries none), as granmix mix applies
-    it; with size_law "none", 1 (the closure as calibrated)."""
-    grains = float(run.summary["inputs"]["parameters"]["grains_y"])
+    law the closure carries (closure/cell_size_law.hpp: it depends on I and C, docs/finite-size.md; 1
+    when it carries none), as granmix mix applies it at the local I; with size_law "none", 1 (the
+    closure as calibrated)."""
+    params = run.summary["inputs"]["parameters"]
+    grains = float(params["grains_y"])
+    at = float(params["inertial_number"]) if inertial is None else np.asarray(inertial, float)
     if size_exponent is not None:
-        return (grains / float(closure.cell.grains_y)) ** float(size_exponent)
-    if size_law == "none":
-        return 1.0
-    if size_law != "closure":
+        factor = (grains / float(closure.cell.grains_y)) ** float(size_exponent)
+    elif size_law == "none":
+        factor = 1.0
+    elif size_law != "closure":
         raise ValueError(f"size_law = '{size_law}' is invalid; valid values: closure, none")
-    cohesion = float(run.summary["inputs"]["parameters"]["cohesion_number"])
-    factor = closure.cell_size_factor(grains, cohesion) if closure.cell is not None else None
-    return 1.0 if factor is None else float(factor)
+    elif closure.cell is None or closure.cell_size_factor(grains, 0.0) is None:
+        factor = 1.0
+    else:
+        cohesion = float(params["cohesion_number"])
+        return (float(closure.cell_size_factor(grains, cohesion, float(at))) if inertial is None else
+                np.vectorize(lambda i: closure.cell_size_factor(grains, cohesion, float(i)))(at))
+    return factor if inertial is None else np.full_like(at, factor)
 
 
 def law_flows(run, closure_path, law=None, size_exponent=None, predictive=True, size_law="closure"):
@@ -186,30 +194,35 @@ def law_flows(run, closure_path, law=None, size_exponent=None, predictive=True, 
     phi_cells = _periodic_interpolate(y_bins, phi_dem, y_cells, height)
     closure = _granmix.load_closure(closure_path, law)
     bagnold = _granmix.load_closure(closure_path, "bagnold")
-    factor = size_factor(run, closure, size_exponent, size_law)
+    factor = size_factor(run, closure, size_exponent, size_law)  # at the mean I, for the record
+
+    def carried(inertial, diffusivity):
+        """D carried to the run's cell at the local inertial numbers."""
+        return size_factor(run, closure, size_exponent, size_law, inertial) * np.asarray(diffusivity)
+
     if predictive and not closure.has_rheology:
         closure.friction(inertial_mean, cohesion)  # raises ValueError: "... needs the rheology mu(I, C) ..."
     flows = {}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", _granmix.ClosureRangeWarning)
         flows["closure"] = Flow("closure", f"{closure.name} at the DEM's I(y), phi(y)", inertial_dem, phi_dem,
-                                factor * np.asarray(closure.D(inertial_dem, cohesion)),
-                                factor * np.asarray(closure.D(inertial_cells, cohesion)), phi_cells)
+                                carried(inertial_dem, closure.D(inertial_dem, cohesion)),
+                                carried(inertial_cells, closure.D(inertial_cells, cohesion)), phi_cells)
         if predictive:
             mu0 = imposed_friction_offset(closure, modulation, inertial_mean, cohesion)
             inertial_bins, phi_bins = flow_at_stress(closure, mu0, modulation, cohesion, y_bins / height)
             inertial_c, phi_c = flow_at_stress(closure, mu0, modulation, cohesion, y_cells / height)
             flows["closure-predictive"] = Flow(
                 "closure-predictive", f"{closure.name} at I(y), phi(y) from mu(I, C) = {mu0:.4f} + {modulation:g} cos",
-                inertial_bins, phi_bins, factor * np.asarray(closure.D(inertial_bins, cohesion)),
-                factor * np.asarray(closure.D(inertial_c, cohesion)), phi_c, mu0=mu0)
+                inertial_bins, phi_bins, carried(inertial_bins, closure.D(inertial_bins, cohesion)),
+                carried(inertial_c, closure.D(inertial_c, cohesion)), phi_c, mu0=mu0)
         flows["homogeneous-dem"] = Flow(
             "homogeneous-dem", "the calibration's homogeneous DEM D_E(I, C), interpolated at the DEM's I(y)",
-            inertial_dem, phi_dem, factor * homogeneous_dem_diffusivity(closure_path, inertial_dem, cohesion),
-            factor * homogeneous_dem_diffusivity(closure_path, inertial_cells, cohesion), phi_cells)
+            inertial_dem, phi_dem, carried(inertial_dem, homogeneous_dem_diffusivity(closure_path, inertial_dem, cohesion)),
+            carried(inertial_cells, homogeneous_dem_diffusivity(closure_path, inertial_cells, cohesion)), phi_cells)
         flows["bagnold"] = Flow("bagnold", f"{bagnold.name} at the DEM's shear rate", inertial_dem, phi_dem,
-                                factor * np.asarray(bagnold.D(inertial_dem, cohesion)),
-                                factor * np.asarray(bagnold.D(inertial_cells, cohesion)), phi_cells)
+                                carried(inertial_dem, bagnold.D(inertial_dem, cohesion)),
+                                carried(inertial_cells, bagnold.D(inertial_cells, cohesion)), phi_cells)
     d_cell = float(run.summary["diffusion"]["D_einstein"]) * inertial_mean  # γ̇d² → d²/t_i
     flows["constant"] = Flow("constant", f"D = {d_cell:.4g} d^2/t_i, the cell's Einstein D", inertial_dem, phi_dem,
                              np.full_like(y_bins, d_cell), np.full(ny, d_cell), np.ones(ny))

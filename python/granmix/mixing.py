@@ -162,7 +162,7 @@ def mix(closure=None, *, closure_law=None, bagnold=None, diffusivity=None, diffu
       like                 a `granmix shear` run directory: L_x, L_y from its summary.json (and
                            cell_grains, unless given)
       cell_grains          with a calibrated closure that carries a cell-size law: carry D to a square
-                           cell of this many grains across, D = D_cal (N/N_cal)^p(C) (docs/finite-size.md)
+                           cell of this many grains across, D = D_cal F(I, C; N, N_cal) (docs/finite-size.md)
       integrator           'petsc' (PETSc TS, ARKIMEX unless petsc_options say otherwise) | 'cvode' | 'arkode'
       scheme               advection/remap reconstruction 'upwind' | 'minmod' | 'vanleer' | 'mc'
       boundary             y boundary 'lees-edwards' | 'walls'

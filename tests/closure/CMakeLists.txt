@@ -1,5 +1,5 @@
 # Closure tests: fits on synthetic sweeps, the calibrated law, closure.json.
-granmix_add_test(test_closure LIBS granmix::closure SOURCES test_fits.cpp test_calibrated_law.cpp)
+granmix_add_test(test_closure LIBS granmix::closure nlohmann_json::nlohmann_json SOURCES test_fits.cpp test_calibrated_law.cpp)
 target_link_libraries(test_closure PRIVATE GTest::gtest_main)
 
 # The calibrate sweep, end to end through the granmix executable with a millisecond stand-in for

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
 
 #include "closure/calibrated_law.hpp"
@@ -271,29 +272,70 @@ TEST_F(ClosureFile, CaseSummaryWithoutDiffusionIsIncomplete) {
   }
 }
 
-// The cell-size law (cell_size_law.hpp): p(C) linear between the measured levels and constant beyond,
-// the factor (N/N_cal)^p with its error from σ_p, and a closure that carries it round-trips through
-// closure.json and scales D by exactly that factor.
-TEST_F(ClosureFile, CellSizeLawCarriesDToAnotherCell) {
-  CellSizeLaw size_law;
-  size_law.exponents = {{0.0, 0.1, 0.43, 0.02}, {5.0, 0.1, 0.31, 0.03}};
-  size_law.grains_min = 20;
-  size_law.grains_max = 140;
-  size_law.source = "test";
-  ASSERT_NO_THROW(size_law.validate());
-  EXPECT_DOUBLE_EQ(size_law.exponent_at(2.5), 0.5 * (0.43 + 0.31));
-  EXPECT_DOUBLE_EQ(size_law.exponent_at(10.0), 0.31);  // held beyond the last level
-  EXPECT_DOUBLE_EQ(size_law.exponent_err_at(-1.0), 0.02);
-  EXPECT_NEAR(size_law.factor(0.0, 2.5), std::pow(2.5, 0.43), 1e-15);
-  EXPECT_NEAR(size_law.factor_err(0.0, 2.5), std::pow(2.5, 0.43) * std::log(2.5) * 0.02, 1e-15);
-  EXPECT_DOUBLE_EQ(size_law.factor(3.0, 1.0), 1.0);  // the calibration cell itself
-  EXPECT_TRUE(size_law.covers(5.0, 140));
-  EXPECT_FALSE(size_law.covers(5.1, 100));
-  EXPECT_FALSE(size_law.covers(0.0, 200));
-  auto unsorted = size_law;
-  std::swap(unsorted.exponents[0], unsorted.exponents[1]);
-  EXPECT_THROW(unsorted.validate(), std::invalid_argument);
+// The cell-size law (cell_size_law.hpp): each series' own form (power (N/N_cal)^p, converging
+// (1 + r/N)/(1 + r/N_cal)) worked by hand, ln F linear in C at one I and in ln I between I, held
+// beyond; the errors against a finite difference in the shape; and a closure that carries it
+// round-trips through closure.json and scales D by exactly that factor.
+CellSizeLaw two_level_size_law() {
+  CellSizeLaw law;
+  // I = 0.02: converging at C = 0 (r = -10 grains); I = 0.1: power at C = 0 and 5.
+  law.series = {{0.02, 0.0, CellSizeForm::converging, -10.0, 0.8, 20, 200, 0.1},
+                {0.1, 0.0, CellSizeForm::power, 0.43, 0.02, 20, 140, 1.0},
+                {0.1, 5.0, CellSizeForm::power, 0.31, 0.03, 20, 140, 1.9}};
+  law.source = "test";
+  return law;
+}
 
+TEST(CellSizeLaw, EachSeriesFormAndItsInterpolation) {
+  const auto size_law = two_level_size_law();
+  ASSERT_NO_THROW(size_law.validate());
+  const double power_c0 = std::pow(2.5, 0.43), power_c5 = std::pow(2.5, 0.31);
+  const double converging = (1.0 - 10.0 / 100.0) / (1.0 - 10.0 / 40.0);  // 0.9/0.75 = 1.2
+  EXPECT_NEAR(size_law.factor(0.1, 0.0, 100, 40), power_c0, round_off);
+  EXPECT_NEAR(size_law.factor(0.02, 0.0, 100, 40), converging, round_off);
+  // Linear in C at I = 0.1 (ln F), held beyond the last C; at I = 0.02 only C = 0: held for every C.
+  EXPECT_NEAR(std::log(size_law.factor(0.1, 2.5, 100, 40)), 0.5 * (std::log(power_c0) + std::log(power_c5)),
+              round_off);
+  EXPECT_NEAR(size_law.factor(0.1, 10.0, 100, 40), power_c5, round_off);
+  EXPECT_NEAR(size_law.factor(0.02, 5.0, 100, 40), converging, round_off);
+  // Linear in ln I: at the geometric mean of 0.02 and 0.1, ln F is the mean of the two.
+  EXPECT_NEAR(std::log(size_law.factor(std::sqrt(0.02 * 0.1), 0.0, 100, 40)),
+              0.5 * (std::log(power_c0) + std::log(converging)), round_off);
+  EXPECT_NEAR(size_law.factor(0.5, 0.0, 100, 40), power_c0, round_off);      // held above I = 0.1
+  EXPECT_NEAR(size_law.factor(0.005, 0.0, 100, 40), converging, round_off);  // held below I = 0.02
+  EXPECT_DOUBLE_EQ(size_law.factor(0.05, 3.0, 40, 40), 1.0);                 // the calibration cell itself
+
+  // Errors: σ_F = |dF/dshape| σ_shape, checked against a central difference in the shape.
+  constexpr double step = 1e-6, difference_tolerance = 1e-7;
+  for (const std::size_t k : {0, 1}) {
+    auto up = size_law, down = size_law;
+    up.series[k].shape += step;
+    down.series[k].shape -= step;
+    const double inertial = size_law.series[k].inertial_number;
+    const double slope =
+        (up.factor(inertial, 0.0, 100, 40) - down.factor(inertial, 0.0, 100, 40)) / (2 * step);
+    EXPECT_NEAR(size_law.factor_err(inertial, 0.0, 100, 40), std::abs(slope) * size_law.series[k].shape_err,
+                difference_tolerance)
+        << "series " << k;
+  }
+
+  EXPECT_TRUE(size_law.covers(0.1, 5.0, 140));
+  EXPECT_TRUE(size_law.covers(0.05, 0.0, 100));
+  EXPECT_FALSE(size_law.covers(0.05, 2.0, 100));  // C = 2 not measured at I = 0.02
+  EXPECT_FALSE(size_law.covers(0.1, 5.1, 100));
+  EXPECT_FALSE(size_law.covers(0.1, 0.0, 200));
+  EXPECT_FALSE(size_law.covers(0.2, 0.0, 100));
+  EXPECT_THROW(size_law.factor(0.02, 0.0, 8, 40), std::invalid_argument);  // below the pole N = 10
+  auto unsorted = size_law;
+  std::swap(unsorted.series[0], unsorted.series[1]);
+  EXPECT_THROW(unsorted.validate(), std::invalid_argument);
+  auto pole_inside = size_law;
+  pole_inside.series[0].shape = -25.0;  // pole at 25 grains, above the smallest cell (20)
+  EXPECT_THROW(pole_inside.validate(), std::invalid_argument);
+}
+
+TEST_F(ClosureFile, CellSizeLawCarriesDToAnotherCell) {
+  const auto size_law = two_level_size_law();
   std::mt19937_64 rng(5);
   CalibrationOptions options;
   options.bootstrap_resamples = 0;
@@ -304,14 +346,31 @@ TEST_F(ClosureFile, CellSizeLawCarriesDToAnotherCell) {
   auto* calibrated = dynamic_cast<CalibratedDiffusivity*>(law.get());
   ASSERT_NE(calibrated, nullptr);
   ASSERT_TRUE(calibrated->parameters().cell_size_law.has_value());
-  EXPECT_DOUBLE_EQ(calibrated->parameters().cell_size_law->exponent_at(5.0), 0.31);
+  const auto& read_back = *calibrated->parameters().cell_size_law;
+  ASSERT_EQ(read_back.series.size(), 3u);
+  EXPECT_EQ(read_back.series[0].form, CellSizeForm::converging);
+  EXPECT_DOUBLE_EQ(read_back.series[2].shape, 0.31);
   const auto state = dem_state(0.1, 2.0);
   const double in_calibration_cell = law->diffusivity(state);
   law.release();
   const CellSizeScaledDiffusivity scaled(std::unique_ptr<CalibratedDiffusivity>(calibrated), 100.0);
-  // The synthetic sweep's cell is 40x40: N/N_cal = 2.5, p(C = 2) = 0.43 + 0.4 (0.31 − 0.43).
+  // The synthetic sweep's cell is 40x40: N/N_cal = 2.5, p(C = 2) = 0.43 + 0.4 (0.31 − 0.43) at I = 0.1.
   EXPECT_NEAR(scaled.diffusivity(state), in_calibration_cell * std::pow(2.5, 0.43 - 0.4 * 0.12),
               round_off * in_calibration_cell);
+
+  // A closure written before the law depended on I (one power exponent per C, one range of cells)
+  // still reads, as power-law series.
+  auto legacy = nlohmann::json::parse(closure_json_text(cal));
+  legacy["cell_size_law"] = nlohmann::json::parse(
+      R"({"exponents": [{"C": 0.0, "I": 0.1, "p": 0.43, "p_err": 0.02}], "grains": [20, 140], "source": "old"})");
+  auto old_law =
+      load_closure(write("legacy.json", legacy.dump()), ClosureLawChoice::calibrated_paper_exponents);
+  const auto* old_calibrated = dynamic_cast<CalibratedDiffusivity*>(old_law.get());
+  ASSERT_NE(old_calibrated, nullptr);
+  const auto& old_size_law = *old_calibrated->parameters().cell_size_law;
+  ASSERT_EQ(old_size_law.series.size(), 1u);
+  EXPECT_EQ(old_size_law.series[0].form, CellSizeForm::power);
+  EXPECT_NEAR(old_size_law.factor(0.02, 0.0, 100, 40), std::pow(2.5, 0.43), round_off);
 
   // A closure without the law cannot be carried, and says how to give it one.
   cal.cell_size_law.reset();

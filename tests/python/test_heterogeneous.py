@@ -72,18 +72,28 @@ def test_compare_on_a_tiny_modulated_run(tiny_modulated, reference_closure):
 
 def test_the_closure_is_carried_to_the_runs_cell_by_its_own_size_law(tiny_modulated, reference_closure):
     """By default (size_law="closure", as granmix mix and granmix compare) every closure-derived law is
-    scaled by the cell-size law the closure carries, (N/N_cal)^p(C) with p of its C = 0 level here; with
-    size_law="none" the closure is used as calibrated. The constant law (the run's own D) is not scaled."""
+    scaled by the cell-size law the closure carries, at the local I (the law depends on I: a power law
+    at I = 0.1, a converging 1 + r/N at I = 0.02, both read here from closure.json at their measured
+    points); with size_law="none" the closure is used as calibrated. The constant law (the run's own D)
+    is not scaled."""
     doc = json.load(open(reference_closure))
-    level = next(e for e in doc["cell_size_law"]["exponents"] if e["C"] == 0.0)
-    expected = (16 / doc["calibration_cell"]["grains_y"]) ** level["p"]
+    calibration_grains = doc["calibration_cell"]["grains_y"]
+    series = {(e["I"], e["C"]): e for e in doc["cell_size_law"]["series"]}
+    power, converging = series[(0.1, 0.0)], series[(0.02, 0.0)]
+    assert power["law"] == "power" and converging["law"] == "converging"
+    closure = granmix.load_closure(reference_closure, "free")
+    assert closure.cell_size_factor(16, 0.0, 0.1) == pytest.approx(
+        (16 / calibration_grains) ** power["shape"], rel=1e-12)
+    assert closure.cell_size_factor(16, 0.0, 0.02) == pytest.approx(
+        (1 + converging["shape"] / 16) / (1 + converging["shape"] / calibration_grains), rel=1e-12)
     carried = het.compare(tiny_modulated, reference_closure, "free")
     plain = het.compare(tiny_modulated, reference_closure, "free", size_law="none")
     assert carried["size_law"] == "closure" and plain["size_law"] == "none" and plain["size_factor"] == 1.0
-    assert carried["size_factor"] == pytest.approx(expected, rel=1e-12)
+    assert carried["size_factor"] == pytest.approx(closure.cell_size_factor(16, 0.0, 0.1), rel=1e-12)
+    local = np.array([closure.cell_size_factor(16, 0.0, i) for i in carried["dem"]["inertial_number"]])
     for name in ("closure", "homogeneous-dem", "bagnold"):
         np.testing.assert_allclose(np.array(carried["laws"][name]["diffusivity_law"]) /
-                                   np.array(plain["laws"][name]["diffusivity_law"]), expected, rtol=1e-12)
+                                   np.array(plain["laws"][name]["diffusivity_law"]), local, rtol=1e-12)
     assert carried["laws"]["constant"]["diffusivity_law"] == plain["laws"]["constant"]["diffusivity_law"]
     with pytest.raises(ValueError, match="size_law = 'sometimes' is invalid"):
         het.compare(tiny_modulated, reference_closure, "free", size_law="sometimes")

@@ -130,19 +130,20 @@ def test_closure_runs_use_the_closure_and_warn_like_the_cli(run_cli, reference_c
 
 
 def test_cell_grains_carries_d_by_the_closures_size_law(reference_closure):
-    """D in a cell of N grains across = D in the calibration cell x (N/N_cal)^p(C), with p from the
-    closure's cell_size_law (read here with json); a law that is not a calibrated closure is refused."""
+    """D in a cell of N grains across = D in the calibration cell x (N/N_cal)^p, with p of the closure's
+    cell_size_law series at I = 0.1, C = 0 (read here with json); a law that is not a calibrated closure
+    is refused."""
     with open(reference_closure) as f:
         doc = json.load(f)
-    size_law = doc["cell_size_law"]["exponents"]
-    assert size_law[0]["C"] == 0.0
+    level = next(e for e in doc["cell_size_law"]["series"] if (e["I"], e["C"]) == (0.1, 0.0))
+    assert level["law"] == "power"
     calibration_grains = doc["calibration_cell"]["grains_y"]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", granmix.ClosureRangeWarning)
         plain = granmix.mix(reference_closure, I=0.1, C=0.0, strain=1.0, grid=(1, 32))
         carried = granmix.mix(reference_closure, I=0.1, C=0.0, strain=1.0, grid=(1, 32), cell_grains=100)
     assert carried.diffusivity == pytest.approx(
-        plain.diffusivity * (100 / calibration_grains) ** size_law[0]["p"], rel=1e-12)
+        plain.diffusivity * (100 / calibration_grains) ** level["shape"], rel=1e-12)
     with pytest.raises(ValueError, match="cell_grains applies to a calibrated closure"):
         granmix.mix(diffusivity=0.01, cell_grains=100, strain=1.0, grid=(1, 32))
 
