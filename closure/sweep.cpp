@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -219,7 +220,13 @@ std::vector<SweepCase> sweep_cases(const SweepSpec& spec, const fs::path& dir) {
 
 std::optional<std::string> case_problem(const SweepCase& c, const SweepSpec& spec, CaseMeasurement* out) {
   const fs::path summary = c.dir / "summary.json";
-  if (!fs::exists(summary)) return "no summary.json";
+  if (!fs::exists(summary)) {
+    // A case a driver left out on purpose says why (left_out.txt, one line: validation/archived_sweep.py).
+    std::ifstream reason(c.dir / left_out_file_name);
+    std::string line;
+    if (reason && std::getline(reason, line) && !line.empty()) return "left out: " + line;
+    return "no summary.json";
+  }
   CaseMeasurement m;
   try {
     m = read_case_summary(summary, c.name);

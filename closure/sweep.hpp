@@ -64,11 +64,15 @@ struct SweepCase {
   std::filesystem::path dir;  // DIR/cases/<name>
 };
 std::string sweep_case_name(double inertial_number, double cohesion_number);
+// A case directory without summary.json may hold this file, one line saying why a driver left the case
+// out on purpose (e.g. its shear is not homogeneous); case_problem reports that line.
+inline constexpr const char* left_out_file_name = "left_out.txt";
 // Every (C, I) pair, C the outer loop.
 std::vector<SweepCase> sweep_cases(const SweepSpec& spec, const std::filesystem::path& dir);
 
-// Why a case is not complete and valid (no summary.json, unreadable, without the diffusion block, or
-// run with other inputs than `spec` asks for), or nothing; `out` receives the measurement when valid.
+// Why a case is not complete and valid (left out, with the reason of its left_out.txt; no summary.json,
+// unreadable, without the diffusion block, or run with other inputs than `spec` asks for), or nothing; `out`
+// receives the measurement when valid.
 std::optional<std::string> case_problem(const SweepCase& c, const SweepSpec& spec,
                                         CaseMeasurement* out = nullptr);
 

@@ -31,6 +31,9 @@ for case in "$sweep"/cases/*; do
     cp -r "$case" "$homogeneous/cases/"
   else
     echo "reference_calibration: leaving out $(basename "$case") (shear not homogeneous)"
+    # the reason, for calibrate's list of missing cases (closure/sweep.hpp, left_out.txt)
+    mkdir -p "$homogeneous/cases/$(basename "$case")"
+    echo "shear not homogeneous (summary rheology.homogeneous false)" >"$homogeneous/cases/$(basename "$case")/left_out.txt"
   fi
 done
 cp "$sweep/sweep.json" "$homogeneous/"

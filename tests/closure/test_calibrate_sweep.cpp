@@ -136,6 +136,18 @@ TEST_F(CalibrateSweep, FitOnlyRefitsWithNewOptions) {
   const json c = closure(dir);
   EXPECT_EQ(c["fit"]["bootstrap_resamples"], 0);
   EXPECT_TRUE(c["alpha"]["a0_ci"].is_null());
+
+  // A case a driver left out on purpose (its summary removed, left_out.txt saying why) is missing from
+  // the refit, and calibrate says why rather than "no summary.json".
+  fs::remove(dir / "cases" / "I0.02_C5" / "summary.json");
+  std::ofstream(dir / "cases" / "I0.02_C5" / "left_out.txt") << "shear not homogeneous (test)\n";
+  auto left_out = run("", " calibrate --fit-only " + dir.string() + " --bootstrap 0 --no-figures");
+  EXPECT_EQ(left_out.exit_code, 1) << left_out.output;  // fitted, with a case missing
+  EXPECT_NE(
+      left_out.output.find("case I0.02_C5 missing from the fit: left out: shear not homogeneous (test)"),
+      std::string::npos)
+      << left_out.output;
+  EXPECT_EQ(closure(dir)["fit"]["missing_cases"], json::array({"I0.02_C5"}));
 }
 
 TEST_F(CalibrateSweep, TwoRankMpiSweepMatchesSerial) {
