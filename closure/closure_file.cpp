@@ -320,13 +320,18 @@ std::string closure_json_text(const Calibration& c, const std::vector<std::strin
                   {"I_max", c.range.inertial_max},
                   {"C_min", c.range.cohesion_min},
                   {"C_max", c.range.cohesion_max}};
-  doc["calibration_cell"] = {{"grains_x", c.cell.grains_x},
-                             {"grains_y", c.cell.grains_y},
-                             {"Ly_min", c.cell.length_y_min},
-                             {"Ly_max", c.cell.length_y_max},
-                             {"note",
-                              "in 2D the measured Psi and D grow with the cell size; apply this closure to "
-                              "cells of this size or state the extrapolation"}};
+  doc["calibration_cell"] = {
+      {"grains_x", c.cell.grains_x},
+      {"grains_y", c.cell.grains_y},
+      {"Ly_min", c.cell.length_y_min},
+      {"Ly_max", c.cell.length_y_max},
+      {"note", c.cell_size_law ? "in 2D the measured Psi and D depend on the cell size: D holds in "
+                                 "cells of this size; for a square cell of N grains across, carry "
+                                 "it by cell_size_law (granmix closure eval / mix --cell-grains N, "
+                                 "Python cell_grains=N; docs/finite-size.md)"
+                               : "in 2D the measured Psi and D depend on the cell size: apply this "
+                                 "closure to cells of this size or state the extrapolation (it "
+                                 "carries no cell_size_law)"}};
   json cases = json::array();
   for (const auto& m : c.cases)
     cases.push_back({{"name", m.name},

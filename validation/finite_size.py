@@ -126,6 +126,53 @@ def sweep_check(law_path):
     return rows
 
 
+def saturating(L, coef):
+    """D(L) = D_inf / (1 + (xi/L)^q): a power law L^q in cells well below xi grains, converged above."""
+    d_inf, xi, q = coef
+    return d_inf / (1.0 + (xi / L) ** q)
+
+
+def saturating_fit(x, y, e):
+    """Weighted least squares of the saturating form (Levenberg-Marquardt, numerical Jacobian, started from
+    a grid over xi and q with D_inf solved linearly); errors from the covariance, scaled by sqrt(chi2/nu)
+    when it exceeds 1. Returns (coef, err, chi2, nu, cov) or None when the fit does not settle."""
+    def residual(c):
+        return (saturating(x, c) - y) / e
+
+    best = None
+    for xi in np.geomspace(2.0, 2000.0, 40):
+        for q in np.linspace(0.2, 4.0, 39):
+            shape = 1.0 / (1.0 + (xi / x) ** q)
+            d_inf = float(np.sum(shape * y / e**2) / np.sum(shape**2 / e**2))
+            chi2 = float(np.sum(residual((d_inf, xi, q)) ** 2))
+            if best is None or chi2 < best[0]:
+                best = (chi2, np.array([d_inf, xi, q]))
+    coef, damping = best[1], 1e-3
+    for _ in range(200):
+        r = residual(coef)
+        jac = np.column_stack([(residual(coef + h) - r) / h[k] for k, h in
+                               enumerate(np.diag(np.maximum(np.abs(coef), 1e-6) * 1e-6))])
+        step = np.linalg.solve(jac.T @ jac + damping * np.diag(np.diag(jac.T @ jac)), -jac.T @ r)
+        trial = coef + step
+        if trial[1] > 0 and trial[2] > 0 and np.sum(residual(trial) ** 2) < np.sum(r**2):
+            coef, damping = trial, damping / 3
+            if np.max(np.abs(step / coef)) < 1e-10:
+                break
+        else:
+            damping *= 5
+    r = residual(coef)
+    jac = np.column_stack([(residual(coef + h) - r) / h[k] for k, h in
+                           enumerate(np.diag(np.maximum(np.abs(coef), 1e-6) * 1e-6))])
+    chi2, nu = float(np.sum(r**2)), len(x) - 3
+    try:
+        cov = np.linalg.inv(jac.T @ jac)
+    except np.linalg.LinAlgError:
+        return None
+    if nu > 0 and chi2 / nu > 1:
+        cov *= chi2 / nu
+    return coef, np.sqrt(np.diag(cov)), chi2, nu, cov
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out-json", default=os.path.join(ROOT, "data/studies/finite_size_fits.json"))
@@ -136,6 +183,16 @@ def main():
     data = cases()
     if not data:
         sys.exit("finite_size.py: no archived cases (validation/archive_cases.py finite-size validation/runs/fs)")
+    # Cases whose shear is not homogeneous (summary rheology.homogeneous: local shear rates outside
+    # [0.5, 2] of the mean) are not the homogeneous flow the law is about: listed, left out of the series.
+    banded = {k: r for k, r in data.items() if not r["summary"]["rheology"]["homogeneous"]}
+    if banded:
+        print("Left out, shear not homogeneous:")
+        for (i, c, L, seed), r in sorted(banded.items()):
+            rh = r["summary"]["rheology"]
+            print(f"  I = {i:g}, C = {c:g}, L = {L}, seed {seed}: local shear rate "
+                  f"{rh['local_shear_rate_min']:.2f}-{rh['local_shear_rate_max']:.2f} x the mean")
+        data = {k: r for k, r in data.items() if k not in banded}
     # A series needs at least two cell sizes to say anything about L (the paper-scale sweep's cases
     # at other (I, C) are archived beside them with one size each).
     groups = sorted(g for g in {(i, c) for i, c, _, _ in data}
@@ -182,6 +239,13 @@ def main():
                 np.log(x / 40.0), np.log(y), e / y, [lambda t: np.ones_like(t), lambda t: t])
             fits[key][name]["power_L"] = {"D_40": math.exp(power[0]), "D_40_err": math.exp(power[0]) * power_err[0],
                                          "p": power[1], "p_err": power_err[1], "chi2": power_chi2, "dof": power_nu}
+            sat = saturating_fit(x, y, e) if len(x) >= 4 else None
+            if sat is not None:
+                coef, err, chi2, nu, _ = sat
+                fits[key][name]["saturating_L"] = {"D_inf": coef[0], "D_inf_err": err[0], "xi": coef[1],
+                                                  "xi_err": err[1], "q": coef[2], "q_err": err[2], "chi2": chi2, "dof": nu}
+                print(f"\n{name}: D_inf/(1 + (xi/L)^q): D_inf = {coef[0]:.4g} ± {err[0]:.2g}, xi = {coef[1]:.4g} ± "
+                      f"{err[1]:.2g}, q = {coef[2]:.3g} ± {err[2]:.2g}, chi2/nu = {chi2:.2f}/{nu}", end="")
             print(f"\n{name}: D_40 (L/40)^p: D_40 = {math.exp(power[0]):.4g} ± {math.exp(power[0]) * power_err[0]:.2g}, "
                   f"p = {power[1]:.3f} ± {power_err[1]:.2g}, chi2/nu = {power_chi2:.2f}/{power_nu}")
             print(f"{name}: D_inf + a/L: D_inf = {inv[0]:.4g} ± {inv_err[0]:.2g}, a = {inv[1]:.4g} ± {inv_err[1]:.2g}, "
