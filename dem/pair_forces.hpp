@@ -51,10 +51,14 @@ struct TouchingPairs {
 
 // Per-thread pair scratch, reused across steps: one TouchingPairs per grain block (thread), and one per
 // thread for its share of the pairs that cross blocks. After a force evaluation it holds every contact's
-// force; entries 0..2T−1 in that order list the contacts in pair-list order.
+// pair and force (indices, force_x, force_y; a block's entry keeps no torques or overlaps, which stay in
+// its chunk); entries 0..2T−1 in that order list the contacts in pair-list order.
 class PairLoopScratch {
  public:
-  void resize(int threads) { touching_.resize(2 * static_cast<std::size_t>(threads)); }
+  void resize(int threads) {
+    touching_.resize(2 * static_cast<std::size_t>(threads));
+    chunks_.resize(static_cast<std::size_t>(threads));
+  }
   int threads() const { return static_cast<int>(touching_.size()) / 2; }
   // Block segments are entries 0..T−1, crossing shares T..2T−1.
   int entries() const { return static_cast<int>(touching_.size()); }
@@ -62,12 +66,19 @@ class PairLoopScratch {
   const TouchingPairs& touching(int entry) const { return touching_[static_cast<std::size_t>(entry)]; }
   TouchingPairs& crossing(int share) { return touching(threads() + share); }
   const TouchingPairs& crossing(int share) const { return touching(threads() + share); }
+  // Thread t's buffers for one chunk of its block's pairs (contact_forces_of_block).
+  TouchingPairs& chunk(int t) { return chunks_[static_cast<std::size_t>(t)]; }
 
  private:
   std::vector<TouchingPairs> touching_;
+  std::vector<TouchingPairs> chunks_;  // one per thread
 };
 
 namespace detail {
+
+// Listed pairs per chunk of a block's own pairs: the chunk's flags, indices and law outputs (up to
+// 512 x 45 bytes = 23 KB) stay in a core's 32-48 KB L1 between the law and the scatter.
+inline constexpr std::size_t pair_chunk = 512;
 
 // Pass 1, geometry only: flags the pairs of [begin, end) whose discs overlap, or are apart by less
 // than `reach` (the law's interaction range beyond contact, 0 for the paper's law), and forgets the
@@ -127,8 +138,8 @@ void evaluate_pairs(const Law& law, const Particles& p, const LeesEdwardsBox& bo
   double* out_torque_first = touching.torque_first.data();
   double* out_torque_second = touching.torque_second.data();
   double* out_overlap = touching.overlap.data();
-  double virial_xx = 0.0, virial_xy = 0.0, virial_yx = 0.0, virial_yy = 0.0;
-#pragma omp simd reduction(+ : virial_xx, virial_xy, virial_yx, virial_yy)
+  double virial_xx = 0.0, virial_xy = 0.0, virial_yx = 0.0, virial_yy = 0.0, max_overlap = 0.0;
+#pragma omp simd reduction(+ : virial_xx, virial_xy, virial_yx, virial_yy) reduction(max : max_overlap)
   for (std::size_t c = 0; c < count; ++c) {
     const std::uint32_t k = indices[c];
     const std::uint32_t i = first[k], j = second[k];
@@ -158,6 +169,7 @@ void evaluate_pairs(const Law& law, const Particles& p, const LeesEdwardsBox& bo
     out_torque_first[c] = -arm_i * f.tangential;
     out_torque_second[c] = -arm_j * f.tangential;
     out_overlap[c] = overlap;
+    max_overlap = std::max(max_overlap, overlap);
     virial_xx += separation.dx * fx;
     virial_xy += separation.dx * fy;
     virial_yx += separation.dy * fx;
@@ -171,12 +183,15 @@ void evaluate_pairs(const Law& law, const Particles& p, const LeesEdwardsBox& bo
   sums.virial_yx = virial_yx;
   sums.virial_yy = virial_yy;
   sums.contacts = count;
-  for (std::size_t c = 0; c < count; ++c) {
-    if (out_overlap[c] > sums.max_overlap) {
-      sums.max_overlap = out_overlap[c];
-      sums.max_overlap_pair = indices[c];
-    }
-  }
+  // The first pair with the largest overlap, looked up only when it beats the running largest (a chunk
+  // is in L1, and the largest overlap changes rarely).
+  if (max_overlap > result.max_overlap)
+    for (std::size_t c = 0; c < count; ++c)
+      if (out_overlap[c] == max_overlap) {
+        sums.max_overlap = max_overlap;
+        sums.max_overlap_pair = indices[c];
+        break;
+      }
   result.add(sums);
 }
 
@@ -226,11 +241,27 @@ void contact_forces_of_block(const Law& law, Particles& p, const LeesEdwardsBox&
   std::fill(p.fy.begin() + first_grain, p.fy.begin() + last_grain, 0.0);
   std::fill(p.torque.begin() + first_grain, p.torque.begin() + last_grain, 0.0);
   auto& block = scratch.touching(t);
+  auto& chunk_pairs = scratch.chunk(t);
+  block.indices.clear();
+  block.force_x.clear();
+  block.force_y.clear();
   sums_of[static_cast<std::size_t>(t)] = ContactSums{};
   sums_of[static_cast<std::size_t>(threads + t)] = ContactSums{};
-  detail::evaluate_pairs(law, p, box, pairs, dt, pairs.segment_begin(t), pairs.segment_end(t), block,
-                         sums_of[static_cast<std::size_t>(t)]);
-  detail::scatter_pairs(pairs, block, detail::onto_all, p.fx.data(), p.fy.data(), p.torque.data());
+  // The block's own pairs chunk by chunk, each evaluated and scattered while its buffers sit in L1: one
+  // pass over the pair list instead of five (flags, indices, the law's outputs, the largest overlap,
+  // the scatter), which at 10^6 grains is most of the memory traffic of a step. The grains still
+  // receive their forces in pair order. Each chunk's contacts (pair, force) are kept in the block's
+  // entry for the observers and checkpoints (ShearCell::for_each_contact).
+  for (std::size_t chunk = pairs.segment_begin(t); chunk < pairs.segment_end(t);
+       chunk += detail::pair_chunk) {
+    detail::evaluate_pairs(law, p, box, pairs, dt, chunk,
+                           std::min(chunk + detail::pair_chunk, pairs.segment_end(t)), chunk_pairs,
+                           sums_of[static_cast<std::size_t>(t)]);
+    detail::scatter_pairs(pairs, chunk_pairs, detail::onto_all, p.fx.data(), p.fy.data(), p.torque.data());
+    block.indices.insert(block.indices.end(), chunk_pairs.indices.begin(), chunk_pairs.indices.end());
+    block.force_x.insert(block.force_x.end(), chunk_pairs.force_x.begin(), chunk_pairs.force_x.end());
+    block.force_y.insert(block.force_y.end(), chunk_pairs.force_y.begin(), chunk_pairs.force_y.end());
+  }
   const std::size_t crossing_begin = pairs.segment_begin(blocks), crossing_end = pairs.segment_end(blocks);
   const std::size_t crossing = crossing_end - crossing_begin;
   const auto share = [&](int s) { return crossing_begin + crossing * static_cast<std::size_t>(s) / threads; };
