@@ -173,6 +173,27 @@ def saturating_fit(x, y, e):
     return coef, np.sqrt(np.diag(cov)), chi2, nu, cov
 
 
+def seed_scatter(data):
+    """How far seeds of one (I, C, L) scatter beyond their stated errors: chi2/nu of their D_E about the
+    weighted mean, per group with two or more seeds, and the pooled value (1 when the errors are right)."""
+    pooled_chi2, pooled_nu, rows = 0.0, 0, []
+    for group in sorted({(i, c, L) for i, c, L, _ in data}):
+        runs = [value(r, ("diffusion", "D_einstein")) for (i, c, L, _), r in data.items() if (i, c, L) == group]
+        if len(runs) < 2:
+            continue
+        v = np.array([x for x, _ in runs])
+        e = np.array([x for _, x in runs])
+        mean = np.sum(v / e**2) / np.sum(1 / e**2)
+        chi2 = float(np.sum(((v - mean) / e) ** 2))
+        pooled_chi2 += chi2
+        pooled_nu += len(v) - 1
+        rows.append(f"I = {group[0]:g}, C = {group[1]:g}, L = {group[2]}: {chi2:.1f}/{len(v) - 1}")
+    if pooled_nu:
+        print(f"\nSeed scatter of D_E beyond the stated errors (chi2/nu about the weighted mean): pooled "
+              f"{pooled_chi2:.1f}/{pooled_nu} = {pooled_chi2 / pooled_nu:.2f}, so one run's error understates "
+              f"the run-to-run scatter by a factor {math.sqrt(max(1.0, pooled_chi2 / pooled_nu)):.2f}; " + "; ".join(rows))
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out-json", default=os.path.join(ROOT, "data/studies/finite_size_fits.json"))
@@ -197,6 +218,7 @@ def main():
     # at other (I, C) are archived beside them with one size each).
     groups = sorted(g for g in {(i, c) for i, c, _, _ in data}
                     if len({L for i, c, L, _ in data if (i, c) == g}) >= 2)
+    seed_scatter(data)
     fits = {}
     os.makedirs(args.figures, exist_ok=True)
     fig, axes = plt.subplots(2, 3, figsize=(14, 8))
