@@ -61,13 +61,13 @@ void ShearCell::start_shearing() {
                         extra_rate * std::sin(wavenumber * particles_.y[i]) / wavenumber;
 }
 
-bool ShearCell::list_needs_rebuild() const {
+ShearCell::RebuildCriterion ShearCell::rebuild_criterion(double strain_since_build) const {
   // A pair's separation changes by at most the two grains' drifts relative to the affine flow plus the
   // affine change itself, γ̇t·r_y + (L_y/L_y0 − 1)·r_y, with |r_y| below the list range for any pair that
   // can come into contact. Rebuild before the sum can exceed the skin.
-  const double affine = (strain_since_build_ + std::abs(box_.length_y / length_y_at_build_ - 1.0)) *
-                        neighbor_list_.list_range();
-  return 2.0 * std::sqrt(max_drift_sq_) + affine > neighbor_list_.skin();
+  const double affine =
+      (strain_since_build + std::abs(box_.length_y / length_y_at_build_ - 1.0)) * neighbor_list_.list_range();
+  return {affine, neighbor_list_.skin()};
 }
 
 void ShearCell::reorder_grains() {
@@ -246,31 +246,43 @@ void ShearCell::step() {
   box_.length_y *= scale;
 
   // One parallel region for the whole step (each fork and join costs a few µs, a tenth of a 10⁴-grain
-  // step on 2 threads). Thread t owns grain block t throughout: first half kick and drift, then (one
-  // thread, the others waiting) the list check and rebuild, the forces of its block
-  // (contact_forces_of_block), then the second half kick. Per-block results are combined in block order,
-  // so a given thread count is bit-reproducible.
+  // step on 2 threads). Thread t owns grain block t throughout: first half kick and drift, then the list
+  // check (every thread decides alike from the blocks' drifts, so the ~99% of steps without a rebuild
+  // need no second wait) and, when due, the rebuild on one thread while the others wait, the forces of
+  // its block (contact_forces_of_block), then the second half kick. Per-block results are combined in
+  // block order, so a given thread count is bit-reproducible.
   const LeesEdwardsBox box = box_;
   const int threads = params_.threads;
   block_results_.assign(static_cast<std::size_t>(threads), 0.0);
+  block_drifts_.assign(static_cast<std::size_t>(threads), 0.0);
   contact_sums_of_.resize(2 * static_cast<std::size_t>(threads));
+  // Read before the region: the rebuild (inside it) changes them, while another thread may still decide.
+  const double drift_before = max_drift_sq_;
+  const double strain_since_build = strain_since_build_ + std::abs(shear_rate) * dt;
+  const RebuildCriterion rebuild = rebuild_criterion(strain_since_build);
+  double max_drift_sq = drift_before;
+  bool rebuilt = false;
   std::exception_ptr rebuild_error;
   auto team_step = [&](int t) {
     const std::size_t begin = grain_block_start(n, threads, t), end = grain_block_start(n, threads, t + 1);
-    block_results_[static_cast<std::size_t>(t)] = first_half_step(
+    block_drifts_[static_cast<std::size_t>(t)] = first_half_step(
         p, drift_x_.data(), drift_y_.data(), box, begin, end, {half_dt, dt, shear_rate, mid_height, scale});
 #pragma omp barrier
+    double drift = drift_before;
+    for (double block_max : block_drifts_) drift = std::max(drift, block_max);
+    if (rebuild.due(drift)) {
 #pragma omp single
-    {
-      for (double block_max : block_results_) max_drift_sq_ = std::max(max_drift_sq_, block_max);
-      strain_since_build_ += std::abs(shear_rate) * dt;
-      try {
-        if (list_needs_rebuild()) rebuild_list();
-      } catch (...) {
-        rebuild_error = std::current_exception();  // rethrown after the region (no throw across it)
+      {
+        rebuilt = true;
+        try {
+          rebuild_list();
+        } catch (...) {
+          rebuild_error = std::current_exception();  // rethrown after the region (no throw across it)
+        }
       }
+      if (rebuild_error) return;
     }
-    if (rebuild_error) return;
+    if (t == 0) max_drift_sq = drift;
     contact_forces_of_block(law_, p, box_, neighbor_list_.pairs(), dt, pair_scratch_, t, contact_sums_of_);
     if (body_force_per_mass_ != 0.0) {
 #pragma omp barrier
@@ -286,6 +298,10 @@ void ShearCell::step() {
     team_step(omp_get_thread_num());
   }
   if (rebuild_error) std::rethrow_exception(rebuild_error);
+  if (!rebuilt) {  // rebuild_list() reset them
+    max_drift_sq_ = max_drift_sq;
+    strain_since_build_ = strain_since_build;
+  }
   last_contacts_ = combine_contact_sums(contact_sums_of_);
   double kinetic_virial_yy = block_results_.front();
   for (std::size_t t = 1; t < block_results_.size(); ++t) kinetic_virial_yy += block_results_[t];

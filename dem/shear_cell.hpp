@@ -7,6 +7,7 @@
 //                 rebuild the list if needed;  F, τ from the contact law;  v += F/m dt/2, ω += τ/I dt/2.
 // At list rebuilds the grains are re-sorted into cell order (row-major cells of the list range), so a
 // grain's neighbours sit near it in memory; measurements follow grains by id, never by storage slot.
+#include <cmath>
 #include <cstdint>
 #include <string>
 
@@ -110,7 +111,13 @@ class ShearCell {
   static void for_each_grain_array(Cell& cell, F&& f);
   template <typename Cell, typename F>
   static void for_each_state_value(Cell& cell, F&& f);
-  bool list_needs_rebuild() const;
+  // When the list must be rebuilt: once 2·sqrt(largest squared drift since the build) + affine > skin.
+  struct RebuildCriterion {
+    double affine = 0.0;  // the affine change of a listed pair's separation since the build [d]
+    double skin = 0.0;    // [d]
+    bool due(double max_drift_sq) const { return 2.0 * std::sqrt(max_drift_sq) + affine > skin; }
+  };
+  RebuildCriterion rebuild_criterion(double strain_since_build) const;
   void rebuild_list();
   void reorder_grains();
   void add_body_force();
@@ -138,7 +145,8 @@ class ShearCell {
   std::int64_t builds_since_reorder_ = 0;
   std::vector<std::uint32_t> reorder_scratch_, cell_of_slot_;
   std::vector<double> permute_scratch_;
-  std::vector<double> block_results_;         // per grain block, scratch of step()
+  std::vector<double> block_results_;         // per grain block, scratch of step(): kinetic virial
+  std::vector<double> block_drifts_;          // per grain block, scratch of step(): largest drift²
   std::vector<ContactSums> contact_sums_of_;  // per thread part of the force evaluation, scratch of step()
   double body_force_per_mass_ = 0.0;          // G [d/t_i²]
   double mean_body_sine_ = 0.0;               // s̄ of the last force evaluation

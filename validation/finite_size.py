@@ -287,8 +287,12 @@ def main():
     fig.savefig(os.path.join(args.figures, "finite_size_quantities.png"), dpi=110)
 
     # VACF tails against L.
-    fig, axes = plt.subplots(1, len(groups), figsize=(4.5 * len(groups), 3.8), squeeze=False)
-    for ax, (inertial, cohesion) in zip(axes[0], groups):
+    columns = min(4, len(groups))
+    rows = -(-len(groups) // columns)
+    fig, axes = plt.subplots(rows, columns, figsize=(4.5 * columns, 3.8 * rows), squeeze=False)
+    for ax in axes.flat[len(groups):]:
+        ax.set_visible(False)
+    for ax, (inertial, cohesion) in zip(axes.flat, groups):
         for (i, c, L, s), r in sorted(data.items()):
             if (i, c) != (inertial, cohesion) or s != min(ss for ii, cc, ll, ss in data if (ii, cc, ll) == (i, c, L)):
                 continue
