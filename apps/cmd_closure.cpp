@@ -82,15 +82,15 @@ int run_eval(const EvalOptions& o) {
     fmt::print(
         "  in a {:g}x{:g} cell: D = {:.6g} ± {:.2g}  (D/(gamma_dot d^2) = {:.6g}; factor D(N)/D({}) = {:.4g} "
         "± "
-        "{:.2g} at I = {:g}, C = {:g}; cell_size_law from {}: {})\n",
+        "{:.2g} at I = {:g}, C = {:g}, from the series at {}; cell_size_law from {})\n",
         *o.cell_grains, *o.cell_grains, v.diffusivity * factor, v.diffusivity * factor_err,
         v.diffusivity * factor / scale, calibrated->calibration_cell().grains_y, factor, factor_err, inertial,
-        o.cohesion_number, size_law.source, size_law.describe());
+        o.cohesion_number, size_law.describe_at(inertial), size_law.source);
     if (!size_law.covers(inertial, o.cohesion_number, *o.cell_grains))
       fmt::print(stderr,
                  "granmix closure eval: warning: the cell-size law was measured for {}; this use "
                  "(I = {:g}, C = {:g}, {:g} grains) extrapolates it\n",
-                 size_law.describe(), inertial, o.cohesion_number, *o.cell_grains);
+                 size_law.describe_at(inertial), inertial, o.cohesion_number, *o.cell_grains);
   }
   if (!v.inside_calibrated_range) {
     const auto& r = calibrated->calibration_range();

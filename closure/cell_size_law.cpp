@@ -191,9 +191,11 @@ bool CellSizeLaw::covers(double inertial_number, double cohesion_number, double 
   return level_covers(b.low, cohesion_number, grains) && level_covers(b.high, cohesion_number, grains);
 }
 
-std::string CellSizeLaw::describe() const {
+namespace {
+
+std::string describe_levels(const std::vector<std::span<const CellSizeSeries>>& levels) {
   std::string out;
-  for (const auto& level : levels_of(series)) {
+  for (const auto& level : levels) {
     out += (out.empty() ? "I = " : "; I = ") + number(level.front().inertial_number) + ":";
     for (std::size_t k = 0; k < level.size(); ++k) {
       const auto& s = level[k];
@@ -204,6 +206,18 @@ std::string CellSizeLaw::describe() const {
     }
   }
   return out;
+}
+
+}  // namespace
+
+std::string CellSizeLaw::describe() const {
+  return describe_levels(levels_of(series));
+}
+
+std::string CellSizeLaw::describe_at(double inertial_number) const {
+  const Bracket b = bracket(series, inertial_number);
+  if (b.low.data() == b.high.data()) return describe_levels({b.low});
+  return describe_levels({b.low, b.high});
 }
 
 }  // namespace granmix::closure

@@ -62,6 +62,8 @@ struct CellSizeLaw {
   bool covers(double inertial_number, double cohesion_number, double grains) const;
   // One line for messages: "I = 0.02: C = 0 converging, r = −9.8 ± 0.8 (20..200 grains); I = 0.1: ...".
   std::string describe() const;
+  // The same for the series that the factor at I is made of (the one or two measured I bracketing it).
+  std::string describe_at(double inertial_number) const;
 };
 
 }  // namespace granmix::closure

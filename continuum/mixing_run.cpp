@@ -392,10 +392,11 @@ std::vector<std::string> closure_warnings(const closure::DiffusivityLaw& law, co
   if (scaled) {
     const auto& size_law = scaled->cell_size_law();
     if (!size_law.covers(p.inertial_number, p.cohesion_number, scaled->grains()))
-      warnings.push_back(fmt::format(
-          "D is carried from the {} calibration cell to {:g} grains across by a cell-size law "
-          "measured for {}; I = {}, C = {} extrapolates it",
-          cell.describe(), scaled->grains(), size_law.describe(), p.inertial_number, p.cohesion_number));
+      warnings.push_back(
+          fmt::format("D is carried from the {} calibration cell to {:g} grains across by a cell-size law "
+                      "measured for {}; I = {}, C = {} extrapolates it",
+                      cell.describe(), scaled->grains(), size_law.describe_at(p.inertial_number),
+                      p.inertial_number, p.cohesion_number));
     return warnings;
   }
   if (p.grid.height < (1 - calibration_cell_tolerance) * cell.length_y_min ||

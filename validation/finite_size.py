@@ -336,6 +336,26 @@ def main():
         shape = "p" if entry["law"] == "power" else "r"
         print(f"  I = {v['I']:g}, C = {v['C']:g}, L = {v['L']}: {entry['law']}, {shape} = {entry['shape']:.3f} ± "
               f"{entry['shape_err']:.3f}, chi2/nu = {entry['chi2_per_dof']:.2f} ({other})")
+    # The L -> infinity closure where a series converges: D_inf = D(N_cal) / (1 + r/N_cal).
+    print("\nWhere D converges (the chosen form is 'converging'): D_inf/D(N) = 1/(1 + r/N) for the 40x40 and 100x100 "
+          "calibration cells; where it does not, the last two sizes:\n")
+    print("| I | C | form | D_∞/(γ̇d²) | D_∞/D(40) | D_∞/D(100) | D(L_max)/D(L_prev) |")
+    print("|---|---|---|---|---|---|---|")
+    for entry in entries:
+        v = fits[f"I{entry['I']:g}_C{entry['C']:g}"]
+        sizes, values, errors = v["L"], v["D_E/(γ̇d²)"]["values"], v["D_E/(γ̇d²)"]["errors"]
+        last = values[-1] / values[-2]
+        last_err = last * math.hypot(errors[-1] / values[-1], errors[-2] / values[-2])
+        step = f"{last:.3f} ± {last_err:.3f} ({sizes[-2]} → {sizes[-1]})"
+        if entry["law"] == "converging":
+            r, r_err = entry["shape"], entry["shape_err"]
+            inv = v["D_E/(γ̇d²)"]["inverse_L"]
+            to = [f"{1 / (1 + r / n):.3f} ± {abs(r_err / n) / (1 + r / n) ** 2:.3f}" for n in (40, 100)]
+            print(f"| {entry['I']:g} | {entry['C']:g} | converging | {inv['D_inf']:.4g} ± {inv['D_inf_err']:.2g} | "
+                  f"{to[0]} | {to[1]} | {step} |")
+        else:
+            print(f"| {entry['I']:g} | {entry['C']:g} | power, p = {entry['shape']:.3f} | — (no limit in the form) | — | — "
+                  f"| {step} |")
     law = {"cell_size_law": {
         "form": "per (I, C) series, the form its data chose: power D(N)/D(N_cal) = (N/N_cal)^p (shape p), or "
                 "converging D(N)/D(N_cal) = (1 + r/N)/(1 + r/N_cal) (shape r, grains); N grains across a square "

@@ -326,6 +326,10 @@ TEST(CellSizeLaw, EachSeriesFormAndItsInterpolation) {
   EXPECT_FALSE(size_law.covers(0.1, 0.0, 200));
   EXPECT_FALSE(size_law.covers(0.2, 0.0, 100));
   EXPECT_THROW(size_law.factor(0.02, 0.0, 8, 40), std::invalid_argument);  // below the pole N = 10
+  // Messages name the series a factor is made of: both bracketing I between them, one at a measured I.
+  EXPECT_NE(size_law.describe_at(0.05).find("I = 0.02"), std::string::npos) << size_law.describe_at(0.05);
+  EXPECT_NE(size_law.describe_at(0.05).find("I = 0.1"), std::string::npos) << size_law.describe_at(0.05);
+  EXPECT_EQ(size_law.describe_at(0.1).find("I = 0.02"), std::string::npos) << size_law.describe_at(0.1);
   auto unsorted = size_law;
   std::swap(unsorted.series[0], unsorted.series[1]);
   EXPECT_THROW(unsorted.validate(), std::invalid_argument);
