@@ -122,8 +122,8 @@ TEST(Profiles, BinsAddUpToTheCell) {
 }
 
 // In the modulated cell the shear stress follows the body force: dτ/dy = −b. A 20x20 cell at I = 0.1,
-// A = 0.07, 3 + 6 strains: measured A = 0.0727 ± 0.0095 and χ²/bin = 0.57 of the balance (seed 1, Release). The
-// checks allow 3 standard errors on A and a χ²/bin of 3 (p < 1e-4 for 8 bins if the balance held).
+// A = 0.07, 3 + 6 strains: measured A = 0.0727 ± 0.0095 and χ²/bin = 0.57 of the balance (seed 1, Release).
+// The checks allow 3 standard errors on A and a χ²/bin of 3 (p < 1e-4 for 8 bins if the balance held).
 TEST(Profiles, ModulatedCellHoldsTheMomentumBalance) {
   auto params = modulated_cell(20, 0.07);
   ShearRun run(params);
@@ -153,13 +153,22 @@ TEST(LocalDiffusion, HomogeneousCellAgreesWithTheWholeCell) {
   ASSERT_TRUE(run.advance({}));
   const auto window_start = 10.0, window_end = local->summary(1.0, 2.0).lag_time.back();
   const auto s = local->summary(window_start, window_end);
+  std::size_t fit_start = 0;
+  while (s.lag_time[fit_start] < window_start) ++fit_start;
+  // The drift vanishes within 4 standard errors per bin (with ~8 bins, a 1e-3 chance of a false alarm
+  // for Gaussian errors) at the start of the fit window. At the longest lag, half the run, few
+  // independent time origins make the stated error itself uncertain (errors from time-origin averages
+  // understate the run-to-run scatter ~1.8x, docs/finite-size.md), so the bound there is 4 x 1.8.
+  constexpr double drift_sigmas = 4.0, longest_lag_error_understatement = 1.8;
   double mean = 0.0, count = 0.0;
   for (std::size_t k = 0; k < s.diffusivity.size(); ++k) {
     ASSERT_TRUE(std::isfinite(s.diffusivity[k])) << k;
     mean += s.diffusivity[k];
     count += s.grains_per_origin[k];
-    // Drift at the longest lag: zero within 4 standard errors.
-    EXPECT_NEAR(s.drift[k].back(), 0.0, 4.0 * s.drift_err[k].back()) << k;
+    EXPECT_NEAR(s.drift[k][fit_start], 0.0, drift_sigmas * s.drift_err[k][fit_start]) << k;
+    EXPECT_NEAR(s.drift[k].back(), 0.0,
+                drift_sigmas * longest_lag_error_understatement * s.drift_err[k].back())
+        << k;
   }
   mean /= static_cast<double>(s.diffusivity.size());
   EXPECT_NEAR(count, static_cast<double>(params.grains_x * params.grains_y), 1e-9);
@@ -181,7 +190,7 @@ TEST(Mixing, ColouringsAndStripes) {
   auto params = modulated_cell(20, 0.0);
   params.measure_strain = 2.0;
   auto settings = default_mixing_settings(params);
-  ASSERT_EQ(settings.colourings, 1);  // a measurement shorter than two default colourings keeps one
+  ASSERT_EQ(settings.colourings, 1);    // a measurement shorter than two default colourings keeps one
   settings.records_per_colouring /= 2;  // two colourings of one strain each, back to back
   settings.colourings = 2;
   ShearRun run(params);
