@@ -129,10 +129,13 @@ void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSear
 
 void NeighborList::group_by_blocks(std::size_t grains) {
   const auto blocks = static_cast<std::size_t>(blocks_);
+  const bool fits = block_starts_.size() == blocks + 1 && block_starts_.front() == 0 &&
+                    block_starts_.back() == grains &&
+                    std::is_sorted(block_starts_.begin(), block_starts_.end());
+  std::vector<std::size_t> starts = fits ? block_starts_ : equal_block_starts(grains, blocks_);
   auto block_of = [&](std::uint32_t slot) {
-    std::size_t b = 0;
-    while (b + 1 < blocks && slot >= grain_block_start(grains, blocks_, static_cast<int>(b + 1))) ++b;
-    return b;
+    return static_cast<std::size_t>(
+        std::upper_bound(starts.begin() + 1, starts.end() - 1, std::size_t{slot}) - (starts.begin() + 1));
   };
   // Stable counting sort of the pairs by segment: block b when both grains are in it, else crossing.
   const std::size_t count = pairs_.size();
@@ -149,6 +152,7 @@ void NeighborList::group_by_blocks(std::size_t grains) {
   grouped.second.resize(count);
   grouped.tangential_stretch.resize(count);
   grouped.segment_start = start;
+  grouped.block_start = std::move(starts);
   for (std::size_t k = 0; k < count; ++k) {
     const std::size_t to = start[segment[k]]++;
     grouped.first[to] = pairs_.first[k];

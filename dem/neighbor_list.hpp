@@ -13,26 +13,66 @@
 
 namespace granmix::dem {
 
-// The pairs, grouped for threads: with B grain blocks (slots [n b/B, n (b+1)/B), the blocks the
-// integrator's threads own), segment b < B holds the pairs with both grains in block b, and segment B
-// the pairs that cross blocks. Thread b then writes the forces of segment b straight into its own
-// grains, and only the short crossing segment is left for one thread afterwards. Within a segment the
-// pairs are sorted by (first, second), so the pair loop walks memory in order.
+// The pairs, grouped for threads: with B grain blocks (slots [block_start[b], block_start[b+1]), the
+// blocks the integrator's threads own), segment b < B holds the pairs with both grains in block b, and
+// segment B the pairs that cross blocks. Thread b then writes the forces of segment b straight into its
+// own grains, and only the short crossing segment is shared. Within a segment the pairs are sorted by
+// (first, second), so the pair loop walks memory in order; merged, the segments give the list in that
+// order whatever the blocks (for_each_pair_in_key_order).
 struct PairList {
   std::vector<std::uint32_t> first;        // storage slot of one grain
   std::vector<std::uint32_t> second;       // storage slot of the other, larger than first
   std::vector<double> tangential_stretch;  // ξ [d] for pairs in contact, 0 otherwise
   std::vector<std::size_t>
-      segment_start;  // B + 2 entries: segment s is [segment_start[s], segment_start[s+1])
+      segment_start;                     // B + 2 entries: segment s is [segment_start[s], segment_start[s+1])
+  std::vector<std::size_t> block_start;  // B + 1 grain slots: block b is [block_start[b], block_start[b+1])
   std::size_t size() const { return first.size(); }
   int blocks() const { return static_cast<int>(segment_start.size()) - 2; }
   std::size_t segment_begin(int segment) const { return segment_start[static_cast<std::size_t>(segment)]; }
   std::size_t segment_end(int segment) const { return segment_start[static_cast<std::size_t>(segment) + 1]; }
+  std::size_t block_begin(int block) const { return block_start[static_cast<std::size_t>(block)]; }
+  std::size_t block_end(int block) const { return block_start[static_cast<std::size_t>(block) + 1]; }
+  // The pair's place in (first, second) order, the list's order before it was grouped.
+  std::uint64_t key(std::size_t k) const { return (std::uint64_t{first[k]} << 32) | second[k]; }
 };
 
-// First slot of grain block b of `blocks` over n grains (the integrator's threads use the same blocks).
+// First slot of grain block b of `blocks` equal blocks over n grains.
 inline std::size_t grain_block_start(std::size_t n, int blocks, int b) {
   return n * static_cast<std::size_t>(b) / static_cast<std::size_t>(blocks);
+}
+inline std::vector<std::size_t> equal_block_starts(std::size_t n, int blocks) {
+  std::vector<std::size_t> starts(static_cast<std::size_t>(blocks) + 1);
+  for (int b = 0; b <= blocks; ++b) starts[static_cast<std::size_t>(b)] = grain_block_start(n, blocks, b);
+  return starts;
+}
+
+// Visits the items of `streams` sequences, each sorted by key(s, c) (c = 0 .. size(s) − 1, distinct keys
+// throughout), as one sequence in key order: visit(s, c). A merge over a few streams, for the sampled
+// sums over pairs whose result must not depend on how the pairs were split among threads.
+template <class Size, class Key, class Visit>
+void merge_sorted_streams(int streams, const Size& size, const Key& key, const Visit& visit) {
+  std::vector<std::size_t> next(static_cast<std::size_t>(streams), 0);
+  for (;;) {
+    int best = -1;
+    std::uint64_t best_key = 0;
+    for (int s = 0; s < streams; ++s) {
+      const std::size_t c = next[static_cast<std::size_t>(s)];
+      if (c >= size(s)) continue;
+      const std::uint64_t k = key(s, c);
+      if (best < 0 || k < best_key) best = s, best_key = k;
+    }
+    if (best < 0) return;
+    visit(best, next[static_cast<std::size_t>(best)]++);
+  }
+}
+
+// f(k) for every pair of the list in (first, second) order: the same order for any grouping.
+template <class F>
+void for_each_pair_in_key_order(const PairList& pairs, const F& f) {
+  merge_sorted_streams(
+      pairs.blocks() + 1, [&](int s) { return pairs.segment_end(s) - pairs.segment_begin(s); },
+      [&](int s, std::size_t c) { return pairs.key(pairs.segment_begin(s) + c); },
+      [&](int s, std::size_t c) { f(pairs.segment_begin(s) + c); });
 }
 
 enum class PairSearch { cell_list, brute_force };
@@ -65,12 +105,19 @@ class NeighborList {
   // on which grain of a pair comes first (n, t and v_j − v_i all change sign together).
   void renumber(const std::vector<std::uint32_t>& new_slot_of_old);
 
-  // For checkpoints: restore a list exactly as saved (its block groups are recomputed; a list saved
-  // with the same number of blocks comes back in the same order).
+  // For checkpoints: restore a list exactly as saved (its block groups are recomputed over equal
+  // blocks).
   void restore(PairList pairs, double list_range, std::int64_t builds, std::size_t grains);
+
+  // The grain blocks the next build (or restore) groups the pairs by: B + 1 ascending slots from 0 to
+  // the grain count (ShearCell moves them to balance its threads). Ignored, for equal blocks, when they
+  // do not fit the grains at that build.
+  void set_block_starts(std::vector<std::size_t> starts) { block_starts_ = std::move(starts); }
 
  private:
   void group_by_blocks(std::size_t grains);
+
+  std::vector<std::size_t> block_starts_;
 
   double skin_;
   double reach_ = 0.0;

@@ -2,8 +2,10 @@
 // The pair traversal, written once (HOOMD evaluator / Cabana neighbor_parallel_for pattern): it walks
 // the Verlet list in two passes (which pairs touch, vectorised; then the contact law on those), builds
 // each contact's kinematics in its local frame across the Lees–Edwards boundary, asks the contact law
-// for the force, and scatters forces and torques. Threads own blocks of grains (PairList), so a given
-// thread count is bit-reproducible.
+// for the force, and scatters forces and torques. Threads own blocks of grains (PairList). Every force,
+// torque and virial term is rounded to a fixed quantum before it is summed (to_force_quantum), so the
+// sums are exact and do not depend on their order: a trajectory is the same bit for bit whatever the
+// blocks and the thread count.
 #include <omp.h>
 
 #include <algorithm>
@@ -13,6 +15,7 @@
 #include <vector>
 
 #include "dem/box.hpp"
+#include "dem/exact_sum.hpp"
 #include "dem/neighbor_list.hpp"
 #include "dem/particles.hpp"
 
@@ -162,18 +165,18 @@ void evaluate_pairs(const Law& law, const Particles& p, const LeesEdwardsBox& bo
     double tangential_stretch = stretch[k];
     const ContactForce f = contact_force(law, contact, tangential_stretch, dt);
     stretch[k] = tangential_stretch;
-    const double fx = f.normal * nx - f.tangential * ny;  // on j
-    const double fy = f.normal * ny + f.tangential * nx;
+    const double fx = to_force_quantum(f.normal * nx - f.tangential * ny);  // on j
+    const double fy = to_force_quantum(f.normal * ny + f.tangential * nx);
     out_fx[c] = fx;
     out_fy[c] = fy;
-    out_torque_first[c] = -arm_i * f.tangential;
-    out_torque_second[c] = -arm_j * f.tangential;
+    out_torque_first[c] = to_force_quantum(-arm_i * f.tangential);
+    out_torque_second[c] = to_force_quantum(-arm_j * f.tangential);
     out_overlap[c] = overlap;
     max_overlap = std::max(max_overlap, overlap);
-    virial_xx += separation.dx * fx;
-    virial_xy += separation.dx * fy;
-    virial_yx += separation.dy * fx;
-    virial_yy += separation.dy * fy;
+    virial_xx += to_virial_quantum(separation.dx * fx);
+    virial_xy += to_virial_quantum(separation.dx * fy);
+    virial_yx += to_virial_quantum(separation.dy * fx);
+    virial_yy += to_virial_quantum(separation.dy * fy);
   }
   // Sums accumulate in locals (registers), not in `result`: the threads' results sit side by side in
   // memory, and updating them per contact would make the cores fight over one cache line.
@@ -221,22 +224,19 @@ inline constexpr auto onto_all = [](std::uint32_t) { return true; };
 
 }  // namespace detail
 
-// Thread t's part of a force evaluation on a team of T = scratch.threads() threads: it zeroes and fills
-// the forces of its own grain block from the pairs inside it (no two threads write the same grain) and
-// evaluates the law on its share (1/T) of the pairs that cross blocks; after a barrier, it adds the
-// crossing pairs' forces onto its own grains, all shares in pair order. A grain thus receives its forces
-// in the same order for any split, and nothing runs on one thread alone. Call it from every thread of
-// the team (inside a parallel region), or with T = 1 outside one. sums_of[t] and sums_of[T + t] receive
-// the thread's sums; combine them in index order (combine_contact_sums).
+// Thread t's part of a force evaluation on a team of T = scratch.threads() threads, in two halves with
+// a barrier between them (contact_forces_of_block): own_block_forces zeroes and fills the forces of its
+// own grain block from the pairs inside it (no two threads write the same grain) and evaluates the law
+// on its share (1/T) of the pairs that cross blocks; add_crossing_forces then adds the crossing pairs'
+// forces onto its own grains, from every share. Nothing runs on one thread alone. sums_of[t] and
+// sums_of[T + t] receive the thread's sums; combine them with combine_contact_sums.
 template <class Law>
-void contact_forces_of_block(const Law& law, Particles& p, const LeesEdwardsBox& box, PairList& pairs,
-                             double dt, PairLoopScratch& scratch, int t, std::vector<ContactSums>& sums_of) {
-  const std::size_t n = p.size();
+void own_block_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, PairList& pairs, double dt,
+                      PairLoopScratch& scratch, int t, std::vector<ContactSums>& sums_of) {
   const int blocks = pairs.blocks();
   const int threads = scratch.threads();
   assert(blocks == threads);
-  const std::size_t first_grain = grain_block_start(n, blocks, t),
-                    last_grain = grain_block_start(n, blocks, t + 1);
+  const std::size_t first_grain = pairs.block_begin(t), last_grain = pairs.block_end(t);
   std::fill(p.fx.begin() + first_grain, p.fx.begin() + last_grain, 0.0);
   std::fill(p.fy.begin() + first_grain, p.fy.begin() + last_grain, 0.0);
   std::fill(p.torque.begin() + first_grain, p.torque.begin() + last_grain, 0.0);
@@ -249,9 +249,9 @@ void contact_forces_of_block(const Law& law, Particles& p, const LeesEdwardsBox&
   sums_of[static_cast<std::size_t>(threads + t)] = ContactSums{};
   // The block's own pairs chunk by chunk, each evaluated and scattered while its buffers sit in L1: one
   // pass over the pair list instead of five (flags, indices, the law's outputs, the largest overlap,
-  // the scatter), which at 10^6 grains is most of the memory traffic of a step. The grains still
-  // receive their forces in pair order. Each chunk's contacts (pair, force) are kept in the block's
-  // entry for the observers and checkpoints (ShearCell::for_each_contact).
+  // the scatter), which at 10^6 grains is most of the memory traffic of a step. Each chunk's contacts
+  // (pair, force) are kept in the block's entry for the observers and checkpoints
+  // (ShearCell::for_each_contact).
   for (std::size_t chunk = pairs.segment_begin(t); chunk < pairs.segment_end(t);
        chunk += detail::pair_chunk) {
     detail::evaluate_pairs(law, p, box, pairs, dt, chunk,
@@ -267,11 +267,32 @@ void contact_forces_of_block(const Law& law, Particles& p, const LeesEdwardsBox&
   const auto share = [&](int s) { return crossing_begin + crossing * static_cast<std::size_t>(s) / threads; };
   detail::evaluate_pairs(law, p, box, pairs, dt, share(t), share(t + 1), scratch.crossing(t),
                          sums_of[static_cast<std::size_t>(threads + t)]);
-  if (crossing == 0) return;  // the same for every thread of the team
-#pragma omp barrier
+}
+
+// Whether a force evaluation has pairs that cross blocks (the same answer on every thread of the team):
+// only then do the threads need to wait for each other before add_crossing_forces.
+inline bool has_crossing_pairs(const PairList& pairs) {
+  return pairs.segment_end(pairs.blocks()) > pairs.segment_begin(pairs.blocks());
+}
+
+// The second half of thread t's part (own_block_forces): once every share of the crossing pairs is
+// evaluated, adds them onto the grains of block t.
+inline void add_crossing_forces(Particles& p, const PairList& pairs, const PairLoopScratch& scratch, int t) {
+  const std::size_t first_grain = pairs.block_begin(t), last_grain = pairs.block_end(t);
   const auto onto_block = [&](std::uint32_t slot) { return slot >= first_grain && slot < last_grain; };
-  for (int s = 0; s < threads; ++s)
+  for (int s = 0; s < scratch.threads(); ++s)
     detail::scatter_pairs(pairs, scratch.crossing(s), onto_block, p.fx.data(), p.fy.data(), p.torque.data());
+}
+
+// Thread t's whole part of a force evaluation: call it from every thread of the team (inside a parallel
+// region), or with T = 1 outside one.
+template <class Law>
+void contact_forces_of_block(const Law& law, Particles& p, const LeesEdwardsBox& box, PairList& pairs,
+                             double dt, PairLoopScratch& scratch, int t, std::vector<ContactSums>& sums_of) {
+  own_block_forces(law, p, box, pairs, dt, scratch, t, sums_of);
+  if (!has_crossing_pairs(pairs)) return;
+#pragma omp barrier
+  add_crossing_forces(p, pairs, scratch, t);
 }
 
 // The contact sums of a force evaluation from its threads' parts, in a fixed order (bit-reproducible).
@@ -283,7 +304,7 @@ inline ContactSums combine_contact_sums(const std::vector<ContactSums>& sums_of)
 
 // Replaces p.fx, p.fy, p.torque by the contact forces of the current configuration, updating the
 // contact history over dt, on scratch.threads() threads (contact_forces_of_block). Returns the contact
-// sums (virial, overlaps, contact count); a given thread count is bit-reproducible.
+// sums (virial, overlaps, contact count), the same bit for bit for any blocks and thread count.
 template <class Law>
 ContactSums compute_contact_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, PairList& pairs,
                                    double dt, PairLoopScratch& scratch) {

@@ -4,13 +4,16 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <exception>
 #include <type_traits>
+#include <utility>
 
 #include "common/hdf5_file.hpp"
 #include "dem/body_force.hpp"
 #include "dem/breakdown.hpp"
+#include "dem/integrator.hpp"
 #include "dem/packing.hpp"
 
 namespace granmix::dem {
@@ -42,6 +45,7 @@ ShearCell::ShearCell(const ShearCellParameters& params, Particles particles, Lee
   body_force_per_mass_ = dem::body_force_per_mass(params_.modulation, box_.length_x, grain_area_);
   body_sine_.assign(particles_.size(), 0.0);
   pair_scratch_.resize(params_.threads);
+  thread_busy_.resize(static_cast<std::size_t>(params_.threads));
   drift_x_.assign(particles_.size(), 0.0);
   drift_y_.assign(particles_.size(), 0.0);
   rebuild_list();
@@ -104,6 +108,12 @@ void ShearCell::reorder_grains() {
 
 void ShearCell::rebuild_list() {
   if (params_.reorder_interval > 0 && ++builds_since_reorder_ >= params_.reorder_interval) reorder_grains();
+  if (params_.threads > 1) {
+    std::vector<double> busy;
+    for (auto& thread : thread_busy_) busy.push_back(std::exchange(thread.seconds, 0.0));
+    neighbor_list_.set_block_starts(
+        balanced_block_starts(neighbor_list_.pairs().block_start, busy, particles_.size()));
+  }
   neighbor_list_.build(particles_, box_);
   std::fill(drift_x_.begin(), drift_x_.end(), 0.0);
   std::fill(drift_y_.begin(), drift_y_.end(), 0.0);
@@ -149,81 +159,12 @@ double ShearCell::body_force_x(std::size_t slot) const {
 
 namespace {
 
-struct HalfStep {
-  double half_dt, dt;  // [t_i]
-  double shear_rate;   // γ̇ [1/t_i]
-  double mid_height;   // L_y/2 before the barostat's change [d]
-  double scale;        // L_y(new)/L_y(old) of the barostat
-};
-
-// v += F/m dt/2, ω += τ/I dt/2, r += v dt (remapped by the barostat, wrapped through the box) for
-// grains [begin, end); returns their largest squared drift since the list was built. Branch-free (the
-// wrap uses selects) and written on plain pointers, so the compiler vectorises it; a function of its
-// own, so every caller runs the same vectorised code.
-double first_half_step(Particles& p, double* drift_x, double* drift_y, const LeesEdwardsBox& box,
-                       std::size_t begin, std::size_t end, const HalfStep& c) {
-  double* x = p.x.data();
-  double* y = p.y.data();
-  double* vx = p.vx.data();
-  double* vy = p.vy.data();
-  double* omega = p.omega.data();
-  double* x_unwrapped = p.x_unwrapped.data();
-  double* y_unwrapped = p.y_unwrapped.data();
-  double* x_nonaffine = p.x_nonaffine.data();
-  const double* fx = p.fx.data();
-  const double* fy = p.fy.data();
-  const double* torque = p.torque.data();
-  const double* inv_mass = p.inv_mass.data();
-  const double* inv_inertia = p.inv_inertia.data();
-  const double half_dt = c.half_dt, dt = c.dt, shear_rate = c.shear_rate, mid_height = c.mid_height;
-  const double remap = c.scale - 1.0;
-  const LeesEdwardsBox cell_box = box;
-  double max_drift = 0.0;
-#pragma omp simd reduction(max : max_drift)
-  for (std::size_t i = begin; i < end; ++i) {
-    vx[i] += half_dt * fx[i] * inv_mass[i];
-    vy[i] += half_dt * fy[i] * inv_mass[i];
-    omega[i] += half_dt * torque[i] * inv_inertia[i];
-    const double dx = vx[i] * dt;
-    const double dy = vy[i] * dt;
-    // The mean flow at the step's mid-height (midpoint rule: exact for straight motion).
-    const double nonaffine_dx = (vx[i] - shear_rate * (y[i] + 0.5 * dy - mid_height)) * dt;
-    const double y_moved = y[i] + dy;
-    const double remap_dy = remap * y_moved;
-    x_unwrapped[i] += dx;
-    y_unwrapped[i] += dy + remap_dy;
-    x_nonaffine[i] += nonaffine_dx;
-    drift_x[i] += nonaffine_dx;
-    drift_y[i] += dy;
-    max_drift = std::max(max_drift, drift_x[i] * drift_x[i] + drift_y[i] * drift_y[i]);
-    const auto wrapped = cell_box.wrapped(x[i] + dx, y_moved + remap_dy, vx[i]);
-    x[i] = wrapped.x;
-    y[i] = wrapped.y;
-    vx[i] = wrapped.vx;
-  }
-  return max_drift;
-}
-
-// v += F/m dt/2, ω += τ/I dt/2 for grains [begin, end); returns their Σ m v_y² [Pd³] (the barostat's
-// kinetic part of σ_yy). Vectorised like first_half_step.
-double second_half_kick(Particles& p, double half_dt, std::size_t begin, std::size_t end) {
-  double* vx = p.vx.data();
-  double* vy = p.vy.data();
-  double* omega = p.omega.data();
-  const double* fx = p.fx.data();
-  const double* fy = p.fy.data();
-  const double* torque = p.torque.data();
-  const double* inv_mass = p.inv_mass.data();
-  const double* inv_inertia = p.inv_inertia.data();
-  double virial = 0.0;
-#pragma omp simd reduction(+ : virial)
-  for (std::size_t i = begin; i < end; ++i) {
-    vx[i] += half_dt * fx[i] * inv_mass[i];
-    vy[i] += half_dt * fy[i] * inv_mass[i];
-    omega[i] += half_dt * torque[i] * inv_inertia[i];
-    virial += vy[i] * vy[i] / inv_mass[i];
-  }
-  return virial;
+// Seconds since `since`, which moves to now: a thread's time at work between its waits.
+double lap(std::chrono::steady_clock::time_point& since) {
+  const auto now = std::chrono::steady_clock::now();
+  const double seconds = std::chrono::duration<double>(now - since).count();
+  since = now;
+  return seconds;
 }
 
 }  // namespace
@@ -232,7 +173,6 @@ void ShearCell::step() {
   const double dt = derived_.time_step;
   const double half_dt = 0.5 * dt;
   auto& p = particles_;
-  const std::size_t n = p.size();
 
   // Barostat (first order): the cell height follows the normal-stress error of the last step.
   double scale = 1.0;
@@ -248,9 +188,12 @@ void ShearCell::step() {
   // One parallel region for the whole step (each fork and join costs a few µs, a tenth of a 10⁴-grain
   // step on 2 threads). Thread t owns grain block t throughout: first half kick and drift, then the list
   // check (every thread decides alike from the blocks' drifts, so the ~99% of steps without a rebuild
-  // need no second wait) and, when due, the rebuild on one thread while the others wait, the forces of
-  // its block (contact_forces_of_block), then the second half kick. Per-block results are combined in
-  // block order, so a given thread count is bit-reproducible.
+  // need no second wait) and, when due, the rebuild on one thread while the others wait (it may move the
+  // blocks, so they are read again after it), the forces of its block (own_block_forces, then
+  // add_crossing_forces once every thread has evaluated its share of the crossing pairs), then the
+  // second half kick. Each thread times its work between the waits (thread_busy_), by which the next
+  // rebuild sizes the blocks (balanced_block_starts). The sums are exact (to_force_quantum), so the
+  // result does not depend on the blocks: any thread count gives the same trajectory bit for bit.
   const LeesEdwardsBox box = box_;
   const int threads = params_.threads;
   block_results_.assign(static_cast<std::size_t>(threads), 0.0);
@@ -264,9 +207,13 @@ void ShearCell::step() {
   bool rebuilt = false;
   std::exception_ptr rebuild_error;
   auto team_step = [&](int t) {
-    const std::size_t begin = grain_block_start(n, threads, t), end = grain_block_start(n, threads, t + 1);
-    block_drifts_[static_cast<std::size_t>(t)] = first_half_step(
-        p, drift_x_.data(), drift_y_.data(), box, begin, end, {half_dt, dt, shear_rate, mid_height, scale});
+    auto since = std::chrono::steady_clock::now();
+    double busy = 0.0;
+    const PairList& pairs = neighbor_list_.pairs();
+    block_drifts_[static_cast<std::size_t>(t)] =
+        first_half_step(p, drift_x_.data(), drift_y_.data(), box, pairs.block_begin(t), pairs.block_end(t),
+                        {half_dt, dt, shear_rate, mid_height, scale});
+    busy += lap(since);
 #pragma omp barrier
     double drift = drift_before;
     for (double block_max : block_drifts_) drift = std::max(drift, block_max);
@@ -283,13 +230,25 @@ void ShearCell::step() {
       if (rebuild_error) return;
     }
     if (t == 0) max_drift_sq = drift;
-    contact_forces_of_block(law_, p, box_, neighbor_list_.pairs(), dt, pair_scratch_, t, contact_sums_of_);
+    lap(since);  // waits (and the rebuild, which is nobody's block) do not count
+    own_block_forces(law_, p, box_, neighbor_list_.pairs(), dt, pair_scratch_, t, contact_sums_of_);
+    if (has_crossing_pairs(pairs)) {
+      busy += lap(since);
+#pragma omp barrier
+      lap(since);
+      add_crossing_forces(p, pairs, pair_scratch_, t);
+    }
     if (body_force_per_mass_ != 0.0) {
+      busy += lap(since);
 #pragma omp barrier
 #pragma omp single
       add_body_force();
+      lap(since);
     }
-    block_results_[static_cast<std::size_t>(t)] = second_half_kick(p, half_dt, begin, end);
+    block_results_[static_cast<std::size_t>(t)] =
+        second_half_kick(p, half_dt, pairs.block_begin(t), pairs.block_end(t));
+    busy += lap(since);
+    thread_busy_[static_cast<std::size_t>(t)].seconds += busy;
   };
   if (threads <= 1) {
     team_step(0);
@@ -372,14 +331,14 @@ CellMeasures ShearCell::measure() const {
   const auto& pairs = neighbor_list_.pairs();
   std::size_t contacts = 0;
   double elastic = 0.0;
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
+  for_each_pair_in_key_order(pairs, [&](std::size_t k) {  // an order independent of the thread blocks
     const auto i = pairs.first[k], j = pairs.second[k];
     const auto s = box_.min_image(p.x[j] - p.x[i], p.y[j] - p.y[i]);
     const double overlap = p.radius[i] + p.radius[j] - std::sqrt(s.dx * s.dx + s.dy * s.dy);
-    if (overlap <= 0.0) continue;
+    if (overlap <= 0.0) return;
     ++contacts;
     elastic += contact_elastic_energy(law_, overlap, pairs.tangential_stretch[k]);
-  }
+  });
   m.coordination = 2.0 * static_cast<double>(contacts) / static_cast<double>(n);
   m.elastic_energy = elastic / static_cast<double>(n);
   return m;

@@ -17,6 +17,7 @@
 #include "dem/pair_forces.hpp"
 #include "dem/parameters.hpp"
 #include "dem/particles.hpp"
+#include "dem/thread_balance.hpp"
 
 namespace granmix::common {
 class Hdf5File;
@@ -93,16 +94,18 @@ class ShearCell {
 
   // Calls f(first_slot, second_slot, fx, fy) for every contact of the last force evaluation, with the
   // force on the second grain [Pd²] (the first feels −f).
+  // In (first, second) slot order, the same for any thread blocks, so sums over contacts are too.
   template <typename F>
   void for_each_contact(F&& f) const {
     const auto& pairs = neighbor_list_.pairs();
-    for (int t = 0; t < pair_scratch_.entries(); ++t) {
-      const auto& touching = pair_scratch_.touching(t);
-      for (std::size_t c = 0; c < touching.indices.size(); ++c) {
-        const auto k = touching.indices[c];
-        f(pairs.first[k], pairs.second[k], touching.force_x[c], touching.force_y[c]);
-      }
-    }
+    merge_sorted_streams(
+        pair_scratch_.entries(), [&](int e) { return pair_scratch_.touching(e).indices.size(); },
+        [&](int e, std::size_t c) { return pairs.key(pair_scratch_.touching(e).indices[c]); },
+        [&](int e, std::size_t c) {
+          const auto& touching = pair_scratch_.touching(e);
+          const auto k = touching.indices[c];
+          f(pairs.first[k], pairs.second[k], touching.force_x[c], touching.force_y[c]);
+        });
   }
 
  private:
@@ -148,9 +151,13 @@ class ShearCell {
   std::vector<double> block_results_;         // per grain block, scratch of step(): kinetic virial
   std::vector<double> block_drifts_;          // per grain block, scratch of step(): largest drift²
   std::vector<ContactSums> contact_sums_of_;  // per thread part of the force evaluation, scratch of step()
-  double body_force_per_mass_ = 0.0;          // G [d/t_i²]
-  double mean_body_sine_ = 0.0;               // s̄ of the last force evaluation
-  std::vector<double> body_sine_;             // sin(2πy/L_y) per slot, scratch
+  struct alignas(64) ThreadBusy {             // a cache line each: the threads add to them every step
+    double seconds = 0.0;                     // at work in step() since the last rebuild [s]
+  };
+  std::vector<ThreadBusy> thread_busy_;
+  double body_force_per_mass_ = 0.0;  // G [d/t_i²]
+  double mean_body_sine_ = 0.0;       // s̄ of the last force evaluation
+  std::vector<double> body_sine_;     // sin(2πy/L_y) per slot, scratch
 };
 
 }  // namespace granmix::dem

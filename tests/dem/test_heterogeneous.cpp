@@ -155,21 +155,30 @@ TEST(LocalDiffusion, HomogeneousCellAgreesWithTheWholeCell) {
   const auto s = local->summary(window_start, window_end);
   std::size_t fit_start = 0;
   while (s.lag_time[fit_start] < window_start) ++fit_start;
-  // The drift vanishes within 4 standard errors per bin (with ~8 bins, a 1e-3 chance of a false alarm
-  // for Gaussian errors) at the start of the fit window. At the longest lag, half the run, few
-  // independent time origins make the stated error itself uncertain (errors from time-origin averages
-  // understate the run-to-run scatter ~1.8x, docs/finite-size.md), so the bound there is 4 x 1.8.
-  constexpr double drift_sigmas = 4.0, longest_lag_error_understatement = 1.8;
-  double mean = 0.0, count = 0.0;
+  // The drift vanishes at the start of the fit window and at the longest lag (half the run). Errors
+  // from time-origin averages understate the run-to-run scatter ~1.8x (docs/finite-size.md; at the
+  // window start too: one realization put a bin at 5.0 stated errors, 2.8 corrected), so the errors are
+  // scaled by 1.8 and then each bin must lie within 4 of them (with ~8 bins, a 1e-3 chance of a false
+  // alarm for Gaussian errors), and the bins together must give χ²/bin < 3 (p ≈ 2e-3 for 8 bins), which
+  // a drift shared by several bins fails long before any one bin reaches 4.
+  constexpr double drift_sigmas = 4.0, error_understatement = 1.8, drift_chi2_per_bin = 3.0;
+  double mean = 0.0, count = 0.0, chi2_start = 0.0, chi2_end = 0.0;
   for (std::size_t k = 0; k < s.diffusivity.size(); ++k) {
     ASSERT_TRUE(std::isfinite(s.diffusivity[k])) << k;
     mean += s.diffusivity[k];
     count += s.grains_per_origin[k];
-    EXPECT_NEAR(s.drift[k][fit_start], 0.0, drift_sigmas * s.drift_err[k][fit_start]) << k;
-    EXPECT_NEAR(s.drift[k].back(), 0.0,
-                drift_sigmas * longest_lag_error_understatement * s.drift_err[k].back())
-        << k;
+    const double err_start = error_understatement * s.drift_err[k][fit_start];
+    const double err_end = error_understatement * s.drift_err[k].back();
+    EXPECT_NEAR(s.drift[k][fit_start], 0.0, drift_sigmas * err_start) << k;
+    EXPECT_NEAR(s.drift[k].back(), 0.0, drift_sigmas * err_end) << k;
+    chi2_start += std::pow(s.drift[k][fit_start] / err_start, 2);
+    chi2_end += std::pow(s.drift[k].back() / err_end, 2);
   }
+  const auto bins = static_cast<double>(s.diffusivity.size());
+  std::printf("drift chi2/bin (errors x %.1f): %.2f at the window start, %.2f at the longest lag\n",
+              error_understatement, chi2_start / bins, chi2_end / bins);
+  EXPECT_LT(chi2_start / bins, drift_chi2_per_bin);
+  EXPECT_LT(chi2_end / bins, drift_chi2_per_bin);
   mean /= static_cast<double>(s.diffusivity.size());
   EXPECT_NEAR(count, static_cast<double>(params.grains_x * params.grains_y), 1e-9);
   // The whole cell: variance of all displacements pooled over bins (every bin has ~equal weight).

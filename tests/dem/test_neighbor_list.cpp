@@ -8,6 +8,7 @@
 
 #include "dem/neighbor_list.hpp"
 #include "dem/packing.hpp"
+#include "dem/thread_balance.hpp"
 #include "test_support.hpp"
 
 using namespace granmix::dem;
@@ -16,7 +17,8 @@ namespace {
 
 std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs_of(const NeighborList& list) {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> out;
-  for (std::size_t k = 0; k < list.pairs().size(); ++k) out.emplace_back(list.pairs().first[k], list.pairs().second[k]);
+  for (std::size_t k = 0; k < list.pairs().size(); ++k)
+    out.emplace_back(list.pairs().first[k], list.pairs().second[k]);
   return out;
 }
 
@@ -74,7 +76,8 @@ TEST(NeighborList, HistorySurvivesRebuild) {
   NeighborList list(params.skin);
   list.build(packing.particles, packing.box);
   ASSERT_GT(list.pairs().size(), 0u);
-  for (std::size_t k = 0; k < list.pairs().size(); ++k) list.pairs().tangential_stretch[k] = 1.0 + static_cast<double>(k);
+  for (std::size_t k = 0; k < list.pairs().size(); ++k)
+    list.pairs().tangential_stretch[k] = 1.0 + static_cast<double>(k);
   const auto before = list.pairs();
   list.build(packing.particles, packing.box);
   EXPECT_EQ(list.pairs().first, before.first);
@@ -101,17 +104,28 @@ TEST(NeighborList, GroupsPairsByGrainBlock) {
   NeighborList single(params.skin);
   single.build(packing.particles, packing.box);
   const auto all = pairs_of(single);
-  for (int blocks : {2, 3}) {
+  // Equal blocks, and blocks as uneven as the thread balancing may make them (set_block_starts).
+  const std::vector<std::vector<std::size_t>> block_starts = {
+      equal_block_starts(n, 2), equal_block_starts(n, 3), {0, 40, n}, {0, 8, n - 64, n}};
+  for (const auto& starts : block_starts) {
+    const int blocks = static_cast<int>(starts.size()) - 1;
     NeighborList grouped(params.skin, blocks);
+    grouped.set_block_starts(starts);
     grouped.build(packing.particles, packing.box);
     const auto& pairs = grouped.pairs();
     ASSERT_EQ(pairs.blocks(), blocks);
+    ASSERT_EQ(pairs.block_start, starts);
     auto found = pairs_of(grouped);
     std::sort(found.begin(), found.end());
     EXPECT_EQ(found, all) << blocks << " blocks";
+    // Merged, the segments give the ungrouped list's (first, second) order.
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> merged;
+    for_each_pair_in_key_order(pairs,
+                               [&](std::size_t k) { merged.emplace_back(pairs.first[k], pairs.second[k]); });
+    EXPECT_EQ(merged, all) << blocks << " blocks";
     auto block_of = [&](std::uint32_t slot) {
       int b = 0;
-      while (b + 1 < blocks && slot >= grain_block_start(n, blocks, b + 1)) ++b;
+      while (b + 1 < blocks && slot >= starts[static_cast<std::size_t>(b + 1)]) ++b;
       return b;
     };
     std::size_t crossing = 0;
@@ -167,4 +181,42 @@ TEST(NeighborList, HistoryFollowsGrainsToNewSlots) {
     ASSERT_NE(it, stretch_by_ids.end());
     EXPECT_EQ(list.pairs().tangential_stretch[k], it->second);
   }
+}
+
+// The thread balancing (thread_balance.hpp): equal blocks until something is measured; then each
+// rebuild moves the blocks part of the way towards sizes proportional to each thread's speed, on
+// cache-line boundaries, never below the smallest share.
+TEST(ThreadBalance, BlocksFollowTheMeasuredSpeed) {
+  const std::size_t n = 10000;
+  EXPECT_EQ(balanced_block_starts({}, {0.0, 0.0}, n), equal_block_starts(n, 2));
+  EXPECT_EQ(balanced_block_starts({0, 5000, n}, {1.0, 0.0}, n), equal_block_starts(n, 2));
+  EXPECT_EQ(balanced_block_starts({0, 5000, 9000}, {1.0, 1.0}, n), equal_block_starts(n, 2))
+      << "starts for another grain count";
+  EXPECT_EQ(balanced_block_starts({0, 5000, n}, {1.0, 1.0}, n), equal_block_starts(n, 2))
+      << "equal speeds keep equal blocks";
+  // Thread 1 takes twice as long for the same grains: the balance would give it a third; half way
+  // from a half, 5/12 of the grains.
+  auto starts = balanced_block_starts({0, 5000, n}, {1.0, 2.0}, n);
+  ASSERT_EQ(starts.size(), 3u);
+  EXPECT_EQ(starts[1] % block_alignment, 0u);
+  EXPECT_NEAR(static_cast<double>(n - starts[1]) / n, 5.0 / 12.0, static_cast<double>(block_alignment) / n);
+  // Repeated with the same core speeds (time proportional to grains / speed), the blocks converge to it.
+  for (int rebuild = 0; rebuild < 30; ++rebuild) {
+    const double slow = 0.5;  // thread 1's speed relative to thread 0's
+    starts = balanced_block_starts(
+        starts, {static_cast<double>(starts[1]), static_cast<double>(n - starts[1]) / slow}, n);
+  }
+  EXPECT_NEAR(static_cast<double>(n - starts[1]) / n, 1.0 / 3.0,
+              2.0 * block_alignment / static_cast<double>(n));
+  // A thread that hardly ran keeps a quarter of an equal share (half way from a fifth would be a tenth).
+  starts = balanced_block_starts({0, 8000, n}, {1.0, 1e6}, n);
+  EXPECT_NEAR(static_cast<double>(n - starts[1]) / n, min_block_share / 2.0, 0.01);
+  // Three threads: ascending, from 0 to n.
+  starts = balanced_block_starts(equal_block_starts(n, 3), {1.0, 3.0, 2.0}, n);
+  ASSERT_EQ(starts.size(), 4u);
+  EXPECT_EQ(starts.front(), 0u);
+  EXPECT_EQ(starts.back(), n);
+  EXPECT_TRUE(std::is_sorted(starts.begin(), starts.end()));
+  EXPECT_GT(starts[1] - starts[0], starts[3] - starts[2]);
+  EXPECT_GT(starts[3] - starts[2], starts[2] - starts[1]);
 }

@@ -108,10 +108,10 @@ double largest_difference_by_id(const ShearCell& a, const ShearCell& b,
   return largest;
 }
 
-// Two cells that differ only in the order of floating-point sums drift apart by round-off amplified
+// Two cells that differ only in the last bit of some pair forces drift apart by round-off amplified
 // by the chaos of the packing. After 3000 steps of compression and 1000 of shear (16x16 grains), seeds
-// 1–5 gave at most 6.7e-12 d (re-sorting) and 5.7e-12 d (3 threads); a change of the physics moves
-// grains by ~1e-4 d per step. 1e-9 d leaves a factor 150 for the amplification to vary.
+// 1–5 gave at most 6.7e-12 d (re-sorting); a change of the physics moves grains by ~1e-4 d per step.
+// 1e-9 d leaves a factor 150 for the amplification to vary.
 constexpr double reordered_sum_tolerance = 1e-9;
 
 // Compresses and then shears a cell for the round-off comparisons.
@@ -124,7 +124,9 @@ void compress_and_shear(ShearCell& cell) {
 }  // namespace
 
 // Re-sorting the grains in memory moves storage slots only: a cell that re-sorts at every list build
-// follows the same trajectory, grain by grain, as one that never does.
+// follows the same trajectory, grain by grain, as one that never does: to round-off, since a pair's
+// grains may swap places (the smaller slot comes first), and the law's arithmetic is antisymmetric in
+// them only to the last bit.
 TEST(ShearCell, SpatialReorderingChangesOnlyTheStorageOrder) {
   auto params = small_cell(16);
   params.skin = 0.02;  // many list builds (each one re-sorts) within the short comparison
@@ -146,21 +148,67 @@ TEST(ShearCell, SpatialReorderingChangesOnlyTheStorageOrder) {
   EXPECT_LT(largest_difference_by_id(fixed_order, reordered, &Particles::omega), reordered_sum_tolerance);
 }
 
-// Threads own grain blocks and the pairs across blocks are added afterwards: the same forces summed
-// in another order, so 1, 2 and 3 threads follow the same trajectory to round-off.
-TEST(ShearCell, ThreadCountsAgreeToRoundOff) {
-  auto params = small_cell(16);
-  ShearCell one(params);
-  compress_and_shear(one);
-  for (int threads : {2, 3}) {
-    params.threads = threads;
-    ShearCell several(params);
-    compress_and_shear(several);
-    EXPECT_LT(largest_difference_by_id(one, several, &Particles::x_unwrapped), reordered_sum_tolerance)
-        << threads;
-    EXPECT_LT(largest_difference_by_id(one, several, &Particles::y_unwrapped), reordered_sum_tolerance)
-        << threads;
-    EXPECT_LT(std::abs(one.box().length_y - several.box().length_y), reordered_sum_tolerance) << threads;
+// Threads own grain blocks, which move at every list build to balance the threads' measured speed
+// (thread_balance.hpp), and the pairs across blocks are added afterwards: the same forces summed in
+// another order. The terms are rounded to a fixed quantum first, so the sums are exact and 1, 2 and 3
+// threads follow the same trajectory bit for bit (with the modulating body force too).
+TEST(ShearCell, ThreadCountsGiveIdenticalTrajectories) {
+  for (double modulation : {0.0, 0.05}) {
+    auto params = small_cell(16);
+    params.modulation = modulation;
+    ShearCell one(params);
+    compress_and_shear(one);
+    for (int threads : {2, 3}) {
+      params.threads = threads;
+      ShearCell several(params);
+      compress_and_shear(several);
+      EXPECT_EQ(largest_difference_by_id(one, several, &Particles::x_unwrapped), 0.0) << threads;
+      EXPECT_EQ(largest_difference_by_id(one, several, &Particles::y_unwrapped), 0.0) << threads;
+      EXPECT_EQ(largest_difference_by_id(one, several, &Particles::omega), 0.0) << threads;
+      EXPECT_EQ(one.box().length_y, several.box().length_y) << threads;
+      EXPECT_EQ(one.stress().xy, several.stress().xy) << threads;
+    }
+  }
+}
+
+// The force evaluation on its own: the same configuration, its pairs grouped into blocks as uneven as
+// the balancing may make them, on 1, 2 and 3 threads, gives the same forces, torques and virial bit for
+// bit (each pair's terms are rounded to a quantum, so their sums are exact in any order). The 2-block
+// splits step through every aligned slot, so each pair passes through the vectorised body and the
+// scalar remainder of the law's loop, which must round alike (the law is compiled with contractions).
+TEST(PairForces, BlocksAndThreadsDoNotChangeTheForces) {
+  auto params = small_cell(24);
+  ShearCell compressed(params);
+  compressed.run(static_cast<std::int64_t>(params.preparation_time / compressed.time_step()));
+  const auto law = make_contact_law(params);
+  auto forces_with = [&](std::vector<std::size_t> starts) {
+    const int threads = static_cast<int>(starts.size()) - 1;
+    Particles p = compressed.particles();
+    NeighborList list(params.skin, threads, interaction_reach(law));
+    list.set_block_starts(std::move(starts));
+    list.build(p, compressed.box());
+    PairLoopScratch scratch;
+    scratch.resize(threads);
+    const auto sums =
+        compute_contact_forces(law, p, compressed.box(), list.pairs(), compressed.time_step(), scratch);
+    return std::pair{std::vector<std::vector<double>>{p.fx, p.fy, p.torque}, sums};
+  };
+  const std::size_t n = compressed.particles().size();
+  const auto [one, one_sums] = forces_with({0, n});
+  ASSERT_GT(one_sums.contacts, n / 2) << "too few contacts for the test to mean anything";
+  std::vector<std::vector<std::size_t>> splits = {{0, 40, 200, n}, {0, n / 3, 2 * n / 3, n}};
+  for (std::size_t slot = block_alignment; slot < n; slot += block_alignment) splits.push_back({0, slot, n});
+  for (const auto& starts : splits) {
+    const auto [several, sums] = forces_with(starts);
+    std::size_t differ = 0;
+    for (std::size_t a = 0; a < one.size(); ++a)
+      for (std::size_t i = 0; i < n; ++i) differ += several[a][i] != one[a][i];
+    const auto blocks = starts.size() - 1;
+    EXPECT_EQ(differ, 0u) << "force components differ, " << blocks << " blocks from slot " << starts[1];
+    EXPECT_EQ(sums.virial_xx, one_sums.virial_xx) << blocks << " blocks from slot " << starts[1];
+    EXPECT_EQ(sums.virial_xy, one_sums.virial_xy) << blocks << " blocks from slot " << starts[1];
+    EXPECT_EQ(sums.virial_yy, one_sums.virial_yy) << blocks << " blocks from slot " << starts[1];
+    EXPECT_EQ(sums.contacts, one_sums.contacts);
   }
 }
 
@@ -225,7 +273,8 @@ TEST(ShearCell, SmallShearedCellReachesDenseSteadyFlow) {
   EXPECT_GT(rheology.packing_fraction.mean, 0.72);
   EXPECT_LT(rheology.packing_fraction.mean, 0.84);
   // The measured mean velocity profile shears homogeneously (no band): local rates within [0.5, 2] γ̇.
-  EXPECT_TRUE(rheology.homogeneous) << rheology.local_shear_rate_min << " .. " << rheology.local_shear_rate_max;
+  EXPECT_TRUE(rheology.homogeneous) << rheology.local_shear_rate_min << " .. "
+                                    << rheology.local_shear_rate_max;
   ASSERT_EQ(rheology.velocity_profile.size(), static_cast<std::size_t>(velocity_profile_bins));
 
   // Mean velocity profile: bin v_x by height, fit the slope; it must be γ̇ within 15% (a 16-grain-high
@@ -277,6 +326,6 @@ TEST(ShearCell, EinsteinAndGreenKuboDiffusivitiesAgree) {
   ASSERT_GT(d.D_green_kubo_err, 0.0);
   const double combined = std::hypot(d.D_einstein_err, d.D_green_kubo_err);
   EXPECT_LT(std::abs(d.D_einstein - d.D_green_kubo), allowed_sigmas * combined)
-      << "D_einstein " << d.D_einstein << " ± " << d.D_einstein_err << ", D_green_kubo " << d.D_green_kubo << " ± "
-      << d.D_green_kubo_err;
+      << "D_einstein " << d.D_einstein << " ± " << d.D_einstein_err << ", D_green_kubo " << d.D_green_kubo
+      << " ± " << d.D_green_kubo_err;
 }

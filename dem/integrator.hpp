@@ -1,0 +1,31 @@
+#pragma once
+// The velocity-Verlet half steps of the shear cell (shear_cell.hpp), over a block of grains: plain
+// loops the compiler vectorises. Compiled apart from the pair loop, without fused multiply-adds
+// (dem/CMakeLists.txt): GCC contracts the vector body of these loops and their scalar remainder
+// differently, and a grain would then move by another last bit depending on where the thread blocks
+// put it in the loop. Without contraction each grain's update rounds the same anywhere, which the
+// thread-count-independent trajectories need (pair_forces.hpp, thread_balance.hpp).
+#include <cstddef>
+
+#include "dem/box.hpp"
+#include "dem/particles.hpp"
+
+namespace granmix::dem {
+
+struct HalfStep {
+  double half_dt, dt;  // [t_i]
+  double shear_rate;   // γ̇ [1/t_i]
+  double mid_height;   // L_y/2 before the barostat's change [d]
+  double scale;        // L_y(new)/L_y(old) of the barostat
+};
+
+// v += F/m dt/2, ω += τ/I dt/2, r += v dt (remapped by the barostat, wrapped through the box) for
+// grains [begin, end); returns their largest squared drift since the list was built.
+double first_half_step(Particles& p, double* drift_x, double* drift_y, const LeesEdwardsBox& box,
+                       std::size_t begin, std::size_t end, const HalfStep& c);
+
+// v += F/m dt/2, ω += τ/I dt/2 for grains [begin, end); returns their Σ m v_y² [Pd³] (the barostat's
+// kinetic part of σ_yy), each term rounded to the virial quantum so the sum is exact in any grouping.
+double second_half_kick(Particles& p, double half_dt, std::size_t begin, std::size_t end);
+
+}  // namespace granmix::dem
