@@ -378,6 +378,10 @@ text `granmix closure eval` prints.
             return c.calibration ? py::cast(c.calibration->cell) : py::object(py::none());
           },
           "granmix.CalibrationCell of a calibration's closure.json, else None.")
+      .def_property_readonly(
+          "has_cell_size_law",
+          [](const Closure& c) { return c.calibration && c.calibration->cell_size_law.has_value(); },
+          "True when the closure carries a cell-size law (cell_size_factor gives numbers, not None).")
       .def(
           "cell_size_factor",
           [](const Closure& c, double grains, double cohesion, double inertial) -> py::object {

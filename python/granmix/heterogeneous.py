@@ -166,7 +166,7 @@ def size_factor(run, closure, size_exponent, size_law="closure", inertial=None):
         factor = 1.0
     elif size_law != "closure":
         raise ValueError(f"size_law = '{size_law}' is invalid; valid values: closure, none")
-    elif closure.cell is None or closure.cell_size_factor(grains, 0.0) is None:
+    elif not closure.has_cell_size_law:
         factor = 1.0
     else:
         cohesion = float(params["cohesion_number"])

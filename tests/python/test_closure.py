@@ -215,6 +215,19 @@ def test_rheology_follows_its_formulas_and_inverts(closure_with_rheology):
         assert np.isnan(c.inertial_number(mu_2 + 0.01, cohesion))
 
 
+def test_cell_size_law_present_or_absent(reference_closure, tmp_path):
+    closure = granmix.load_closure(reference_closure)
+    assert closure.has_cell_size_law
+    assert closure.cell_size_factor(closure.cell.grains_y, 0.0, 0.1) == pytest.approx(1.0, rel=1e-12)
+    doc = json.load(open(reference_closure))
+    doc.pop("cell_size_law")
+    path = tmp_path / "closure.json"
+    path.write_text(json.dumps(doc))
+    bare = granmix.load_closure(str(path))
+    assert not bare.has_cell_size_law
+    assert bare.cell_size_factor(100, 0.0, 0.1) is None
+
+
 def test_rheology_absent_raises_the_cli_message(reference_closure, tmp_path):
     doc = json.load(open(reference_closure))
     doc.pop("rheology", None)
