@@ -24,18 +24,20 @@ done
 # homogeneous flow the law describes (the paper reports bands above C = 10). In the 2026-12-17 sweep
 # these were I = 0.02 at C = 5 (0.43–1.91 γ̇) and C = 10 (0.14–2.15 γ̇). Refit without them.
 homogeneous=${sweep}-homogeneous
-rm -rf "$homogeneous" && mkdir -p "$homogeneous/cases"
-for case in "$sweep"/cases/*; do
-  if /usr/bin/python3 -c "import json, sys; sys.exit(0 if json.load(open(sys.argv[1]))['rheology']['homogeneous'] else 1)" \
-    "$case/summary.json"; then
-    cp -r "$case" "$homogeneous/cases/"
-  else
-    echo "reference_calibration: leaving out $(basename "$case") (shear not homogeneous)"
-    # the reason, for calibrate's list of missing cases (closure/sweep.hpp, left_out.txt)
-    mkdir -p "$homogeneous/cases/$(basename "$case")"
-    echo "shear not homogeneous (summary rheology.homogeneous false)" >"$homogeneous/cases/$(basename "$case")/left_out.txt"
-  fi
-done
+rm -rf "$homogeneous"
+/usr/bin/python3 - "$sweep" "$homogeneous" <<'PY'
+import json, pathlib, sys
+sys.path.insert(0, "validation")
+from archived_sweep import write_sweep  # the same leaving-out (and left_out.txt) as the archived fits
+sweep, homogeneous = (pathlib.Path(p) for p in sys.argv[1:])
+inputs = json.loads((sweep / "sweep.json").read_text())
+cases = sorted(c for c in (sweep / "cases").iterdir() if (c / "summary.json").exists())
+for name in write_sweep(homogeneous, inputs["inertial_numbers"], inputs["cohesion_numbers"], inputs["grains"],
+                        inputs["strain"], inputs["transient_strain"], inputs["seed"],
+                        ((c.name, json.loads((c / "summary.json").read_text())) for c in cases)):
+    print(f"reference_calibration: leaving out {name} (shear not homogeneous)")
+PY
+# the sweep's own inputs, as calibrate wrote them
 cp "$sweep/sweep.json" "$homogeneous/"
 # exit 1 = fitted, with the left-out case reported missing
 "$granmix" calibrate --fit-only "$homogeneous" --cell-size-law data/cell_size_law.json || [[ $? -eq 1 ]]
