@@ -437,6 +437,40 @@ unknown law.)doc");
       "Bagnold scaling D = b d^2 shear rate = b I [d^2/t_i] (paper eq 1); b = 0.042 is the constant of "
       "continuum segregation models.");
 
+  py::class_<closure::CellSizeLaw>(m, "CellSizeLaw", R"doc(
+How D carries from the calibration cell to another cell size (closure/cell_size_law.hpp): per measured
+(I, C) series a power law (N/N_cal)^p or a converging (1 + r/N)/(1 + r/N_cal), interpolated linearly in
+C and then in ln I, held beyond the measured range. From granmix.load_cell_size_law, or carried by a
+closure (Closure.cell_size_factor).)doc")
+      .def(
+          "factor",
+          [](const closure::CellSizeLaw& law, double grains, double cohesion, double inertial,
+             double calibration_grains) { return law.factor(inertial, cohesion, grains, calibration_grains); },
+          "grains"_a, "C"_a, "I"_a, "calibration_grains"_a,
+          "D(N)/D(N_cal) at (I, C) for a square cell of N = grains across, calibrated in one of "
+          "calibration_grains across.")
+      .def(
+          "factor_err",
+          [](const closure::CellSizeLaw& law, double grains, double cohesion, double inertial,
+             double calibration_grains) { return law.factor_err(inertial, cohesion, grains, calibration_grains); },
+          "grains"_a, "C"_a, "I"_a, "calibration_grains"_a, "The standard error of factor().")
+      .def(
+          "covers",
+          [](const closure::CellSizeLaw& law, double grains, double cohesion, double inertial) {
+            return law.covers(inertial, cohesion, grains);
+          },
+          "grains"_a, "C"_a, "I"_a, "True when (I, C) and N lie within the measured series and cells.")
+      .def("describe", &closure::CellSizeLaw::describe, "The measured series, one line.")
+      .def("describe_at", &closure::CellSizeLaw::describe_at, "I"_a,
+           "The series the factor at I is made of, one line.")
+      .def_readonly("source", &closure::CellSizeLaw::source, "Where the law was measured.");
+  m.def(
+      "load_cell_size_law", [](const std::filesystem::path& path) { return closure::load_cell_size_law(path); },
+      "path"_a, R"doc(
+The cell_size_law block of a JSON file (data/cell_size_law.json, written by validation/finite_size.py;
+or a closure.json that carries one), validated. Raises ValueError with the CLI's one-line message for a
+missing or invalid file.)doc");
+
   // The paper's own fits (closure/paper_law.hpp), for tables and figures that compare with them.
   auto paper = m.def_submodule("paper", R"doc(The paper's own fits (Macaulay & Rognon eqs 8 and 10), from
 closure/paper_law.hpp: alpha(C) = alpha0 + alpha1 C, beta(C) = beta0 + beta1 C, delta_v(I, C) =

@@ -93,15 +93,7 @@ def sweep_check(law_path):
     except ImportError as e:
         print(f"\n(sweep check skipped: the granmix Python module is not built: {e})")
         return []
-    law = json.load(open(law_path))["cell_size_law"]
-    # A closure that carries the law, to evaluate it through the library (the law is all that is used).
-    carrier = json.load(open(os.path.join(ROOT, "data/closure_reference.json")))
-    carrier["cell_size_law"] = law
-    tmp = law_path + ".carrier.json"
-    with open(tmp, "w") as f:
-        json.dump(carrier, f)
-    closure = granmix.load_closure(tmp, "paper")
-    os.remove(tmp)
+    law = granmix.load_cell_size_law(law_path)
     small = {r["case"]: r["summary"] for r in map(lambda p: json.load(open(p)),
                                                   glob.glob(os.path.join(ROOT, "data/studies/reference-40x40/*.json")))}
     large = {r["case"]: r["summary"] for r in map(lambda p: json.load(open(p)),
@@ -116,7 +108,8 @@ def sweep_check(law_path):
         (d40, e40), (d100, e100) = value({"summary": a}, ("diffusion", "D_einstein")), value({"summary": b}, ("diffusion", "D_einstein"))
         ratio = d100 / d40
         err = ratio * math.hypot(e40 / d40, e100 / d100)
-        rows.append((inertial, cohesion, ratio, err, closure.cell_size_factor(100, cohesion, inertial)))
+        small_grains, large_grains = (s["inputs"]["parameters"]["grains_y"] for s in (a, b))
+        rows.append((inertial, cohesion, ratio, err, law.factor(large_grains, cohesion, inertial, small_grains)))
     print("\nThe law against the two sweeps (D_E of the 100x100 paper-scale case over the 40x40 reference case,"
           " seed 1 each; both homogeneous):\n")
     print("| I | C | measured D_E(100)/D_E(40) | law | (law − measured)/σ |")

@@ -25,6 +25,7 @@ See docs/python.md.
 from ._granmix import (
     CalibrationCell,
     CalibrationRange,
+    CellSizeLaw,
     Closure,
     ClosureRangeWarning,
     GranmixWarning,
@@ -33,6 +34,7 @@ from ._granmix import (
     constant_law,
     dem_cell,
     typical_flowing_packing_fraction,
+    load_cell_size_law,
     load_closure,
     paper,
 )
@@ -42,6 +44,7 @@ from .runs import Run, read_run, read_summary
 __all__ = [
     "CalibrationCell",
     "CalibrationRange",
+    "CellSizeLaw",
     "Closure",
     "ClosureRangeWarning",
     "GranmixWarning",
@@ -52,6 +55,7 @@ __all__ = [
     "constant_law",
     "dem_cell",
     "typical_flowing_packing_fraction",
+    "load_cell_size_law",
     "load_closure",
     "mix",
     "paper",

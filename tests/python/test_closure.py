@@ -228,6 +228,22 @@ def test_cell_size_law_present_or_absent(reference_closure, tmp_path):
     assert bare.cell_size_factor(100, 0.0, 0.1) is None
 
 
+def test_cell_size_law_file_gives_the_closures_factors(reference_closure, tmp_path):
+    law = granmix.load_cell_size_law(os.path.join(os.path.dirname(reference_closure), "cell_size_law.json"))
+    closure = granmix.load_closure(reference_closure)
+    for inertial in (0.02, 0.05, 0.1, 0.3):
+        for cohesion in (0.0, 2.0, 5.0):
+            assert law.factor(100, cohesion, inertial, closure.cell.grains_y) == closure.cell_size_factor(
+                100, cohesion, inertial)
+    assert law.covers(100, 2.0, 0.1) and not law.covers(1000, 2.0, 0.1)
+    with pytest.raises(ValueError, match="does not exist"):
+        granmix.load_cell_size_law(str(tmp_path / "none.json"))
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"cell_size_law": {"series": [], "source": "test"}}))
+    with pytest.raises(ValueError, match="series"):
+        granmix.load_cell_size_law(str(bad))
+
+
 def test_rheology_absent_raises_the_cli_message(reference_closure, tmp_path):
     doc = json.load(open(reference_closure))
     doc.pop("rheology", None)
