@@ -9,14 +9,6 @@ namespace granmix::dem {
 
 namespace {
 
-// Pair key: slots are < 2^32 (validated grain counts are far below), smaller slot in the high half,
-// so sorted keys walk the first grain in storage order.
-std::uint64_t pair_key(std::uint32_t slot_a, std::uint32_t slot_b) {
-  const auto lo = static_cast<std::uint64_t>(std::min(slot_a, slot_b));
-  const auto hi = static_cast<std::uint64_t>(std::max(slot_a, slot_b));
-  return (lo << 32) | hi;
-}
-
 // Smallest numbers of cells for which the half stencil visits each neighbouring cell pair once:
 // 4 across (the shifted top row reaches 4 cells) and 3 high.
 constexpr int min_cells_x = 4;
@@ -43,7 +35,7 @@ void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSear
   old_contacts_.clear();
   for (std::size_t k = 0; k < pairs_.size(); ++k)
     if (pairs_.tangential_stretch[k] != 0.0)
-      old_contacts_.emplace_back(pair_key(pairs_.first[k], pairs_.second[k]), pairs_.tangential_stretch[k]);
+      old_contacts_.emplace_back(pairs_.key(k), pairs_.tangential_stretch[k]);
   std::sort(old_contacts_.begin(), old_contacts_.end());
   keys_.clear();
   auto consider = [&](std::uint32_t a, std::uint32_t b) {

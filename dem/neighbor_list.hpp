@@ -3,6 +3,7 @@
 // (the top row of cells sees the bottom row shifted by Δx, so it needs a 4-cell-wide stencil).
 // Contact history (the Cundall–Strack stretch) lives in the list, one value per pair, and is carried
 // across rebuilds by matching pairs of storage slots (renumber() follows grains that moved slot).
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <utility>
@@ -19,6 +20,14 @@ namespace granmix::dem {
 // own grains, and only the short crossing segment is shared. Within a segment the pairs are sorted by
 // (first, second), so the pair loop walks memory in order; merged, the segments give the list in that
 // order whatever the blocks (for_each_pair_in_key_order).
+// Pair key: slots are < 2^32 (validated grain counts are far below), smaller slot in the high half,
+// so sorted keys walk the first grain in storage order.
+inline std::uint64_t pair_key(std::uint32_t slot_a, std::uint32_t slot_b) {
+  const auto lo = static_cast<std::uint64_t>(std::min(slot_a, slot_b));
+  const auto hi = static_cast<std::uint64_t>(std::max(slot_a, slot_b));
+  return (lo << 32) | hi;
+}
+
 struct PairList {
   std::vector<std::uint32_t> first;        // storage slot of one grain
   std::vector<std::uint32_t> second;       // storage slot of the other, larger than first
@@ -33,16 +42,14 @@ struct PairList {
   std::size_t block_begin(int block) const { return block_start[static_cast<std::size_t>(block)]; }
   std::size_t block_end(int block) const { return block_start[static_cast<std::size_t>(block) + 1]; }
   // The pair's place in (first, second) order, the list's order before it was grouped.
-  std::uint64_t key(std::size_t k) const { return (std::uint64_t{first[k]} << 32) | second[k]; }
+  std::uint64_t key(std::size_t k) const { return pair_key(first[k], second[k]); }
 };
 
-// First slot of grain block b of `blocks` equal blocks over n grains.
-inline std::size_t grain_block_start(std::size_t n, int blocks, int b) {
-  return n * static_cast<std::size_t>(b) / static_cast<std::size_t>(blocks);
-}
+// The B + 1 block starts of `blocks` equal grain blocks over n grains.
 inline std::vector<std::size_t> equal_block_starts(std::size_t n, int blocks) {
-  std::vector<std::size_t> starts(static_cast<std::size_t>(blocks) + 1);
-  for (int b = 0; b <= blocks; ++b) starts[static_cast<std::size_t>(b)] = grain_block_start(n, blocks, b);
+  const auto count = static_cast<std::size_t>(blocks);
+  std::vector<std::size_t> starts(count + 1);
+  for (std::size_t b = 0; b <= count; ++b) starts[b] = n * b / count;
   return starts;
 }
 

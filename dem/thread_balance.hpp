@@ -10,6 +10,8 @@
 #include <cstddef>
 #include <vector>
 
+#include "dem/neighbor_list.hpp"
+
 namespace granmix::dem {
 
 // Block boundaries are multiples of this many grains (a 64-byte cache line of doubles), so two threads
@@ -29,8 +31,7 @@ inline std::vector<std::size_t> balanced_block_starts(const std::vector<std::siz
                                                       const std::vector<double>& busy_seconds,
                                                       std::size_t grains) {
   const std::size_t blocks = busy_seconds.size();
-  std::vector<std::size_t> equal(blocks + 1);
-  for (std::size_t b = 0; b <= blocks; ++b) equal[b] = grains * b / std::max<std::size_t>(blocks, 1);
+  const auto equal = equal_block_starts(grains, static_cast<int>(std::max<std::size_t>(blocks, 1)));
   const bool measured =
       blocks > 1 && starts.size() == blocks + 1 && starts.back() == grains &&
       std::all_of(busy_seconds.begin(), busy_seconds.end(), [](double s) { return s > 0.0; });
