@@ -206,14 +206,22 @@ void ShearCell::step() {
   double max_drift_sq = drift_before;
   bool rebuilt = false;
   std::exception_ptr rebuild_error;
+  // Only a team needs the timing (rebuild_list balances its blocks by it); one thread skips the clock.
+  const bool timed = threads > 1;
   auto team_step = [&](int t) {
-    auto since = std::chrono::steady_clock::now();
+    auto since = timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
     double busy = 0.0;
+    const auto worked = [&] {  // the time since the last mark was work
+      if (timed) busy += lap(since);
+    };
+    const auto waited = [&] {  // ... or waiting (and the rebuild, which is nobody's block)
+      if (timed) lap(since);
+    };
     const PairList& pairs = neighbor_list_.pairs();
     block_drifts_[static_cast<std::size_t>(t)] =
         first_half_step(p, drift_x_.data(), drift_y_.data(), box, pairs.block_begin(t), pairs.block_end(t),
                         {half_dt, dt, shear_rate, mid_height, scale});
-    busy += lap(since);
+    worked();
 #pragma omp barrier
     double drift = drift_before;
     for (double block_max : block_drifts_) drift = std::max(drift, block_max);
@@ -230,25 +238,25 @@ void ShearCell::step() {
       if (rebuild_error) return;
     }
     if (t == 0) max_drift_sq = drift;
-    lap(since);  // waits (and the rebuild, which is nobody's block) do not count
+    waited();
     own_block_forces(law_, p, box_, neighbor_list_.pairs(), dt, pair_scratch_, t, contact_sums_of_);
     if (has_crossing_pairs(pairs)) {
-      busy += lap(since);
+      worked();
 #pragma omp barrier
-      lap(since);
+      waited();
       add_crossing_forces(p, pairs, pair_scratch_, t);
     }
     if (body_force_per_mass_ != 0.0) {
-      busy += lap(since);
+      worked();
 #pragma omp barrier
 #pragma omp single
       add_body_force();
-      lap(since);
+      waited();
     }
     block_results_[static_cast<std::size_t>(t)] =
         second_half_kick(p, half_dt, pairs.block_begin(t), pairs.block_end(t));
-    busy += lap(since);
-    thread_busy_[static_cast<std::size_t>(t)].seconds += busy;
+    worked();
+    if (timed) thread_busy_[static_cast<std::size_t>(t)].seconds += busy;
   };
   if (threads <= 1) {
     team_step(0);
