@@ -210,6 +210,11 @@ void Hdf5File::set_attribute(const std::string& object, const std::string& key, 
   write_attribute(file_id_, path_, object, key, type.get(), &text);
 }
 
+bool Hdf5File::has_attribute(const std::string& object, const std::string& key) const {
+  Handle target = open_object(file_id_, path_, object, true);
+  return H5Aexists(target.get(), key.c_str()) > 0;
+}
+
 double Hdf5File::read_double_attribute(const std::string& object, const std::string& key) const {
   return read_attribute<double>(file_id_, path_, object, key, H5T_NATIVE_DOUBLE);
 }

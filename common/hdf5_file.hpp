@@ -33,6 +33,7 @@ class Hdf5File {
   void set_attribute(const std::string& object, const std::string& key, double value);
   void set_attribute(const std::string& object, const std::string& key, std::int64_t value);
   void set_attribute(const std::string& object, const std::string& key, const std::string& value);
+  bool has_attribute(const std::string& object, const std::string& key) const;  // object must exist
   double read_double_attribute(const std::string& object, const std::string& key) const;
   std::int64_t read_int64_attribute(const std::string& object, const std::string& key) const;
   std::string read_string_attribute(const std::string& object, const std::string& key) const;

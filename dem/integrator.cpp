@@ -6,12 +6,17 @@
 
 namespace granmix::dem {
 
+namespace {
+
 // v += F/m dt/2, ω += τ/I dt/2, r += v dt (remapped by the barostat, wrapped through the box) for
-// grains [begin, end); returns their largest squared drift since the list was built. Branch-free (the
-// wrap uses selects) and written on plain pointers, so the compiler vectorises it; a function of its
-// own, so every caller runs the same vectorised code.
-double first_half_step(Particles& p, double* drift_x, double* drift_y, const LeesEdwardsBox& box,
-                       std::size_t begin, std::size_t end, const HalfStep& c) {
+// grains [begin, end). With `CompleteLastStep` the same forces first complete the last step (its second
+// half kick, with that step's Σ m v_y²), in the same pass: the state streams from memory once instead
+// of twice, and each grain's arithmetic is exactly that of second_half_kick followed by the plain half
+// step (no contraction in this file), so fusing never changes a trajectory. Branch-free (the wrap uses
+// selects) and written on plain pointers, so the compiler vectorises it.
+template <bool CompleteLastStep>
+FirstHalfResult half_step_pass(Particles& p, double* drift_x, double* drift_y, const LeesEdwardsBox& box,
+                               std::size_t begin, std::size_t end, const HalfStep& c) {
   double* x = p.x.data();
   double* y = p.y.data();
   double* vx = p.vx.data();
@@ -29,15 +34,25 @@ double first_half_step(Particles& p, double* drift_x, double* drift_y, const Lee
   const double remap = c.scale - 1.0;
   const LeesEdwardsBox cell_box = box;
   double max_drift = 0.0;
-#pragma omp simd reduction(max : max_drift)
+  double virial = 0.0;
+#pragma omp simd reduction(max : max_drift) reduction(+ : virial)
   for (std::size_t i = begin; i < end; ++i) {
-    vx[i] += half_dt * fx[i] * inv_mass[i];
-    vy[i] += half_dt * fy[i] * inv_mass[i];
-    omega[i] += half_dt * torque[i] * inv_inertia[i];
-    const double dx = vx[i] * dt;
-    const double dy = vy[i] * dt;
+    double grain_vx = vx[i], grain_vy = vy[i], grain_omega = omega[i];
+    if constexpr (CompleteLastStep) {
+      grain_vx += half_dt * fx[i] * inv_mass[i];
+      grain_vy += half_dt * fy[i] * inv_mass[i];
+      grain_omega += half_dt * torque[i] * inv_inertia[i];
+      virial += to_virial_quantum(grain_vy * grain_vy / inv_mass[i]);  // exact: any blocks, any order
+    }
+    grain_vx += half_dt * fx[i] * inv_mass[i];
+    grain_vy += half_dt * fy[i] * inv_mass[i];
+    grain_omega += half_dt * torque[i] * inv_inertia[i];
+    vy[i] = grain_vy;
+    omega[i] = grain_omega;
+    const double dx = grain_vx * dt;
+    const double dy = grain_vy * dt;
     // The mean flow at the step's mid-height (midpoint rule: exact for straight motion).
-    const double nonaffine_dx = (vx[i] - shear_rate * (y[i] + 0.5 * dy - mid_height)) * dt;
+    const double nonaffine_dx = (grain_vx - shear_rate * (y[i] + 0.5 * dy - mid_height)) * dt;
     const double y_moved = y[i] + dy;
     const double remap_dy = remap * y_moved;
     x_unwrapped[i] += dx;
@@ -46,12 +61,25 @@ double first_half_step(Particles& p, double* drift_x, double* drift_y, const Lee
     drift_x[i] += nonaffine_dx;
     drift_y[i] += dy;
     max_drift = std::max(max_drift, drift_x[i] * drift_x[i] + drift_y[i] * drift_y[i]);
-    const auto wrapped = cell_box.wrapped(x[i] + dx, y_moved + remap_dy, vx[i]);
+    const auto wrapped = cell_box.wrapped(x[i] + dx, y_moved + remap_dy, grain_vx);
     x[i] = wrapped.x;
     y[i] = wrapped.y;
     vx[i] = wrapped.vx;
   }
-  return max_drift;
+  return {max_drift, virial};
+}
+
+}  // namespace
+
+double first_half_step(Particles& p, double* drift_x, double* drift_y, const LeesEdwardsBox& box,
+                       std::size_t begin, std::size_t end, const HalfStep& c) {
+  return half_step_pass<false>(p, drift_x, drift_y, box, begin, end, c).max_drift_sq;
+}
+
+FirstHalfResult complete_and_first_half_step(Particles& p, double* drift_x, double* drift_y,
+                                             const LeesEdwardsBox& box, std::size_t begin, std::size_t end,
+                                             const HalfStep& c) {
+  return half_step_pass<true>(p, drift_x, drift_y, box, begin, end, c);
 }
 
 // v += F/m dt/2, ω += τ/I dt/2 for grains [begin, end); returns their Σ m v_y² [Pd³] (the barostat's

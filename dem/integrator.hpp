@@ -24,6 +24,19 @@ struct HalfStep {
 double first_half_step(Particles& p, double* drift_x, double* drift_y, const LeesEdwardsBox& box,
                        std::size_t begin, std::size_t end, const HalfStep& c);
 
+struct FirstHalfResult {
+  double max_drift_sq = 0.0;       // largest squared drift since the list was built [d²]
+  double kinetic_virial_yy = 0.0;  // Σ m v_y² at the end of the completed step [Pd³] (0 if none)
+};
+
+// The last step's second half kick and this step's first half step in one pass (the forces are the
+// same: those at the current positions), for grains [begin, end): bit for bit second_half_kick then
+// first_half_step, with one sweep over the state instead of two. Returns the largest squared drift and
+// the completed step's Σ m v_y² (exact sum, as second_half_kick).
+FirstHalfResult complete_and_first_half_step(Particles& p, double* drift_x, double* drift_y,
+                                             const LeesEdwardsBox& box, std::size_t begin, std::size_t end,
+                                             const HalfStep& c);
+
 // v += F/m dt/2, ω += τ/I dt/2 for grains [begin, end); returns their Σ m v_y² [Pd³] (the barostat's
 // kinetic part of σ_yy), each term rounded to the virial quantum so the sum is exact in any grouping.
 double second_half_kick(Particles& p, double half_dt, std::size_t begin, std::size_t end);

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <string_view>
 #include <type_traits>
 #include <utility>
 
@@ -169,15 +170,34 @@ double lap(std::chrono::steady_clock::time_point& since) {
 
 }  // namespace
 
-void ShearCell::step() {
+void ShearCell::advance(std::int64_t steps) {
+  try {
+    // Every step but the last leaves its second half kick to the next one's first pass (fused).
+    for (std::int64_t s = 0; s < steps; ++s) step_once(/*complete=*/s + 1 == steps);
+  } catch (...) {
+    complete_pending_kick();  // the state a caller sees is always a whole step
+    throw;
+  }
+}
+
+void ShearCell::complete_pending_kick() {
+  if (!kick_pending_) return;
+  kinetic_virial_yy_ = second_half_kick(particles_, 0.5 * derived_.time_step, 0, particles_.size());
+  kick_pending_ = false;
+}
+
+void ShearCell::step_once(bool complete) {
   const double dt = derived_.time_step;
   const double half_dt = 0.5 * dt;
   auto& p = particles_;
 
-  // Barostat (first order): the cell height follows the normal-stress error of the last step.
+  // Barostat (first order): the cell height follows the normal-stress error, its contact part from the
+  // last force evaluation and its kinetic part Σ m v_y² from the step before (one step older, so the
+  // last step's second half kick can run in this step's first pass, which must already know the new
+  // height; the kinetic part is a few per cent of σ_yy and the barostat's time τ_p ~10⁴ steps).
   double scale = 1.0;
   if (barostat_on_) {
-    const double sigma_yy = (last_contacts_.virial_yy + kinetic_virial_yy_) / box_.area();
+    const double sigma_yy = (last_contacts_.virial_yy + barostat_kinetic_virial_yy_) / box_.area();
     scale = 1.0 + dt * (sigma_yy - imposed_pressure) / (imposed_pressure * params_.barostat_time);
   }
   const double shear_rate = box_.shear_rate;
@@ -196,7 +216,9 @@ void ShearCell::step() {
   // result does not depend on the blocks: any thread count gives the same trajectory bit for bit.
   const LeesEdwardsBox box = box_;
   const int threads = params_.threads;
+  const bool fused = kick_pending_;
   block_results_.assign(static_cast<std::size_t>(threads), 0.0);
+  block_completed_.assign(static_cast<std::size_t>(threads), 0.0);
   block_drifts_.assign(static_cast<std::size_t>(threads), 0.0);
   contact_sums_of_.resize(2 * static_cast<std::size_t>(threads));
   // Read before the region: the rebuild (inside it) changes them, while another thread may still decide.
@@ -218,9 +240,17 @@ void ShearCell::step() {
       if (timed) lap(since);
     };
     const PairList& pairs = neighbor_list_.pairs();
-    block_drifts_[static_cast<std::size_t>(t)] =
-        first_half_step(p, drift_x_.data(), drift_y_.data(), box, pairs.block_begin(t), pairs.block_end(t),
-                        {half_dt, dt, shear_rate, mid_height, scale});
+    const HalfStep half_step{half_dt, dt, shear_rate, mid_height, scale};
+    const auto tb = static_cast<std::size_t>(t);
+    if (fused) {
+      const auto first = complete_and_first_half_step(p, drift_x_.data(), drift_y_.data(), box,
+                                                      pairs.block_begin(t), pairs.block_end(t), half_step);
+      block_drifts_[tb] = first.max_drift_sq;
+      block_completed_[tb] = first.kinetic_virial_yy;
+    } else {
+      block_drifts_[tb] = first_half_step(p, drift_x_.data(), drift_y_.data(), box, pairs.block_begin(t),
+                                          pairs.block_end(t), half_step);
+    }
     worked();
 #pragma omp barrier
     double drift = drift_before;
@@ -253,8 +283,7 @@ void ShearCell::step() {
       add_body_force();
       waited();
     }
-    block_results_[static_cast<std::size_t>(t)] =
-        second_half_kick(p, half_dt, pairs.block_begin(t), pairs.block_end(t));
+    if (complete) block_results_[tb] = second_half_kick(p, half_dt, pairs.block_begin(t), pairs.block_end(t));
     worked();
     if (timed) thread_busy_[static_cast<std::size_t>(t)].seconds += busy;
   };
@@ -264,15 +293,22 @@ void ShearCell::step() {
 #pragma omp parallel num_threads(threads)
     team_step(omp_get_thread_num());
   }
+  kick_pending_ = false;  // the first pass has completed the last step (a failure leaves this one half done)
   if (rebuild_error) std::rethrow_exception(rebuild_error);
   if (!rebuilt) {  // rebuild_list() reset them
     max_drift_sq_ = max_drift_sq;
     strain_since_build_ = strain_since_build;
   }
   last_contacts_ = combine_contact_sums(contact_sums_of_);
-  double kinetic_virial_yy = block_results_.front();
-  for (std::size_t t = 1; t < block_results_.size(); ++t) kinetic_virial_yy += block_results_[t];
-  kinetic_virial_yy_ = kinetic_virial_yy;
+  const auto sum = [](const std::vector<double>& blocks) {  // exact sums: any block order gives the same
+    double total = 0.0;
+    for (double b : blocks) total += b;
+    return total;
+  };
+  if (fused) kinetic_virial_yy_ = sum(block_completed_);  // the last step, completed in the first pass
+  barostat_kinetic_virial_yy_ = kinetic_virial_yy_;       // what the next step's barostat reads
+  if (complete) kinetic_virial_yy_ = sum(block_results_);
+  kick_pending_ = !complete;
   time_ += dt;
   ++steps_;
   if (shearing()) strain_ += shear_rate * dt;
@@ -383,6 +419,7 @@ void ShearCell::for_each_state_value(Cell& cell, F&& f) {
   f("strain", cell.strain_);
   f("steps", cell.steps_);
   f("kinetic_virial_yy", cell.kinetic_virial_yy_);
+  f("barostat_kinetic_virial_yy", cell.barostat_kinetic_virial_yy_);
   f("contact_virial_xx", cell.last_contacts_.virial_xx);
   f("contact_virial_xy", cell.last_contacts_.virial_xy);
   f("contact_virial_yx", cell.last_contacts_.virial_yx);
@@ -534,8 +571,12 @@ void ShearCell::load(const common::Hdf5File& file, const std::string& group) {
     pairs.second.push_back(static_cast<std::uint32_t>(second[k]));
   }
   bool all_finite = true;
+  // Checkpoints from before the fused half kicks (2026-12-18) lack the barostat's one-step-older
+  // kinetic virial: such a resume reads the last one in its first step, as those binaries did.
+  const bool has_barostat_kinetic = file.has_attribute(group, "barostat_kinetic_virial_yy");
   for_each_state_value(*this, [&](const char* name, auto& value) {
     using T = std::remove_cvref_t<decltype(value)>;
+    if (!has_barostat_kinetic && std::string_view(name) == "barostat_kinetic_virial_yy") return;
     if constexpr (std::is_same_v<T, double>) {
       value = file.read_double_attribute(group, name);
       all_finite = all_finite && std::isfinite(value);
@@ -549,6 +590,8 @@ void ShearCell::load(const common::Hdf5File& file, const std::string& group) {
       value = static_cast<T>(stored);
     }
   });
+  if (!has_barostat_kinetic) barostat_kinetic_virial_yy_ = kinetic_virial_yy_;
+  kick_pending_ = false;
   const double list_range = file.read_double_attribute(group, "list_range");
   all_finite = all_finite && std::isfinite(list_range);
   // A damaged checkpoint (a flipped bit HDF5 cannot detect) must be refused here, not crash the

@@ -3,7 +3,8 @@
 // Verlet. Measurements (rheology here, diffusion in observers) read it between steps.
 //
 // One step (dt):  v += F/m dt/2, ω += τ/I dt/2;  r += v dt (wrapped through the box);  Δx += γ̇L_y dt;
-//                 barostat: L_y ← L_y (1 + dt (σ_yy − P)/(P τ_p)) with y remapped affinely;
+//                 barostat: L_y ← L_y (1 + dt (σ_yy − P)/(P τ_p)) with y remapped affinely (σ_yy: the
+//                 last contact virial and the kinetic Σ m v_y² of the step before, see step_once);
 //                 rebuild the list if needed;  F, τ from the contact law;  v += F/m dt/2, ω += τ/I dt/2.
 // At list rebuilds the grains are re-sorted into cell order (row-major cells of the list range), so a
 // grain's neighbours sit near it in memory; measurements follow grains by id, never by storage slot.
@@ -53,10 +54,13 @@ class ShearCell {
   // A cell from given grains and box (tests, restarts); the pair list is built here.
   ShearCell(const ShearCellParameters& params, Particles particles, LeesEdwardsBox box);
 
-  void step();
-  void run(std::int64_t steps) {
-    for (std::int64_t s = 0; s < steps; ++s) step();
-  }
+  // Advances `steps` whole steps. Between two steps of one call the second half kick of the first is
+  // fused into the first pass of the next (one sweep over the state instead of two); the trajectory is
+  // bit for bit the same however the steps are split into calls, and between calls the state is always
+  // that of a whole step (what observers and checkpoints read).
+  void advance(std::int64_t steps);
+  void step() { advance(1); }
+  void run(std::int64_t steps) { advance(steps); }
 
   // Start shearing at the imposed γ̇: the grains are given the mean streaming velocity profile.
   void start_shearing();
@@ -110,6 +114,9 @@ class ShearCell {
 
  private:
   void compute_forces();
+  // One step; without `complete` its second half kick is left to the next step's first pass.
+  void step_once(bool complete);
+  void complete_pending_kick();
   template <typename Cell, typename F>
   static void for_each_grain_array(Cell& cell, F&& f);
   template <typename Cell, typename F>
@@ -134,7 +141,9 @@ class ShearCell {
   NeighborList neighbor_list_;
   PairLoopScratch pair_scratch_;
   ContactSums last_contacts_;
-  double kinetic_virial_yy_ = 0.0;  // Σ m v_y² after the last step [Pd³]
+  double kinetic_virial_yy_ = 0.0;           // Σ m v_y² after the last step [Pd³]
+  double barostat_kinetic_virial_yy_ = 0.0;  // ... after the step before: the next step's barostat reads it
+  bool kick_pending_ = false;                // inside advance(): the last step awaits its second half kick
   bool barostat_on_ = true;
   double grain_area_ = 0.0;
   double time_ = 0.0;
@@ -149,6 +158,7 @@ class ShearCell {
   std::vector<std::uint32_t> reorder_scratch_, cell_of_slot_;
   std::vector<double> permute_scratch_;
   std::vector<double> block_results_;         // per grain block, scratch of step(): kinetic virial
+  std::vector<double> block_completed_;       // ... of the last step, when its kick is fused into this one
   std::vector<double> block_drifts_;          // per grain block, scratch of step(): largest drift²
   std::vector<ContactSums> contact_sums_of_;  // per thread part of the force evaluation, scratch of step()
   struct alignas(64) ThreadBusy {             // a cache line each: the threads add to them every step

@@ -20,6 +20,12 @@ namespace {
 // Grain positions are checked for NaN and escape every this many steps (the per-step overlap and
 // stress checks catch most breakdowns at once; this catches isolated grains).
 constexpr std::int64_t sanity_check_every_steps = 1000;
+
+// Steps from `count` to the next multiple of `every` (every ≥ 1, count ≥ 0): 1 .. every.
+std::int64_t until_multiple(std::int64_t count, std::int64_t every) {
+  return every - count % every;
+}
+
 // Progress reports per run.
 constexpr std::int64_t progress_reports = 200;
 
@@ -216,9 +222,22 @@ bool ShearRun::advance(const Callbacks& callbacks, const std::atomic<bool>* stop
         account_wall();
         return false;
       }
-      cell_.step();
-      ++done;
-      ++steps_in_this_process_;
+      // Steps up to the next thing that reads the state (a sample, a check, a checkpoint, a report,
+      // the phase's end, the caller's limit) run as one call, so the cell fuses their half kicks.
+      const std::int64_t now = cell_.steps();
+      const std::int64_t since_start = now - phase_start_step_;
+      std::int64_t chunk = std::min(max_steps - done, until_multiple(since_start, sample_every_steps_));
+      chunk = std::min(chunk, static_cast<std::int64_t>(std::ceil(phase_end())) - now);
+      chunk = std::min(chunk, until_multiple(now, sanity_check_every_steps));
+      if (phase_ == RunPhase::measurement)
+        for (const auto& observer : observers_)
+          chunk = std::min(chunk, until_multiple(since_start, observer->sample_every_steps()));
+      if (callbacks.checkpoint) chunk = std::min(chunk, until_multiple(now, checkpoint_every_steps_));
+      if (callbacks.progress) chunk = std::min(chunk, until_multiple(now, progress_every));
+      chunk = std::max<std::int64_t>(chunk, 1);
+      cell_.advance(chunk);
+      done += chunk;
+      steps_in_this_process_ += chunk;
       take_samples();
       if (cell_.steps() % sanity_check_every_steps == 0) cell_.check_sanity();
       if (callbacks.checkpoint && cell_.steps() % checkpoint_every_steps_ == 0) callbacks.checkpoint();

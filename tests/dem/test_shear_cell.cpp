@@ -171,6 +171,35 @@ TEST(ShearCell, ThreadCountsGiveIdenticalTrajectories) {
   }
 }
 
+// advance(n) fuses each step's second half kick into the next step's first pass; one step at a time it
+// runs them apart. Both must give the same trajectory bit for bit (the same arithmetic per grain, and the
+// barostat reads the same one-step-older kinetic virial either way), through compression, list
+// rebuilds and shear, with and without the modulating body force, on one and two threads. Chunks of
+// uneven lengths put the unfused steps at arbitrary places.
+TEST(ShearCell, FusedHalfKicksDoNotChangeTheTrajectory) {
+  for (double modulation : {0.0, 0.05}) {
+    for (int threads : {1, 2}) {
+      auto params = small_cell(16);
+      params.modulation = modulation;
+      params.threads = threads;
+      ShearCell fused(params), stepped(params);
+      fused.advance(3000);
+      for (int s = 0; s < 3000; ++s) stepped.step();
+      fused.start_shearing();
+      stepped.start_shearing();
+      for (std::int64_t chunk : {1, 7, 250, 2, 740}) fused.advance(chunk);
+      for (int s = 0; s < 1000; ++s) stepped.step();
+      ASSERT_EQ(fused.steps(), stepped.steps());
+      EXPECT_EQ(largest_difference_by_id(fused, stepped, &Particles::x_unwrapped), 0.0) << threads;
+      EXPECT_EQ(largest_difference_by_id(fused, stepped, &Particles::vx), 0.0) << threads;
+      EXPECT_EQ(largest_difference_by_id(fused, stepped, &Particles::vy), 0.0) << threads;
+      EXPECT_EQ(largest_difference_by_id(fused, stepped, &Particles::omega), 0.0) << threads;
+      EXPECT_EQ(fused.box().length_y, stepped.box().length_y) << threads;
+      EXPECT_EQ(fused.stress().yy, stepped.stress().yy) << threads;
+    }
+  }
+}
+
 // The force evaluation on its own: the same configuration, its pairs grouped into blocks as uneven as
 // the balancing may make them, on 1, 2 and 3 threads, gives the same forces, torques and virial bit for
 // bit (each pair's terms are rounded to a quantum, so their sums are exact in any order). The 2-block
