@@ -212,7 +212,9 @@ void Hdf5File::set_attribute(const std::string& object, const std::string& key, 
 
 bool Hdf5File::has_attribute(const std::string& object, const std::string& key) const {
   Handle target = open_object(file_id_, path_, object, true);
-  return H5Aexists(target.get(), key.c_str()) > 0;
+  const htri_t exists = H5Aexists(target.get(), key.c_str());
+  if (exists < 0) fail_reading(path_, "cannot query attribute " + key + " on " + object);
+  return exists > 0;
 }
 
 double Hdf5File::read_double_attribute(const std::string& object, const std::string& key) const {

@@ -293,19 +293,19 @@ void ShearCell::step_once(bool complete) {
 #pragma omp parallel num_threads(threads)
     team_step(omp_get_thread_num());
   }
-  kick_pending_ = false;  // the first pass has completed the last step (a failure leaves this one half done)
-  if (rebuild_error) std::rethrow_exception(rebuild_error);
-  if (!rebuilt) {  // rebuild_list() reset them
-    max_drift_sq_ = max_drift_sq;
-    strain_since_build_ = strain_since_build;
-  }
-  last_contacts_ = combine_contact_sums(contact_sums_of_);
   const auto sum = [](const std::vector<double>& blocks) {  // exact sums: any block order gives the same
     double total = 0.0;
     for (double b : blocks) total += b;
     return total;
   };
   if (fused) kinetic_virial_yy_ = sum(block_completed_);  // the last step, completed in the first pass
+  kick_pending_ = false;  // (a failure below leaves this step half done, as it always did)
+  if (rebuild_error) std::rethrow_exception(rebuild_error);
+  if (!rebuilt) {  // rebuild_list() reset them
+    max_drift_sq_ = max_drift_sq;
+    strain_since_build_ = strain_since_build;
+  }
+  last_contacts_ = combine_contact_sums(contact_sums_of_);
   barostat_kinetic_virial_yy_ = kinetic_virial_yy_;       // what the next step's barostat reads
   if (complete) kinetic_virial_yy_ = sum(block_results_);
   kick_pending_ = !complete;

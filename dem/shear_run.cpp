@@ -21,6 +21,11 @@ namespace {
 // stress checks catch most breakdowns at once; this catches isolated grains).
 constexpr std::int64_t sanity_check_every_steps = 1000;
 
+// Most steps one ShearCell::advance call fuses: a stop request (SIGINT/SIGTERM, which checkpoints) is
+// seen between calls, so this bounds its delay (64 steps of 10⁶ grains: ~2 s), and keeps 98% of the
+// fusion's gain (one unfused kick per 64 steps).
+constexpr std::int64_t max_fused_steps = 64;
+
 // Steps from `count` to the next multiple of `every` (every ≥ 1, count ≥ 0): 1 .. every.
 std::int64_t until_multiple(std::int64_t count, std::int64_t every) {
   return every - count % every;
@@ -226,7 +231,7 @@ bool ShearRun::advance(const Callbacks& callbacks, const std::atomic<bool>* stop
       // the phase's end, the caller's limit) run as one call, so the cell fuses their half kicks.
       const std::int64_t now = cell_.steps();
       const std::int64_t since_start = now - phase_start_step_;
-      std::int64_t chunk = std::min(max_steps - done, until_multiple(since_start, sample_every_steps_));
+      std::int64_t chunk = std::min({max_fused_steps, max_steps - done, until_multiple(since_start, sample_every_steps_)});
       chunk = std::min(chunk, static_cast<std::int64_t>(std::ceil(phase_end())) - now);
       chunk = std::min(chunk, until_multiple(now, sanity_check_every_steps));
       if (phase_ == RunPhase::measurement)

@@ -200,6 +200,30 @@ TEST(ShearCell, FusedHalfKicksDoNotChangeTheTrajectory) {
   }
 }
 
+// ShearRun advances the cell in chunks that end at the next sample, check, checkpoint or report, so how
+// a run is driven (callbacks present or not, a caller's step limit, as a resumable batch uses it) moves
+// the chunks' ends; none of it may change the run. The same short run, in one call and in calls of 37
+// steps with both callbacks set, gives the same series and final state bit for bit.
+TEST(ShearRun, HowTheRunIsDrivenDoesNotChangeIt) {
+  auto params = small_cell(16);
+  params.transient_strain = 0.5;
+  params.measure_strain = 1.0;
+  params.checkpoint_strain = 0.25;
+  ShearRun whole(params), driven(params);
+  ASSERT_TRUE(whole.advance({}));
+  int reports = 0, checkpoints = 0;
+  const ShearRun::Callbacks callbacks{[&](const RunProgress&) { ++reports; }, [&] { ++checkpoints; }};
+  while (!driven.advance(callbacks, nullptr, 37)) {
+  }
+  EXPECT_GT(reports, 0);
+  EXPECT_GT(checkpoints, 0);
+  ASSERT_EQ(whole.cell().steps(), driven.cell().steps());
+  EXPECT_EQ(whole.series().sigma_xy, driven.series().sigma_xy);
+  EXPECT_EQ(whole.series().length_y, driven.series().length_y);
+  EXPECT_EQ(largest_difference_by_id(whole.cell(), driven.cell(), &Particles::vx), 0.0);
+  EXPECT_EQ(largest_difference_by_id(whole.cell(), driven.cell(), &Particles::y_unwrapped), 0.0);
+}
+
 // The force evaluation on its own: the same configuration, its pairs grouped into blocks as uneven as
 // the balancing may make them, on 1, 2 and 3 threads, gives the same forces, torques and virial bit for
 // bit (each pair's terms are rounded to a quantum, so their sums are exact in any order). The 2-block
