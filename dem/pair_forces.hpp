@@ -230,9 +230,13 @@ inline constexpr auto onto_all = [](std::uint32_t) { return true; };
 // on its share (1/T) of the pairs that cross blocks; add_crossing_forces then adds the crossing pairs'
 // forces onto its own grains, from every share. Nothing runs on one thread alone. sums_of[t] and
 // sums_of[T + t] receive the thread's sums; combine them with combine_contact_sums.
+// `record_contacts`: keep each own pair's contact (pair, force) in the block's entry for the observers
+// and checkpoints (ShearCell::for_each_contact); a force evaluation nobody will look at skips it (at 10⁶
+// grains the copy is ~40 MB of stores per evaluation).
 template <class Law>
 void own_block_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, PairList& pairs, double dt,
-                      PairLoopScratch& scratch, int t, std::vector<ContactSums>& sums_of) {
+                      PairLoopScratch& scratch, int t, std::vector<ContactSums>& sums_of,
+                      bool record_contacts = true) {
   const int blocks = pairs.blocks();
   const int threads = scratch.threads();
   assert(blocks == threads);
@@ -250,14 +254,14 @@ void own_block_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, P
   // The block's own pairs chunk by chunk, each evaluated and scattered while its buffers sit in L1: one
   // pass over the pair list instead of five (flags, indices, the law's outputs, the largest overlap,
   // the scatter), which at 10^6 grains is most of the memory traffic of a step. Each chunk's contacts
-  // (pair, force) are kept in the block's entry for the observers and checkpoints
-  // (ShearCell::for_each_contact).
+  // (pair, force) are kept in the block's entry when recorded.
   for (std::size_t chunk = pairs.segment_begin(t); chunk < pairs.segment_end(t);
        chunk += detail::pair_chunk) {
     detail::evaluate_pairs(law, p, box, pairs, dt, chunk,
                            std::min(chunk + detail::pair_chunk, pairs.segment_end(t)), chunk_pairs,
                            sums_of[static_cast<std::size_t>(t)]);
     detail::scatter_pairs(pairs, chunk_pairs, detail::onto_all, p.fx.data(), p.fy.data(), p.torque.data());
+    if (!record_contacts) continue;
     block.indices.insert(block.indices.end(), chunk_pairs.indices.begin(), chunk_pairs.indices.end());
     block.force_x.insert(block.force_x.end(), chunk_pairs.force_x.begin(), chunk_pairs.force_x.end());
     block.force_y.insert(block.force_y.end(), chunk_pairs.force_y.begin(), chunk_pairs.force_y.end());

@@ -269,7 +269,8 @@ void ShearCell::step_once(bool complete) {
     }
     if (t == 0) max_drift_sq = drift;
     waited();
-    own_block_forces(law_, p, box_, neighbor_list_.pairs(), dt, pair_scratch_, t, contact_sums_of_);
+    // Only a whole step's contacts can be read (between advance() calls): a fused one skips the record.
+    own_block_forces(law_, p, box_, neighbor_list_.pairs(), dt, pair_scratch_, t, contact_sums_of_, complete);
     if (has_crossing_pairs(pairs)) {
       worked();
 #pragma omp barrier

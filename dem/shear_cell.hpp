@@ -97,7 +97,8 @@ class ShearCell {
   double body_force_x(std::size_t slot) const;
 
   // Calls f(first_slot, second_slot, fx, fy) for every contact of the last force evaluation, with the
-  // force on the second grain [Pd²] (the first feels −f).
+  // force on the second grain [Pd²] (the first feels −f). Only the last step of an advance() call records
+  // them, which is the step a caller sees.
   // In (first, second) slot order, the same for any thread blocks, so sums over contacts are too.
   template <typename F>
   void for_each_contact(F&& f) const {

@@ -196,6 +196,17 @@ TEST(ShearCell, FusedHalfKicksDoNotChangeTheTrajectory) {
       EXPECT_EQ(largest_difference_by_id(fused, stepped, &Particles::omega), 0.0) << threads;
       EXPECT_EQ(fused.box().length_y, stepped.box().length_y) << threads;
       EXPECT_EQ(fused.stress().yy, stepped.stress().yy) << threads;
+      // The contacts the observers read: the fused steps do not record them, the last one must.
+      const auto contacts = [](const ShearCell& cell) {
+        std::vector<std::tuple<std::uint32_t, std::uint32_t, double, double>> list;
+        cell.for_each_contact([&](std::uint32_t i, std::uint32_t j, double fx, double fy) {
+          list.emplace_back(i, j, fx, fy);
+        });
+        return list;
+      };
+      const auto fused_contacts = contacts(fused);
+      EXPECT_GT(fused_contacts.size(), 50u);  // 71–77 here: enough to compare
+      EXPECT_EQ(fused_contacts, contacts(stepped)) << threads;
     }
   }
 }
