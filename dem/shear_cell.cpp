@@ -307,7 +307,7 @@ void ShearCell::step_once(bool complete) {
     strain_since_build_ = strain_since_build;
   }
   last_contacts_ = combine_contact_sums(contact_sums_of_);
-  barostat_kinetic_virial_yy_ = kinetic_virial_yy_;       // what the next step's barostat reads
+  barostat_kinetic_virial_yy_ = kinetic_virial_yy_;  // what the next step's barostat reads
   if (complete) kinetic_virial_yy_ = sum(block_results_);
   kick_pending_ = !complete;
   time_ += dt;

@@ -231,7 +231,8 @@ bool ShearRun::advance(const Callbacks& callbacks, const std::atomic<bool>* stop
       // the phase's end, the caller's limit) run as one call, so the cell fuses their half kicks.
       const std::int64_t now = cell_.steps();
       const std::int64_t since_start = now - phase_start_step_;
-      std::int64_t chunk = std::min({max_fused_steps, max_steps - done, until_multiple(since_start, sample_every_steps_)});
+      std::int64_t chunk =
+          std::min({max_fused_steps, max_steps - done, until_multiple(since_start, sample_every_steps_)});
       chunk = std::min(chunk, static_cast<std::int64_t>(std::ceil(phase_end())) - now);
       chunk = std::min(chunk, until_multiple(now, sanity_check_every_steps));
       if (phase_ == RunPhase::measurement)

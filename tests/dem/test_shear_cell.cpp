@@ -199,9 +199,8 @@ TEST(ShearCell, FusedHalfKicksDoNotChangeTheTrajectory) {
       // The contacts the observers read: the fused steps do not record them, the last one must.
       const auto contacts = [](const ShearCell& cell) {
         std::vector<std::tuple<std::uint32_t, std::uint32_t, double, double>> list;
-        cell.for_each_contact([&](std::uint32_t i, std::uint32_t j, double fx, double fy) {
-          list.emplace_back(i, j, fx, fy);
-        });
+        cell.for_each_contact(
+            [&](std::uint32_t i, std::uint32_t j, double fx, double fy) { list.emplace_back(i, j, fx, fy); });
         return list;
       };
       const auto fused_contacts = contacts(fused);
