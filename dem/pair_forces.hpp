@@ -249,8 +249,9 @@ void own_block_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, P
   block.indices.clear();
   block.force_x.clear();
   block.force_y.clear();
-  sums_of[static_cast<std::size_t>(t)] = ContactSums{};
-  sums_of[static_cast<std::size_t>(threads + t)] = ContactSums{};
+  // The thread's sums build up in locals and are stored once at the end: the threads' entries of
+  // sums_of share cache lines, and adding to them chunk by chunk made the two cores trade those lines.
+  ContactSums own_sums, crossing_sums;
   // The block's own pairs chunk by chunk, each evaluated and scattered while its buffers sit in L1: one
   // pass over the pair list instead of five (flags, indices, the law's outputs, the largest overlap,
   // the scatter), which at 10^6 grains is most of the memory traffic of a step. Each chunk's contacts
@@ -258,8 +259,7 @@ void own_block_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, P
   for (std::size_t chunk = pairs.segment_begin(t); chunk < pairs.segment_end(t);
        chunk += detail::pair_chunk) {
     detail::evaluate_pairs(law, p, box, pairs, dt, chunk,
-                           std::min(chunk + detail::pair_chunk, pairs.segment_end(t)), chunk_pairs,
-                           sums_of[static_cast<std::size_t>(t)]);
+                           std::min(chunk + detail::pair_chunk, pairs.segment_end(t)), chunk_pairs, own_sums);
     detail::scatter_pairs(pairs, chunk_pairs, detail::onto_all, p.fx.data(), p.fy.data(), p.torque.data());
     if (!record_contacts) continue;
     block.indices.insert(block.indices.end(), chunk_pairs.indices.begin(), chunk_pairs.indices.end());
@@ -269,8 +269,9 @@ void own_block_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, P
   const std::size_t crossing_begin = pairs.segment_begin(blocks), crossing_end = pairs.segment_end(blocks);
   const std::size_t crossing = crossing_end - crossing_begin;
   const auto share = [&](int s) { return crossing_begin + crossing * static_cast<std::size_t>(s) / threads; };
-  detail::evaluate_pairs(law, p, box, pairs, dt, share(t), share(t + 1), scratch.crossing(t),
-                         sums_of[static_cast<std::size_t>(threads + t)]);
+  detail::evaluate_pairs(law, p, box, pairs, dt, share(t), share(t + 1), scratch.crossing(t), crossing_sums);
+  sums_of[static_cast<std::size_t>(t)] = own_sums;
+  sums_of[static_cast<std::size_t>(threads + t)] = crossing_sums;
 }
 
 // Whether a force evaluation has pairs that cross blocks (the same answer on every thread of the team):
