@@ -43,8 +43,10 @@ struct ContactSums {
 };
 
 // Which listed pairs of one thread's range touch (a flag per pair, then their indices), and what the
-// contact law gave each of them, before it is scattered onto the grains.
-struct TouchingPairs {
+// contact law gave each of them, before it is scattered onto the grains. Cache-line aligned: each
+// thread resizes its own buffers for every chunk, and two threads' vector headers in one line would make
+// the cores trade it.
+struct alignas(64) TouchingPairs {
   std::vector<std::uint8_t> flags;
   std::vector<std::uint32_t> indices;
   std::vector<double> force_x, force_y;             // on the second grain [Pd²]
