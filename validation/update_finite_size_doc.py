@@ -18,50 +18,49 @@ import sys
 # Where the cell-size part of `granmix closure eval` output begins.
 CELL_LINES_FROM = "calibrated in a"
 
+
+def find_line(lines, test, what, start=0):
+    """Index of the first line from `start` on for which test(line) holds; exits naming `what` if none."""
+    index = next((i for i in range(start, len(lines)) if test(lines[i])), None)
+    if index is None:
+        sys.exit(f"update_finite_size_doc: no {what}")
+    return index
+
+
 def between(lines, start_prefix, stop_prefix, what):
     """Index range [start, stop) of the lines from the first starting with start_prefix to the next
     one starting with stop_prefix."""
-    try:
-        start = next(i for i, l in enumerate(lines) if l.startswith(start_prefix))
-        stop = next(i for i in range(start + 1, len(lines)) if lines[i].startswith(stop_prefix))
-    except StopIteration:
-        sys.exit(f"update_finite_size_doc: {what}: no block from '{start_prefix}' to '{stop_prefix}'")
+    start = find_line(lines, lambda l: l.startswith(start_prefix), f"{what} ('{start_prefix}')")
+    stop = find_line(lines, lambda l: l.startswith(stop_prefix), f"end of {what} ('{stop_prefix}')", start + 1)
     return start, stop
+
+
+def run_of_lines(lines, start, prefix):
+    """End of the run of lines from `start` that all begin with prefix."""
+    stop = start
+    while stop < len(lines) and lines[stop].startswith(prefix):
+        stop += 1
+    return stop
 
 
 def table_at(lines, header_prefix, what):
     """Index range of the markdown table whose header line starts with header_prefix."""
-    start, _ = between(lines, header_prefix, "|", what)
-    stop = start
-    while stop < len(lines) and lines[stop].startswith("|"):
-        stop += 1
-    return start, stop
+    start = find_line(lines, lambda l: l.startswith(header_prefix), what)
+    return start, run_of_lines(lines, start, "|")
 
 
 def listed_after(study, heading_prefix, item_prefix):
     """The indented items under a heading of the study output, as markdown list lines."""
-    start = next((i for i, l in enumerate(study) if l.startswith(heading_prefix)), None)
-    if start is None:
-        sys.exit(f"update_finite_size_doc: no '{heading_prefix}' in the study output")
-    items = []
-    for l in study[start + 1:]:
-        if not l.startswith(item_prefix):
-            break
-        items.append("- " + l.strip())
-    return items
+    start = find_line(study, lambda l: l.startswith(heading_prefix), f"'{heading_prefix}' in the study output")
+    stop = run_of_lines(study, start + 1, item_prefix)
+    return ["- " + l.strip() for l in study[start + 1:stop]]
 
 
 def list_range(doc, anchor, what):
     """Index range of the markdown list that follows the paragraph containing anchor."""
-    i = next((i for i, l in enumerate(doc) if anchor in l), None)
-    if i is None:
-        sys.exit(f"update_finite_size_doc: page {what}: no paragraph with '{anchor}'")
-    while i < len(doc) and not doc[i].startswith("- "):
-        i += 1
-    stop = i
-    while stop < len(doc) and doc[stop].startswith("- "):
-        stop += 1
-    return i, stop
+    paragraph = find_line(doc, lambda l: anchor in l, f"page {what}: paragraph with '{anchor}'")
+    start = find_line(doc, lambda l: l.startswith("- "), f"page {what}: list after '{anchor}'", paragraph)
+    return start, run_of_lines(doc, start, "- ")
 
 
 def replace(doc, doc_range, new_lines):
@@ -89,9 +88,8 @@ def closure_eval_transcript(doc, granmix):
         # Warnings go to stderr before the result, as a terminal shows them; of the result only the
         # cell-size part is kept (the page says so), the closure's own values are in docs/closure.md.
         result = run.stdout.splitlines()
-        first = next((k for k, l in enumerate(result) if l.strip().startswith(CELL_LINES_FROM)), None)
-        if first is None:
-            sys.exit(f"update_finite_size_doc: '{stripped[2:]}' printed no '{CELL_LINES_FROM}' line")
+        first = find_line(result, lambda l: l.strip().startswith(CELL_LINES_FROM),
+                          f"'{CELL_LINES_FROM}' line in the output of '{stripped[2:]}'")
         shown = [l for l in run.stderr.splitlines() if l] + [l for l in result[first:] if l]
         out.extend(indent + l for l in shown)
         while i < len(doc) and doc[i].startswith(indent) and doc[i].strip() and \
@@ -115,11 +113,9 @@ def main():
     d, f = between(doc, "### I = ", "![quantities against L]", "page results")
     replace(doc, (d, f), results + [""])
 
-    scatter = next((l for l in study if l.startswith("Seed scatter of D_E")), None)
-    if scatter is None:
-        sys.exit("update_finite_size_doc: no seed-scatter line in the study output")
-    i = next(i for i, l in enumerate(doc) if l.startswith("Seed scatter of D_E"))
-    doc[i] = scatter
+    is_scatter = lambda l: l.startswith("Seed scatter of D_E")
+    doc[find_line(doc, is_scatter, "seed-scatter line on the page")] = \
+        study[find_line(study, is_scatter, "seed-scatter line in the study output")]
 
     left_out = listed_after(study, "Left out, shear not homogeneous", "  I = ")
     replace(doc, list_range(doc, "are left out of the series", "left-out list"), left_out)
