@@ -8,6 +8,15 @@ namespace granmix::dem {
 
 namespace {
 
+// One grain's half kick, v += F/m dt/2, ω += τ/I dt/2 [d/t_i, 1/t_i]: the one definition both passes
+// use, so a fused pass rounds exactly as second_half_kick followed by first_half_step.
+inline void half_kick(double& vx, double& vy, double& omega, double fx, double fy, double torque,
+                      double inv_mass, double inv_inertia, double half_dt) {
+  vx += half_dt * fx * inv_mass;
+  vy += half_dt * fy * inv_mass;
+  omega += half_dt * torque * inv_inertia;
+}
+
 // v += F/m dt/2, ω += τ/I dt/2, r += v dt (remapped by the barostat, wrapped through the box) for
 // grains [begin, end). With `CompleteLastStep` the same forces first complete the last step (its second
 // half kick, with that step's Σ m v_y²), in the same pass: the state streams from memory once instead
@@ -39,14 +48,11 @@ FirstHalfResult half_step_pass(Particles& p, double* drift_x, double* drift_y, c
   for (std::size_t i = begin; i < end; ++i) {
     double grain_vx = vx[i], grain_vy = vy[i], grain_omega = omega[i];
     if constexpr (CompleteLastStep) {
-      grain_vx += half_dt * fx[i] * inv_mass[i];
-      grain_vy += half_dt * fy[i] * inv_mass[i];
-      grain_omega += half_dt * torque[i] * inv_inertia[i];
+      half_kick(grain_vx, grain_vy, grain_omega, fx[i], fy[i], torque[i], inv_mass[i], inv_inertia[i],
+                half_dt);
       virial += to_virial_quantum(grain_vy * grain_vy / inv_mass[i]);  // exact: any blocks, any order
     }
-    grain_vx += half_dt * fx[i] * inv_mass[i];
-    grain_vy += half_dt * fy[i] * inv_mass[i];
-    grain_omega += half_dt * torque[i] * inv_inertia[i];
+    half_kick(grain_vx, grain_vy, grain_omega, fx[i], fy[i], torque[i], inv_mass[i], inv_inertia[i], half_dt);
     vy[i] = grain_vy;
     omega[i] = grain_omega;
     const double dx = grain_vx * dt;
@@ -96,9 +102,7 @@ double second_half_kick(Particles& p, double half_dt, std::size_t begin, std::si
   double virial = 0.0;
 #pragma omp simd reduction(+ : virial)
   for (std::size_t i = begin; i < end; ++i) {
-    vx[i] += half_dt * fx[i] * inv_mass[i];
-    vy[i] += half_dt * fy[i] * inv_mass[i];
-    omega[i] += half_dt * torque[i] * inv_inertia[i];
+    half_kick(vx[i], vy[i], omega[i], fx[i], fy[i], torque[i], inv_mass[i], inv_inertia[i], half_dt);
     virial += to_virial_quantum(vy[i] * vy[i] / inv_mass[i]);  // exact: the same sum for any blocks
   }
   return virial;
