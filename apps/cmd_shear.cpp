@@ -474,7 +474,10 @@ Subcommand add_shear_command(CLI::App& parent) {
           },
           "UINT"))
       ->default_val(defaults.seed);
-  app->add_option("--threads", options->threads, "OpenMP threads")->default_val(defaults.threads);
+  app->add_option("--threads", options->threads,
+                  "OpenMP threads (any count gives the same results bit for bit; 2 threads pay from ~100x100 "
+                  "grains, and slow a 40x40 cell down: docs/dem-validation.md#speed)")
+      ->default_val(defaults.threads);
   app->add_option("--out", options->out, "output directory");
   app->add_option("--resume", options->resume, "continue the interrupted run in this directory");
   app->add_option("--config", options->config, "TOML file of parameter keys (see docs/dem-output.md)");

@@ -1,13 +1,16 @@
-// DEM speed (issue 2): particle-steps per second of the sheared 100x100 cell at I = 0.1 (steady
-// state, 1 and 2 threads), and cost per step against N from 10^3 to 10^6 (same preparation for each
-// N, so the contact density is comparable). Run: build/bench/bench_dem --benchmark_repetitions=3
+// DEM speed (issues 2, 14): particle-steps per second of the sheared 100x100 cell at I = 0.1 (steady
+// state, 1 and 2 threads), 1 against 2 threads for cell sides 40, 100, 200, cost per step against N
+// from 10^3 to 10^6 (same preparation for each N, so the contact density is comparable), and what an
+// OpenMP barrier and fork/join cost on the machine. Run: build/bench/bench_dem --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
+#include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
-#include <string>
 #include <memory>
+#include <string>
 
 #include "dem/shear_cell.hpp"
 
@@ -31,9 +34,9 @@ double resident_bytes() {
 }
 
 // Steady sheared 100x100 cell at I = 0.1: compressed for 30 t_i, then sheared for 1 strain.
-std::unique_ptr<ShearCell> steady_cell(int threads, double skin) {
+std::unique_ptr<ShearCell> steady_cell(int threads, double skin, int side = 100) {
   ShearCellParameters params;
-  params.grains_x = params.grains_y = 100;
+  params.grains_x = params.grains_y = side;
   params.inertial_number = 0.1;
   params.threads = threads;
   params.skin = skin;
@@ -57,9 +60,10 @@ void BM_SteadyShear100x100(benchmark::State& state) {
   for (auto _ : state) cell.run(steps_per_iteration);
   const double particle_steps = static_cast<double>(state.iterations()) * steps_per_iteration *
                                 static_cast<double>(cell.particles().size());
-  state.counters["particle_steps_per_second"] = benchmark::Counter(particle_steps, benchmark::Counter::kIsRate);
-  state.counters["pairs_per_grain"] = static_cast<double>(cell.neighbor_list().pairs().size()) /
-                                      static_cast<double>(cell.particles().size());
+  state.counters["particle_steps_per_second"] =
+      benchmark::Counter(particle_steps, benchmark::Counter::kIsRate);
+  state.counters["pairs_per_grain"] =
+      static_cast<double>(cell.neighbor_list().pairs().size()) / static_cast<double>(cell.particles().size());
   state.counters["coordination"] = cell.measure().coordination;
   const auto& pairs = cell.neighbor_list().pairs();
   state.counters["crossing_pair_fraction"] =
@@ -68,6 +72,67 @@ void BM_SteadyShear100x100(benchmark::State& state) {
   state.counters["steps_per_list_build"] =
       static_cast<double>(cell.steps()) / static_cast<double>(cell.neighbor_list().builds());
 }
+// Thread scaling against the cell side (threads, side in grains) at the default skin: how the 2-thread
+// gain depends on the share of pairs that cross the threads' blocks (which shrinks as 1/side).
+void BM_SteadyShearThreads(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  const int side = static_cast<int>(state.range(1));
+  static std::map<std::pair<int, int>, std::unique_ptr<ShearCell>> cells;
+  const auto key = std::pair{threads, side};
+  if (!cells.count(key)) cells[key] = steady_cell(threads, ShearCellParameters{}.skin, side);
+  auto& cell = *cells[key];
+  const std::int64_t steps_per_iteration = std::max<std::int64_t>(10, 10'000'000 / (side * side));
+  for (auto _ : state) cell.run(steps_per_iteration);
+  const double particle_steps = static_cast<double>(state.iterations()) * steps_per_iteration *
+                                static_cast<double>(cell.particles().size());
+  state.counters["particle_steps_per_second"] =
+      benchmark::Counter(particle_steps, benchmark::Counter::kIsRate);
+  const auto& pairs = cell.neighbor_list().pairs();
+  state.counters["crossing_pair_fraction"] =
+      static_cast<double>(pairs.segment_end(pairs.blocks()) - pairs.segment_begin(pairs.blocks())) /
+      static_cast<double>(pairs.size());
+}
+BENCHMARK(BM_SteadyShearThreads)
+    ->ArgNames({"threads", "side"})
+    ->ArgsProduct({{1, 2}, {40, 100, 200}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(2.0);
+
+// What sharing a step between 2 threads costs on this machine, whatever the work: an OpenMP barrier
+// inside one parallel region, and an empty parallel region (fork and join), per iteration.
+void BM_OpenMPBarrier(benchmark::State& state) {
+  constexpr int barriers = 1000;
+  for (auto _ : state) {
+#pragma omp parallel num_threads(2)
+    for (int b = 0; b < barriers; ++b) {
+#pragma omp barrier
+    }
+  }
+  state.counters["seconds_per_barrier"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * barriers,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_OpenMPBarrier)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+void BM_OpenMPForkJoin(benchmark::State& state) {
+  constexpr int regions = 1000;
+  int sink = 0;
+  for (auto _ : state) {
+    for (int r = 0; r < regions; ++r) {
+#pragma omp parallel num_threads(2)
+      {
+        if (omp_get_thread_num() == 0) ++sink;
+      }
+    }
+  }
+  benchmark::DoNotOptimize(sink);
+  state.counters["seconds_per_region"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * regions,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_OpenMPForkJoin)->UseRealTime()->Unit(benchmark::kMillisecond);
+
 const auto default_skin_centi_d = static_cast<std::int64_t>(std::lround(100 * ShearCellParameters{}.skin));
 BENCHMARK(BM_SteadyShear100x100)
     ->ArgNames({"threads", "skin_centi_d"})
@@ -96,16 +161,22 @@ void BM_CostPerStep(benchmark::State& state) {
   for (auto _ : state) cell.run(steps_per_iteration);
   const double grains = static_cast<double>(cell.particles().size());
   state.counters["grains"] = grains;
-  state.counters["ns_per_grain_step"] = benchmark::Counter(
-      static_cast<double>(state.iterations()) * steps_per_iteration * grains,
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_grain_step"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * steps_per_iteration * grains,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["phi"] = cell.measure().packing_fraction;
   // Memory of the engine (grains, pair list, cells, force buffers): growth of the resident set while
   // the cell was built and run, per grain. Meaningful for large N, where it dominates the process.
   state.counters["resident_bytes_per_grain"] = (resident_bytes() - resident_before) / grains;
 }
-BENCHMARK(BM_CostPerStep)->Arg(1000)->Arg(10000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)
-    ->UseRealTime()->Iterations(10);
+BENCHMARK(BM_CostPerStep)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Arg(100000)
+    ->Arg(1000000)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(10);
 
 }  // namespace
 

@@ -21,8 +21,9 @@
 
 namespace granmix::dem {
 
-// Sums over all contacts of one force evaluation.
-struct ContactSums {
+// Sums over all contacts of one force evaluation. A cache line each: the threads of a team write theirs
+// side by side (sums_of) in every step, and the main thread reads them all.
+struct alignas(64) ContactSums {
   // Contact part of Σ r_a f_b (r = r_j − r_i, f = force on j) [Pd³ per depth d]; σ = this / area.
   double virial_xx = 0.0, virial_xy = 0.0, virial_yx = 0.0, virial_yy = 0.0;
   double max_overlap = 0.0;  // [d]

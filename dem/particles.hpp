@@ -5,24 +5,49 @@
 // id[i] is the grain's stable identity, by which measurements and outputs follow a grain.
 #include <cstddef>
 #include <cstdint>
+#include <new>
 #include <numbers>
+#include <span>
 #include <vector>
 
 namespace granmix::dem {
 
+// Storage that starts on a cache line (64 B). Threads own blocks of grain slots whose boundaries are
+// multiples of 8 (thread_balance.hpp, block_alignment): with the arrays aligned too, no line of a
+// per-grain array holds two threads' grains, so the cores never hand a line back and forth within a
+// step (std::vector's own storage starts 16 B into a line, and then every array shares one line at
+// each block boundary).
+template <class T>
+struct CacheLineAllocator {
+  using value_type = T;
+  static constexpr std::align_val_t alignment{64};
+  CacheLineAllocator() = default;
+  template <class U>
+  CacheLineAllocator(const CacheLineAllocator<U>&) {}
+  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), alignment)); }
+  void deallocate(T* p, std::size_t) { ::operator delete(p, alignment); }
+  template <class U>
+  bool operator==(const CacheLineAllocator<U>&) const {
+    return true;
+  }
+};
+
+// One per-grain array of doubles, indexed by storage slot.
+using GrainArray = std::vector<double, CacheLineAllocator<double>>;
+
 struct Particles {
   std::vector<std::int64_t> id;
-  std::vector<double> x, y;            // position in the cell [d]
-  std::vector<double> vx, vy;          // lab-frame velocity [d/t_i]
-  std::vector<double> omega;           // angular velocity [1/t_i]
-  std::vector<double> radius;          // [d]
-  std::vector<double> inv_mass;        // [1/(ρd³)]
-  std::vector<double> inv_inertia;     // [1/(ρd⁵)]
-  std::vector<double> fx, fy, torque;  // contact force [Pd²] and torque [Pd³]
+  GrainArray x, y;            // position in the cell [d]
+  GrainArray vx, vy;          // lab-frame velocity [d/t_i]
+  GrainArray omega;           // angular velocity [1/t_i]
+  GrainArray radius;          // [d]
+  GrainArray inv_mass;        // [1/(ρd³)]
+  GrainArray inv_inertia;     // [1/(ρd⁵)]
+  GrainArray fx, fy, torque;  // contact force [Pd²] and torque [Pd³]
   // Continuous trajectories for diffusion measurements: the lab-frame displacement integrated step
   // by step (never wrapped, so crossing the Lees–Edwards boundary takes the shift automatically),
   // and the x displacement relative to the mean streaming flow.
-  std::vector<double> x_unwrapped, y_unwrapped, x_nonaffine;
+  GrainArray x_unwrapped, y_unwrapped, x_nonaffine;
 
   std::size_t size() const { return id.size(); }
 
@@ -35,17 +60,17 @@ struct Particles {
   }
 
   void resize(std::size_t n) {
-    for_each_array([n](std::vector<double>& v) { v.assign(n, 0.0); });
+    for_each_array([n](GrainArray& v) { v.assign(n, 0.0); });
     id.resize(n);
     for (std::size_t i = 0; i < n; ++i) id[i] = static_cast<std::int64_t>(i);
   }
 
   // Moves grains to new storage slots: slot k receives the grain that was in slot order[k] (`order`
   // is a permutation of 0..n−1). Ids travel with the grains. `scratch` is reused between calls.
-  void permute(const std::vector<std::uint32_t>& order, std::vector<double>& scratch) {
+  void permute(const std::vector<std::uint32_t>& order, GrainArray& scratch) {
     const std::size_t n = size();
     scratch.resize(n);
-    for_each_array([&](std::vector<double>& v) {
+    for_each_array([&](GrainArray& v) {
       for (std::size_t k = 0; k < n; ++k) scratch[k] = v[order[k]];
       v.swap(scratch);
     });
@@ -56,18 +81,22 @@ struct Particles {
 };
 
 // A per-slot array rearranged into id order (element id holds the value of grain id), into `by_id`.
-inline void to_id_order(const Particles& p, const std::vector<double>& by_slot, std::vector<double>& by_id) {
+inline void to_id_order(const Particles& p, std::span<const double> by_slot, std::vector<double>& by_id) {
   by_id.resize(p.size());
   for (std::size_t k = 0; k < p.size(); ++k) by_id[static_cast<std::size_t>(p.id[k])] = by_slot[k];
 }
-inline std::vector<double> in_id_order(const Particles& p, const std::vector<double>& by_slot) {
+inline std::vector<double> in_id_order(const Particles& p, std::span<const double> by_slot) {
   std::vector<double> by_id;
   to_id_order(p, by_slot, by_id);
   return by_id;
 }
 
 // Mass and inertia of a disc-cylinder of radius r, depth d = 1 and density ρ = 1.
-inline double disc_mass(double radius) { return std::numbers::pi * radius * radius; }
-inline double disc_inertia(double radius) { return 0.5 * disc_mass(radius) * radius * radius; }
+inline double disc_mass(double radius) {
+  return std::numbers::pi * radius * radius;
+}
+inline double disc_inertia(double radius) {
+  return 0.5 * disc_mass(radius) * radius * radius;
+}
 
 }  // namespace granmix::dem

@@ -217,9 +217,7 @@ void ShearCell::step_once(bool complete) {
   const LeesEdwardsBox box = box_;
   const int threads = params_.threads;
   const bool fused = kick_pending_;
-  block_results_.assign(static_cast<std::size_t>(threads), 0.0);
-  block_completed_.assign(static_cast<std::size_t>(threads), 0.0);
-  block_drifts_.assign(static_cast<std::size_t>(threads), 0.0);
+  block_results_.resize(static_cast<std::size_t>(threads));
   contact_sums_of_.resize(2 * static_cast<std::size_t>(threads));
   // Read before the region: the rebuild (inside it) changes them, while another thread may still decide.
   const double drift_before = max_drift_sq_;
@@ -245,16 +243,16 @@ void ShearCell::step_once(bool complete) {
     if (fused) {
       const auto first = complete_and_first_half_step(p, drift_x_.data(), drift_y_.data(), box,
                                                       pairs.block_begin(t), pairs.block_end(t), half_step);
-      block_drifts_[tb] = first.max_drift_sq;
-      block_completed_[tb] = first.kinetic_virial_yy;
+      block_results_[tb].max_drift_sq = first.max_drift_sq;
+      block_results_[tb].completed_kinetic_virial_yy = first.kinetic_virial_yy;
     } else {
-      block_drifts_[tb] = first_half_step(p, drift_x_.data(), drift_y_.data(), box, pairs.block_begin(t),
-                                          pairs.block_end(t), half_step);
+      block_results_[tb].max_drift_sq = first_half_step(p, drift_x_.data(), drift_y_.data(), box,
+                                                        pairs.block_begin(t), pairs.block_end(t), half_step);
     }
     worked();
 #pragma omp barrier
     double drift = drift_before;
-    for (double block_max : block_drifts_) drift = std::max(drift, block_max);
+    for (const auto& block : block_results_) drift = std::max(drift, block.max_drift_sq);
     if (rebuild.due(drift)) {
 #pragma omp single
       {
@@ -284,7 +282,9 @@ void ShearCell::step_once(bool complete) {
       add_body_force();
       waited();
     }
-    if (complete) block_results_[tb] = second_half_kick(p, half_dt, pairs.block_begin(t), pairs.block_end(t));
+    if (complete)
+      block_results_[tb].kinetic_virial_yy =
+          second_half_kick(p, half_dt, pairs.block_begin(t), pairs.block_end(t));
     worked();
     if (timed) thread_busy_[static_cast<std::size_t>(t)].seconds += busy;
   };
@@ -294,12 +294,13 @@ void ShearCell::step_once(bool complete) {
 #pragma omp parallel num_threads(threads)
     team_step(omp_get_thread_num());
   }
-  const auto sum = [](const std::vector<double>& blocks) {  // exact sums: any block order gives the same
+  const auto sum = [&](double BlockResults::*member) {  // exact sums: any block order gives the same
     double total = 0.0;
-    for (double b : blocks) total += b;
+    for (const auto& block : block_results_) total += block.*member;
     return total;
   };
-  if (fused) kinetic_virial_yy_ = sum(block_completed_);  // the last step, completed in the first pass
+  // The last step, completed in the first pass.
+  if (fused) kinetic_virial_yy_ = sum(&BlockResults::completed_kinetic_virial_yy);
   kick_pending_ = false;  // (a failure below leaves this step half done, as it always did)
   if (rebuild_error) std::rethrow_exception(rebuild_error);
   if (!rebuilt) {  // rebuild_list() reset them
@@ -308,7 +309,7 @@ void ShearCell::step_once(bool complete) {
   }
   last_contacts_ = combine_contact_sums(contact_sums_of_);
   barostat_kinetic_virial_yy_ = kinetic_virial_yy_;  // what the next step's barostat reads
-  if (complete) kinetic_virial_yy_ = sum(block_results_);
+  if (complete) kinetic_virial_yy_ = sum(&BlockResults::kinetic_virial_yy);
   kick_pending_ = !complete;
   time_ += dt;
   ++steps_;
@@ -441,7 +442,7 @@ void ShearCell::for_each_state_value(Cell& cell, F&& f) {
 
 void ShearCell::save(common::Hdf5File& file, const std::string& group) const {
   const auto& p = particles_;
-  auto put = [&](const char* name, const std::vector<double>& v) { file.write(group + "/" + name, v); };
+  auto put = [&](const char* name, const GrainArray& v) { file.write(group + "/" + name, v); };
   file.write(group + "/id", p.id);
   for_each_grain_array(*this, put);
   const auto& pairs = neighbor_list_.pairs();
@@ -530,11 +531,13 @@ void ShearCell::restore_contacts(const common::Hdf5File& file, const std::string
 }
 
 void ShearCell::load(const common::Hdf5File& file, const std::string& group) {
-  auto get = [&](const char* name, std::vector<double>& v, std::size_t expected) {
-    v = file.read_doubles(group + "/" + name);
-    if (v.size() != expected)
+  auto get = [&](const char* name, auto& v, std::size_t expected) {  // a grain or a pair array
+    const auto values = file.read_doubles(group + "/" + name);
+    if (values.size() != expected)
       throw std::runtime_error("checkpoint " + file.path().string() + ": " + group + "/" + name + " has " +
-                               std::to_string(v.size()) + " values, expected " + std::to_string(expected));
+                               std::to_string(values.size()) + " values, expected " +
+                               std::to_string(expected));
+    v.assign(values.begin(), values.end());
   };
   auto& p = particles_;
   const auto ids = file.read_int64(group + "/id");
@@ -552,7 +555,7 @@ void ShearCell::load(const common::Hdf5File& file, const std::string& group) {
   }
   p.resize(n);
   p.id = ids;
-  for_each_grain_array(*this, [&](const char* name, std::vector<double>& v) { get(name, v, n); });
+  for_each_grain_array(*this, [&](const char* name, GrainArray& v) { get(name, v, n); });
   for (std::size_t i = 0; i < n; ++i) {
     p.inv_mass[i] = 1.0 / disc_mass(p.radius[i]);
     p.inv_inertia[i] = 1.0 / disc_inertia(p.radius[i]);

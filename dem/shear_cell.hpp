@@ -151,16 +151,22 @@ class ShearCell {
   double strain_ = 0.0;
   std::int64_t steps_ = 0;
   // Neighbour-list rebuild bookkeeping (displacements relative to the affine flow since the build).
-  std::vector<double> drift_x_, drift_y_;
+  GrainArray drift_x_, drift_y_;
   double strain_since_build_ = 0.0;
   double length_y_at_build_ = 0.0;
   double max_drift_sq_ = 0.0;
   std::int64_t builds_since_reorder_ = 0;
   std::vector<std::uint32_t> reorder_scratch_, cell_of_slot_;
-  std::vector<double> permute_scratch_;
-  std::vector<double> block_results_;         // per grain block, scratch of step(): kinetic virial
-  std::vector<double> block_completed_;       // ... of the last step, when its kick is fused into this one
-  std::vector<double> block_drifts_;          // per grain block, scratch of step(): largest drift²
+  GrainArray permute_scratch_;
+  // What each grain block's thread hands the others in a step, a cache line each (the other threads
+  // read them after a barrier; in one line, the cores would trade it back and forth every step). Each
+  // is written by its thread in every step that reads it, so nothing is reset between steps.
+  struct alignas(64) BlockResults {
+    double kinetic_virial_yy = 0.0;            // Σ m v_y² after this step's second half kick [Pd³]
+    double completed_kinetic_virial_yy = 0.0;  // ... after the last step's, when it is fused into this one
+    double max_drift_sq = 0.0;                 // largest drift² since the list build [d²]
+  };
+  std::vector<BlockResults> block_results_;
   std::vector<ContactSums> contact_sums_of_;  // per thread part of the force evaluation, scratch of step()
   struct alignas(64) ThreadBusy {             // a cache line each: the threads add to them every step
     double seconds = 0.0;                     // at work in step() since the last rebuild [s]

@@ -170,7 +170,7 @@ TEST(NeighborList, HistoryFollowsGrainsToNewSlots) {
   std::vector<std::uint32_t> order(p.size()), new_slot_of_old(p.size());
   for (std::uint32_t k = 0; k < p.size(); ++k) order[k] = static_cast<std::uint32_t>(p.size() - 1 - k);
   for (std::uint32_t k = 0; k < p.size(); ++k) new_slot_of_old[order[k]] = k;
-  std::vector<double> scratch;
+  GrainArray scratch;
   p.permute(order, scratch);
   list.renumber(new_slot_of_old);
   list.build(p, packing.box);

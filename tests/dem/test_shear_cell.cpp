@@ -26,7 +26,7 @@ ShearCellParameters small_cell(int grains = 12) {
   return params;
 }
 
-double momentum(const std::vector<double>& velocity, const Particles& p) {
+double momentum(const GrainArray& velocity, const Particles& p) {
   double sum = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) sum += velocity[i] / p.inv_mass[i];
   return sum;
@@ -99,8 +99,7 @@ TEST(ShearCell, SameSeedAndThreadsGiveIdenticalTrajectories) {
 namespace {
 
 // Largest |difference| of a per-grain quantity between two cells, matching grains by id.
-double largest_difference_by_id(const ShearCell& a, const ShearCell& b,
-                                const std::vector<double> Particles::*field) {
+double largest_difference_by_id(const ShearCell& a, const ShearCell& b, const GrainArray Particles::*field) {
   const auto va = in_id_order(a.particles(), a.particles().*field);
   const auto vb = in_id_order(b.particles(), b.particles().*field);
   double largest = 0.0;
@@ -254,7 +253,7 @@ TEST(PairForces, BlocksAndThreadsDoNotChangeTheForces) {
     scratch.resize(threads);
     const auto sums =
         compute_contact_forces(law, p, compressed.box(), list.pairs(), compressed.time_step(), scratch);
-    return std::pair{std::vector<std::vector<double>>{p.fx, p.fy, p.torque}, sums};
+    return std::pair{std::vector<GrainArray>{p.fx, p.fy, p.torque}, sums};
   };
   const std::size_t n = compressed.particles().size();
   const auto [one, one_sums] = forces_with({0, n});
