@@ -99,7 +99,7 @@ void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSear
       }
     }
   }
-  std::sort(keys_.begin(), keys_.end());
+  sort_keys_by_pair(n);
 
   // Carry history: both key lists are sorted, so one merge pass matches surviving pairs.
   PairList fresh;
@@ -117,6 +117,28 @@ void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSear
   pairs_ = std::move(fresh);
   group_by_blocks(n);
   ++builds_;
+}
+
+// keys_ in increasing order (pair_key: by first grain, then second), in O(pairs + grains): a counting
+// sort by the first grain, then an insertion sort of each grain's few pairs (~2.4 on average, a dozen at
+// most) by the second. The same order as std::sort, which took ~1.5% of a step's time at 10⁴ grains
+// (O(P log P) once every ~300 steps) and, on 2 threads, ran while the other thread waited.
+void NeighborList::sort_keys_by_pair(std::size_t grains) {
+  first_start_.assign(grains + 1, 0);
+  for (const std::uint64_t key : keys_) ++first_start_[(key >> 32) + 1];
+  for (std::size_t g = 0; g < grains; ++g) first_start_[g + 1] += first_start_[g];
+  sorted_keys_.resize(keys_.size());
+  for (const std::uint64_t key : keys_) sorted_keys_[first_start_[key >> 32]++] = key;
+  // first_start_[g] is now where grain g + 1's pairs begin: each run ends at the next one's start.
+  std::size_t begin = 0;
+  for (std::size_t g = 0; g < grains; ++g) {
+    const std::size_t end = first_start_[g];
+    for (std::size_t k = begin + 1; k < end; ++k)
+      for (std::size_t j = k; j > begin && sorted_keys_[j - 1] > sorted_keys_[j]; --j)
+        std::swap(sorted_keys_[j - 1], sorted_keys_[j]);
+    begin = end;
+  }
+  keys_.swap(sorted_keys_);
 }
 
 void NeighborList::group_by_blocks(std::size_t grains) {

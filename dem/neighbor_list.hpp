@@ -123,6 +123,7 @@ class NeighborList {
 
  private:
   void group_by_blocks(std::size_t grains);
+  void sort_keys_by_pair(std::size_t grains);
 
   std::vector<std::size_t> block_starts_;
 
@@ -133,7 +134,8 @@ class NeighborList {
   std::int64_t builds_ = 0;
   PairSearch last_search_ = PairSearch::cell_list;
   PairList pairs_;
-  std::vector<std::uint64_t> keys_;
+  std::vector<std::uint64_t> keys_, sorted_keys_;
+  std::vector<std::uint32_t> first_start_;  // sort_keys_by_pair scratch: where each first grain's pairs begin
   std::vector<std::pair<std::uint64_t, double>> old_contacts_;
   std::vector<std::uint32_t> cell_start_, cell_members_;
 };
