@@ -220,3 +220,28 @@ TEST(ThreadBalance, BlocksFollowTheMeasuredSpeed) {
   EXPECT_GT(starts[1] - starts[0], starts[3] - starts[2]);
   EXPECT_GT(starts[3] - starts[2], starts[2] - starts[1]);
 }
+
+// Block boundaries are multiples of block_alignment grains so that no cache line of a per-grain array
+// holds two threads' grains; that holds only if every array starts on a line, after a resize and after
+// the reorder's permutation (which swaps each array with the scratch array) alike.
+TEST(ThreadBalance, GrainArraysStartOnACacheLine) {
+  constexpr std::uintptr_t line = 64;
+  static_assert(block_alignment * sizeof(double) == line, "a block boundary must fall on a cache line");
+  Particles p;
+  const auto all_aligned = [&](Particles& grains) {
+    bool aligned = true;
+    grains.for_each_array(
+        [&](GrainArray& v) { aligned = aligned && reinterpret_cast<std::uintptr_t>(v.data()) % line == 0; });
+    return aligned;
+  };
+  for (const std::size_t n : {1u, 7u, 1000u, 12345u}) {
+    p.resize(n);
+    EXPECT_TRUE(all_aligned(p)) << n << " grains, after resize";
+    std::vector<std::uint32_t> order(n);
+    for (std::uint32_t k = 0; k < n; ++k) order[k] = static_cast<std::uint32_t>(n - 1 - k);
+    GrainArray scratch;
+    p.permute(order, scratch);
+    EXPECT_TRUE(all_aligned(p)) << n << " grains, after permute";
+    EXPECT_EQ(p.id.front(), static_cast<std::int64_t>(n - 1));
+  }
+}
