@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <tuple>
 
 #include "dem/shear_cell.hpp"
 
@@ -47,50 +48,47 @@ std::unique_ptr<ShearCell> steady_cell(int threads, double skin, int side = 100)
   return cell;
 }
 
-// Arguments: threads, Verlet skin in hundredths of d (the default skin is ShearCellParameters{}.skin).
-void BM_SteadyShear100x100(benchmark::State& state) {
-  const int threads = static_cast<int>(state.range(0));
-  const double skin = static_cast<double>(state.range(1)) / 100.0;
-  // Google Benchmark calls this several times (to size the iteration count); prepare each cell once.
-  static std::map<std::pair<int, std::int64_t>, std::unique_ptr<ShearCell>> cells;
-  const auto key = std::pair{threads, state.range(1)};
-  if (!cells.count(key)) cells[key] = steady_cell(threads, skin);
-  auto& cell = *cells[key];
-  constexpr std::int64_t steps_per_iteration = 1000;
+// A steady cell per (threads, skin in hundredths of d, side), prepared once: Google Benchmark calls a
+// benchmark several times to size its iteration count.
+ShearCell& cached_steady_cell(int threads, std::int64_t skin_centi_d, int side) {
+  static std::map<std::tuple<int, std::int64_t, int>, std::unique_ptr<ShearCell>> cells;
+  auto& cell = cells[{threads, skin_centi_d, side}];
+  if (!cell) cell = steady_cell(threads, static_cast<double>(skin_centi_d) / 100.0, side);
+  return *cell;
+}
+
+// Runs the cell steps_per_iteration steps per iteration; reports particle-steps per second and the
+// share of listed pairs that cross the threads' blocks.
+void run_steady(benchmark::State& state, ShearCell& cell, std::int64_t steps_per_iteration) {
   for (auto _ : state) cell.run(steps_per_iteration);
   const double particle_steps = static_cast<double>(state.iterations()) * steps_per_iteration *
                                 static_cast<double>(cell.particles().size());
   state.counters["particle_steps_per_second"] =
       benchmark::Counter(particle_steps, benchmark::Counter::kIsRate);
-  state.counters["pairs_per_grain"] =
-      static_cast<double>(cell.neighbor_list().pairs().size()) / static_cast<double>(cell.particles().size());
-  state.counters["coordination"] = cell.measure().coordination;
   const auto& pairs = cell.neighbor_list().pairs();
   state.counters["crossing_pair_fraction"] =
       static_cast<double>(pairs.segment_end(pairs.blocks()) - pairs.segment_begin(pairs.blocks())) /
       static_cast<double>(pairs.size());
+}
+
+const auto default_skin_centi_d = static_cast<std::int64_t>(std::lround(100 * ShearCellParameters{}.skin));
+
+// Arguments: threads, Verlet skin in hundredths of d (the default skin is ShearCellParameters{}.skin).
+void BM_SteadyShear100x100(benchmark::State& state) {
+  auto& cell = cached_steady_cell(static_cast<int>(state.range(0)), state.range(1), 100);
+  run_steady(state, cell, 1000);
+  state.counters["pairs_per_grain"] =
+      static_cast<double>(cell.neighbor_list().pairs().size()) / static_cast<double>(cell.particles().size());
+  state.counters["coordination"] = cell.measure().coordination;
   state.counters["steps_per_list_build"] =
       static_cast<double>(cell.steps()) / static_cast<double>(cell.neighbor_list().builds());
 }
 // Thread scaling against the cell side (threads, side in grains) at the default skin: how the 2-thread
 // gain depends on the share of pairs that cross the threads' blocks (which shrinks as 1/side).
 void BM_SteadyShearThreads(benchmark::State& state) {
-  const int threads = static_cast<int>(state.range(0));
   const int side = static_cast<int>(state.range(1));
-  static std::map<std::pair<int, int>, std::unique_ptr<ShearCell>> cells;
-  const auto key = std::pair{threads, side};
-  if (!cells.count(key)) cells[key] = steady_cell(threads, ShearCellParameters{}.skin, side);
-  auto& cell = *cells[key];
-  const std::int64_t steps_per_iteration = std::max<std::int64_t>(10, 10'000'000 / (side * side));
-  for (auto _ : state) cell.run(steps_per_iteration);
-  const double particle_steps = static_cast<double>(state.iterations()) * steps_per_iteration *
-                                static_cast<double>(cell.particles().size());
-  state.counters["particle_steps_per_second"] =
-      benchmark::Counter(particle_steps, benchmark::Counter::kIsRate);
-  const auto& pairs = cell.neighbor_list().pairs();
-  state.counters["crossing_pair_fraction"] =
-      static_cast<double>(pairs.segment_end(pairs.blocks()) - pairs.segment_begin(pairs.blocks())) /
-      static_cast<double>(pairs.size());
+  auto& cell = cached_steady_cell(static_cast<int>(state.range(0)), default_skin_centi_d, side);
+  run_steady(state, cell, std::max<std::int64_t>(10, 10'000'000 / (side * side)));
 }
 BENCHMARK(BM_SteadyShearThreads)
     ->ArgNames({"threads", "side"})
@@ -133,7 +131,6 @@ void BM_OpenMPForkJoin(benchmark::State& state) {
 }
 BENCHMARK(BM_OpenMPForkJoin)->UseRealTime()->Unit(benchmark::kMillisecond);
 
-const auto default_skin_centi_d = static_cast<std::int64_t>(std::lround(100 * ShearCellParameters{}.skin));
 BENCHMARK(BM_SteadyShear100x100)
     ->ArgNames({"threads", "skin_centi_d"})
     ->Args({1, default_skin_centi_d})
