@@ -1,5 +1,6 @@
 #include "closure/cell_size_law.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <span>
 #include <stdexcept>
@@ -97,12 +98,17 @@ LogFactor interpolated(const std::vector<CellSizeSeries>& series, double inertia
                at_level(b.high, cohesion_number, grains, calibration_grains), b.weight);
 }
 
+// Within the C of the level, and N within the cells of the series the factor at C is made of (the one at
+// C, or the two bracketing it), not of every series at that I.
 bool level_covers(std::span<const CellSizeSeries> level, double cohesion_number, double grains) {
   if (cohesion_number < level.front().cohesion_number || cohesion_number > level.back().cohesion_number)
     return false;
-  for (const auto& s : level)
-    if (grains < s.grains_min || grains > s.grains_max) return false;
-  return true;
+  auto within = [grains](const CellSizeSeries& s) { return grains >= s.grains_min && grains <= s.grains_max; };
+  for (std::size_t k = 0; k < level.size(); ++k) {
+    if (cohesion_number == level[k].cohesion_number) return within(level[k]);
+    if (cohesion_number < level[k].cohesion_number) return within(level[k - 1]) && within(level[k]);
+  }
+  return false;  // unreachable: C lies within the level's range
 }
 
 }  // namespace
@@ -120,8 +126,32 @@ CellSizeForm parse_cell_size_form(std::string_view name) {
                               " is invalid; valid values: " + valid_form_names());
 }
 
+namespace {
+
+// The saturating law's u = (ξ/N)^q and the derivatives of ln(1 + u) in ξ and q.
+struct SaturatingTerm {
+  double log_value = 0.0, d_shape = 0.0, d_exponent = 0.0;
+};
+
+SaturatingTerm saturating_term(double scale, double exponent, double grains) {
+  const double u = std::pow(scale / grains, exponent);
+  const double weight = u / (1.0 + u);
+  return {std::log1p(u), weight * exponent / scale, weight * std::log(scale / grains)};
+}
+
+}  // namespace
+
 double CellSizeSeries::log_factor(double grains, double calibration_grains) const {
-  if (form == CellSizeForm::power) return shape * std::log(grains / calibration_grains);
+  switch (form) {
+    case CellSizeForm::power:
+      return shape * std::log(grains / calibration_grains);
+    case CellSizeForm::saturating:
+      // D = D_∞/(1 + (ξ/N)^q): the ratio of the two cells' denominators.
+      return saturating_term(shape, exponent, calibration_grains).log_value -
+             saturating_term(shape, exponent, grains).log_value;
+    case CellSizeForm::converging:
+      break;
+  }
   // converging: D ∝ 1 + r/N, finite only above the pole N = −r.
   const double at_cell = 1.0 + shape / grains, at_calibration = 1.0 + shape / calibration_grains;
   if (!(at_cell > 0.0) || !(at_calibration > 0.0))
@@ -132,7 +162,21 @@ double CellSizeSeries::log_factor(double grains, double calibration_grains) cons
 }
 
 double CellSizeSeries::log_factor_err(double grains, double calibration_grains) const {
-  if (form == CellSizeForm::power) return std::abs(std::log(grains / calibration_grains)) * shape_err;
+  switch (form) {
+    case CellSizeForm::power:
+      return std::abs(std::log(grains / calibration_grains)) * shape_err;
+    case CellSizeForm::saturating: {
+      // Linear propagation with the (ξ, q) covariance: σ² = g_ξ² σ_ξ² + g_q² σ_q² + 2 ρ g_ξ g_q σ_ξ σ_q.
+      const SaturatingTerm cal = saturating_term(shape, exponent, calibration_grains);
+      const SaturatingTerm cell = saturating_term(shape, exponent, grains);
+      const double by_shape = (cal.d_shape - cell.d_shape) * shape_err;
+      const double by_exponent = (cal.d_exponent - cell.d_exponent) * exponent_err;
+      return std::sqrt(std::max(0.0, by_shape * by_shape + by_exponent * by_exponent +
+                                         2.0 * shape_exponent_correlation * by_shape * by_exponent));
+    }
+    case CellSizeForm::converging:
+      break;
+  }
   // d/dr ln[(1 + r/N)/(1 + r/N_cal)] = 1/(N + r) − 1/(N_cal + r).
   return std::abs(1.0 / (grains + shape) - 1.0 / (calibration_grains + shape)) * shape_err;
 }
@@ -149,15 +193,29 @@ void CellSizeLaw::validate() const {
     if (!std::isfinite(s.cohesion_number) || s.cohesion_number < 0.0)
       throw std::invalid_argument(key + ".C = " + number(s.cohesion_number) +
                                   " is invalid; valid range: >= 0");
-    if (!std::isfinite(s.shape) || (s.form == CellSizeForm::power && std::abs(s.shape) > 2.0))
+    if (!std::isfinite(s.shape) || (s.form == CellSizeForm::power && std::abs(s.shape) > 2.0) ||
+        (s.form == CellSizeForm::saturating && !(s.shape > 0.0)))
       throw std::invalid_argument(key + ".shape = " + number(s.shape) + " is invalid; valid range: " +
-                                  (s.form == CellSizeForm::power ? "p in [-2, 2]" : "finite r"));
+                                  (s.form == CellSizeForm::power        ? "p in [-2, 2]"
+                                   : s.form == CellSizeForm::saturating ? "xi > 0 grains"
+                                                                        : "finite r"));
     if (!std::isfinite(s.shape_err) || s.shape_err < 0.0)
       throw std::invalid_argument(key + ".shape_err = " + number(s.shape_err) +
                                   " is invalid; valid range: >= 0");
     if (!(s.grains_min > 0.0) || !(s.grains_max >= s.grains_min) || !std::isfinite(s.grains_max))
       throw std::invalid_argument(key + ".grains = [" + number(s.grains_min) + ", " + number(s.grains_max) +
                                   "] is invalid; valid: 0 < grains_min <= grains_max");
+    if (s.form == CellSizeForm::saturating) {
+      if (!(s.exponent > 0.0) || !(s.exponent <= 4.0))
+        throw std::invalid_argument(key + ".exponent = " + number(s.exponent) +
+                                    " is invalid; valid range: q in (0, 4]");
+      if (!std::isfinite(s.exponent_err) || s.exponent_err < 0.0)
+        throw std::invalid_argument(key + ".exponent_err = " + number(s.exponent_err) +
+                                    " is invalid; valid range: >= 0");
+      if (!(std::abs(s.shape_exponent_correlation) <= 1.0))
+        throw std::invalid_argument(key + ".correlation = " + number(s.shape_exponent_correlation) +
+                                    " is invalid; valid range: [-1, 1]");
+    }
     if (s.form == CellSizeForm::converging && !(s.grains_min + s.shape > 0.0))
       throw std::invalid_argument(key + ".shape = " + number(s.shape) +
                                   " is invalid; valid: the pole N = -r below the smallest cell " +
@@ -199,10 +257,16 @@ std::string describe_levels(const std::vector<std::span<const CellSizeSeries>>& 
     out += (out.empty() ? "I = " : "; I = ") + number(level.front().inertial_number) + ":";
     for (std::size_t k = 0; k < level.size(); ++k) {
       const auto& s = level[k];
+      const char* shape_name = s.form == CellSizeForm::power        ? " p = "
+                               : s.form == CellSizeForm::saturating ? " xi = "
+                                                                    : " r = ";
       out += std::string(k ? "," : "") + " C = " + number(s.cohesion_number) + " " +
-             std::string(to_string(s.form)) + (s.form == CellSizeForm::power ? " p = " : " r = ") +
-             common::format_number(s.shape, 3) + " ± " + common::format_number(s.shape_err, 2) + " (" +
-             number(s.grains_min) + ".." + number(s.grains_max) + " grains)";
+             std::string(to_string(s.form)) + shape_name + common::format_number(s.shape, 3) + " ± " +
+             common::format_number(s.shape_err, 2);
+      if (s.form == CellSizeForm::saturating)
+        out += ", q = " + common::format_number(s.exponent, 3) + " ± " +
+               common::format_number(s.exponent_err, 2);
+      out += " (" + number(s.grains_min) + ".." + number(s.grains_max) + " grains)";
     }
   }
   return out;

@@ -63,18 +63,24 @@ json parse_file(const fs::path& path) {
 
 json cell_size_law_json(const CellSizeLaw& law) {
   json series = json::array();
-  for (const auto& s : law.series)
-    series.push_back({{"I", s.inertial_number},
-                      {"C", s.cohesion_number},
-                      {"law", to_string(s.form)},
-                      {"shape", s.shape},
-                      {"shape_err", s.shape_err},
-                      {"grains", {s.grains_min, s.grains_max}},
-                      {"chi2_per_dof", s.chi2_per_dof}});
+  for (const auto& s : law.series) {
+    json entry = {{"I", s.inertial_number},        {"C", s.cohesion_number},
+                  {"law", to_string(s.form)},      {"shape", s.shape},
+                  {"shape_err", s.shape_err},      {"grains", {s.grains_min, s.grains_max}},
+                  {"chi2_per_dof", s.chi2_per_dof}};
+    if (s.form == CellSizeForm::saturating) {
+      entry["exponent"] = s.exponent;
+      entry["exponent_err"] = s.exponent_err;
+      entry["correlation"] = s.shape_exponent_correlation;
+    }
+    series.push_back(std::move(entry));
+  }
   return {{"form",
-           "per (I, C) series, the form its data chose: power D(N)/D(N_cal) = (N/N_cal)^p (shape p), or "
-           "converging D(N)/D(N_cal) = (1 + r/N)/(1 + r/N_cal) (shape r, grains); N grains across a square "
-           "cell; ln factor linear in C between series at one I, then linear in ln I, held beyond"},
+           "per (I, C) series, the form its data chose: power D(N)/D(N_cal) = (N/N_cal)^p (shape p), "
+           "converging D(N)/D(N_cal) = (1 + r/N)/(1 + r/N_cal) (shape r, grains), or saturating "
+           "D(N)/D(N_cal) = (1 + (xi/N_cal)^q)/(1 + (xi/N)^q) (shape xi, grains; exponent q; correlation of "
+           "xi and q); N grains across a square cell; ln factor linear in C between series at one I, then "
+           "linear in ln I, held beyond"},
           {"series", series},
           {"source", law.source}};
 }
@@ -125,6 +131,11 @@ CellSizeLaw read_cell_size_law(const Reader& r, const json& block) {
       std::tie(s.grains_min, s.grains_max) =
           read_grains_range(r, r.child(series[k], key, "grains"), key + ".grains");
       if (series[k].contains("chi2_per_dof")) s.chi2_per_dof = r.finite(series[k], key, "chi2_per_dof");
+      if (s.form == CellSizeForm::saturating) {
+        s.exponent = r.finite(series[k], key, "exponent");
+        s.exponent_err = r.finite(series[k], key, "exponent_err");
+        s.shape_exponent_correlation = r.finite(series[k], key, "correlation");
+      }
       law.series.push_back(s);
     }
   }

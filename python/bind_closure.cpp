@@ -391,9 +391,9 @@ text `granmix closure eval` prints.
           },
           "grains"_a, "C"_a = 0.0, "I"_a = 0.1,
           "D(N)/D(N_cal) of the cell-size law the closure carries, at (I, C) for a square cell of N grains "
-          "across (closure/cell_size_law.hpp: per measured (I, C) series a power law or a converging "
-          "1 + r/N, interpolated in C and ln I; granmix mix applies it for cell_grains=N); None when the "
-          "closure carries no such law.")
+          "across (closure/cell_size_law.hpp: per measured (I, C) series a power law, a converging "
+          "1 + r/N or a saturating 1/(1 + (xi/N)^q), interpolated in C and ln I; granmix mix applies it "
+          "for cell_grains=N); None when the closure carries no such law.")
       .def_property_readonly("coefficients", &coefficients, R"doc(
 The law's coefficients as a dict: calibrated laws alpha0, alpha1, beta0, beta1 (with *_err standard
 errors) and delta_v_exponent a, psi_exponent b, so that D = I * (alpha0 + alpha1 C)^2 (beta0 + beta1 C)
@@ -439,9 +439,9 @@ unknown law.)doc");
 
   py::class_<closure::CellSizeLaw>(m, "CellSizeLaw", R"doc(
 How D carries from the calibration cell to another cell size (closure/cell_size_law.hpp): per measured
-(I, C) series a power law (N/N_cal)^p or a converging (1 + r/N)/(1 + r/N_cal), interpolated linearly in
-C and then in ln I, held beyond the measured range. From granmix.load_cell_size_law, or carried by a
-closure (Closure.cell_size_factor).)doc")
+(I, C) series a power law (N/N_cal)^p, a converging (1 + r/N)/(1 + r/N_cal) or a saturating
+(1 + (xi/N_cal)^q)/(1 + (xi/N)^q), interpolated linearly in C and then in ln I, held beyond the measured
+range. From granmix.load_cell_size_law, or carried by a closure (Closure.cell_size_factor).)doc")
       .def(
           "factor",
           [](const closure::CellSizeLaw& law, double grains, double cohesion, double inertial,

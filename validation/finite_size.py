@@ -1,9 +1,9 @@
 #!/usr/bin/python3
 """Issue 11 part 1: the finite-size study. Reads the archived cases of data/studies/finite-size (and the
 L = 100, seed 1 cases of data/studies/paper-scale, the same runs), averages the seeds of each (I, C, L),
-fits the candidate laws D(L) = D_inf + a/L, D(L) = a + b ln L and D(L) = D_40 (L/40)^p with their errors
-and chi2, and
-draws D, Psi, delta_v, mu, phi against L and the VACF tails. Prints markdown tables; writes
+fits the candidate laws D(L) = D_inf + a/L, D(L) = a + b ln L, D(L) = D_40 (L/40)^p and
+D(L) = D_inf/(1 + (xi/L)^q) with their errors and chi2, chooses per series the form the cell-size law
+carries (choose_form), and draws D, Psi, delta_v, mu, phi against L and the VACF tails. Prints markdown tables; writes
 docs/figures/finite_size_*.png and data/studies/finite_size_fits.json (the law a closure carries).
 
 Usage: validation/finite_size.py [--out-json data/studies/finite_size_fits.json] [--figures docs/figures]
@@ -181,10 +181,41 @@ def seed_scatter(data):
         pooled_chi2 += chi2
         pooled_nu += len(v) - 1
         rows.append(f"I = {group[0]:g}, C = {group[1]:g}, L = {group[2]}: {chi2:.1f}/{len(v) - 1}")
-    if pooled_nu:
-        print(f"\nSeed scatter of D_E beyond the stated errors (chi2/nu about the weighted mean): pooled "
+    if not pooled_nu:
+        return 1.0
+    print(f"\nSeed scatter of D_E beyond the stated errors (chi2/nu about the weighted mean): pooled "
               f"{pooled_chi2:.1f}/{pooled_nu} = {pooled_chi2 / pooled_nu:.2f}, so one run's error understates "
               f"the run-to-run scatter by a factor {math.sqrt(max(1.0, pooled_chi2 / pooled_nu)):.2f}; " + "; ".join(rows))
+    return max(1.0, pooled_chi2 / pooled_nu)
+
+
+def chi2_survival(chi2, dof):
+    """P(χ²_ν > chi2) for an integer ν >= 1 (closed forms of the regularised upper gamma function)."""
+    half = chi2 / 2.0
+    if dof % 2 == 0:
+        return math.exp(-half) * sum(half**j / math.factorial(j) for j in range(dof // 2))
+    term, total = math.sqrt(chi2) * math.exp(-half) * math.sqrt(2.0 / math.pi), 0.0
+    for j in range(1, (dof - 1) // 2 + 1):
+        total += term
+        term *= chi2 / (2 * j + 1)
+    return math.erfc(math.sqrt(half)) + total
+
+
+# The forms a cell-size law may take (closure/cell_size_law.hpp), with their number of coefficients in D(L).
+FORM_COEFFICIENTS = {"power": 2, "converging": 2, "saturating": 3}
+ACCEPT_P_VALUE = 0.05  # a form is rejected when its chi2 (with seed-scatter errors) has p below this
+
+
+def choose_form(candidates, scatter):
+    """The form a series carries: the simplest one (fewest coefficients, then the lowest chi2/nu) that the
+    data do not reject once each run's error is widened by the pooled seed scatter (chi2 / scatter with
+    p >= ACCEPT_P_VALUE); when every form is rejected, the lowest chi2/nu. candidates: {law: (chi2, dof)}."""
+    def accepted(law):
+        chi2, dof = candidates[law]
+        return dof > 0 and chi2_survival(chi2 / scatter, dof) >= ACCEPT_P_VALUE
+    pool = [law for law in candidates if accepted(law)] or list(candidates)
+    return min(pool, key=lambda law: (FORM_COEFFICIENTS[law] if accepted(law) else 0,
+                                      candidates[law][0] / max(candidates[law][1], 1)))
 
 
 def main():
@@ -211,7 +242,7 @@ def main():
     # at other (I, C) are archived beside them with one size each).
     groups = sorted(g for g in {(i, c) for i, c, _, _ in data}
                     if len({L for i, c, L, _ in data if (i, c) == g}) >= 2)
-    seed_scatter(data)
+    scatter = seed_scatter(data)
     fits = {}
     os.makedirs(args.figures, exist_ok=True)
     fig, axes = plt.subplots(2, 3, figsize=(14, 8))
@@ -256,9 +287,12 @@ def main():
                                          "p": power[1], "p_err": power_err[1], "chi2": power_chi2, "dof": power_nu}
             sat = saturating_fit(x, y, e) if len(x) >= 4 else None
             if sat is not None:
-                coef, err, chi2, nu, _ = sat
-                fits[key][name]["saturating_L"] = {"D_inf": coef[0], "D_inf_err": err[0], "xi": coef[1],
-                                                  "xi_err": err[1], "q": coef[2], "q_err": err[2], "chi2": chi2, "dof": nu}
+                coef, err, chi2, nu, cov = sat
+                # Determined: xi and q each known to better than 100% and q in the law's range (0, 4].
+                fits[key][name]["saturating_L"] = {
+                    "D_inf": coef[0], "D_inf_err": err[0], "xi": coef[1], "xi_err": err[1], "q": coef[2],
+                    "q_err": err[2], "xi_q_correlation": float(cov[1, 2] / (err[1] * err[2])), "chi2": chi2,
+                    "dof": nu, "determined": bool(err[1] < coef[1] and err[2] < coef[2] and coef[2] <= 4.0 and nu > 0)}
                 print(f"\n{name}: D_inf/(1 + (xi/L)^q): D_inf = {coef[0]:.4g} ± {err[0]:.2g}, xi = {coef[1]:.4g} ± "
                       f"{err[1]:.2g}, q = {coef[2]:.3g} ± {err[2]:.2g}, chi2/nu = {chi2:.2f}/{nu}", end="")
             print(f"\n{name}: D_40 (L/40)^p: D_40 = {math.exp(power[0]):.4g} ± {math.exp(power[0]) * power_err[0]:.2g}, "
@@ -308,30 +342,43 @@ def main():
         json.dump(fits, f, indent=1)
     os.replace(tmp, args.out_json)
     # The cell-size law: one entry per (I, C) series with at least 3 sizes, in the form its own D_E data
-    # chose (the lower chi2 of the power law and the converging D_inf + a/L; both have two coefficients),
+    # chose (choose_form: the power law and the converging D_inf + a/L have two coefficients, the
+    # saturating D_inf/(1 + (xi/L)^q) three, and is a candidate only where its fit determines xi and q),
     # sorted by I then C (closure/cell_size_law.hpp).
     entries = []
-    print("\nThe cell-size law (per series, the form with the lower chi2 of D_E):")
+    print(f"\nThe cell-size law (per series, the simplest form of D_E not rejected at p >= {ACCEPT_P_VALUE} once the "
+          f"errors are widened by the seed scatter (chi2/{scatter:.2f}), else the lowest chi2/nu):")
     for v in sorted(fits.values(), key=lambda v: (v["I"], v["C"])):
         fit = v["D_E/(γ̇d²)"]
         if "power_L" not in fit:
             continue
-        power, inverse = fit["power_L"], fit["inverse_L"]
-        if power["chi2"] <= inverse["chi2"]:
-            entry = {"law": "power", "shape": power["p"], "shape_err": power["p_err"],
-                     "chi2_per_dof": power["chi2"] / power["dof"]}
-            other = f"converging chi2 {inverse['chi2']:.2f}/{inverse['dof']}"
+        power, inverse, sat = fit["power_L"], fit["inverse_L"], fit.get("saturating_L")
+        candidates = {"power": (power["chi2"], power["dof"]), "converging": (inverse["chi2"], inverse["dof"])}
+        if sat is not None and sat["determined"]:
+            candidates["saturating"] = (sat["chi2"], sat["dof"])
+        law = choose_form(candidates, scatter)
+        if law == "power":
+            entry = {"law": "power", "shape": power["p"], "shape_err": power["p_err"]}
+        elif law == "converging":
+            entry = {"law": "converging", "shape": inverse["r"], "shape_err": inverse["r_err"]}
         else:
-            entry = {"law": "converging", "shape": inverse["r"], "shape_err": inverse["r_err"],
-                     "chi2_per_dof": inverse["chi2"] / inverse["dof"]}
-            other = f"power chi2 {power['chi2']:.2f}/{power['dof']}"
+            entry = {"law": "saturating", "shape": sat["xi"], "shape_err": sat["xi_err"], "exponent": sat["q"],
+                     "exponent_err": sat["q_err"], "correlation": sat["xi_q_correlation"]}
+        entry["chi2_per_dof"] = candidates[law][0] / candidates[law][1]
+        others = ", ".join(f"{other} chi2 {chi2:.2f}/{dof} (p {chi2_survival(chi2 / scatter, dof):.2g})"
+                           for other, (chi2, dof) in candidates.items() if other != law)
         entries.append({"I": v["I"], "C": v["C"], **entry, "grains": [min(v["L"]), max(v["L"])]})
-        shape = "p" if entry["law"] == "power" else "r"
-        print(f"  I = {v['I']:g}, C = {v['C']:g}, L = {v['L']}: {entry['law']}, {shape} = {entry['shape']:.3f} ± "
-              f"{entry['shape_err']:.3f}, chi2/nu = {entry['chi2_per_dof']:.2f} ({other})")
-    # The L -> infinity closure where a series converges: D_inf = D(N_cal) / (1 + r/N_cal).
-    print("\nWhere D converges (the chosen form is 'converging'): D_inf/D(N) = 1/(1 + r/N) for the 40x40 and 100x100 "
-          "calibration cells; where it does not, the last two sizes:\n")
+        shape = {"power": "p", "converging": "r", "saturating": "xi"}[law]
+        extra = (f", q = {entry['exponent']:.3f} ± {entry['exponent_err']:.3f} (correlation {entry['correlation']:+.2f})"
+                 if law == "saturating" else "")
+        chi2, dof = candidates[law]
+        print(f"  I = {v['I']:g}, C = {v['C']:g}, L = {v['L']}: {law}, {shape} = {entry['shape']:.3f} ± "
+              f"{entry['shape_err']:.3f}{extra}, chi2/nu = {chi2:.2f}/{dof} (p {chi2_survival(chi2 / scatter, dof):.2g}); "
+              f"{others}")
+    # The L -> infinity closure where a series converges: D_inf/D(N_cal) = 1/(1 + r/N_cal) (converging)
+    # or 1 + (xi/N_cal)^q (saturating, its error from the (xi, q) covariance).
+    print("\nWhere D converges (the chosen form is 'converging' or 'saturating'): D_inf/D(N) for the 40x40 and "
+          "100x100 calibration cells; where it does not, the last two sizes:\n")
     print("| I | C | form | D_∞/(γ̇d²) | D_∞/D(40) | D_∞/D(100) | D(L_max)/D(L_prev) |")
     print("|---|---|---|---|---|---|---|")
     for entry in entries:
@@ -346,13 +393,25 @@ def main():
             to = [f"{1 / (1 + r / n):.3f} ± {abs(r_err / n) / (1 + r / n) ** 2:.3f}" for n in (40, 100)]
             print(f"| {entry['I']:g} | {entry['C']:g} | converging | {inv['D_inf']:.4g} ± {inv['D_inf_err']:.2g} | "
                   f"{to[0]} | {to[1]} | {step} |")
+        elif entry["law"] == "saturating":
+            sat = v["D_E/(γ̇d²)"]["saturating_L"]
+            xi, q, rho = entry["shape"], entry["exponent"], entry["correlation"]
+            to = []
+            for n in (40, 100):
+                u = (xi / n) ** q  # D_inf/D(n) = 1 + u; du = u (q/xi dxi + ln(xi/n) dq)
+                by_xi, by_q = u * q / xi * entry["shape_err"], u * math.log(xi / n) * entry["exponent_err"]
+                to.append(f"{1 + u:.3f} ± {math.sqrt(max(0.0, by_xi**2 + by_q**2 + 2 * rho * by_xi * by_q)):.3f}")
+            print(f"| {entry['I']:g} | {entry['C']:g} | saturating, ξ = {xi:.3g}, q = {q:.3g} | {sat['D_inf']:.4g} ± "
+                  f"{sat['D_inf_err']:.2g} | {to[0]} | {to[1]} | {step} |")
         else:
             print(f"| {entry['I']:g} | {entry['C']:g} | power, p = {entry['shape']:.3f} | — (no limit in the form) | — | — "
                   f"| {step} |")
     law = {"cell_size_law": {
-        "form": "per (I, C) series, the form its data chose: power D(N)/D(N_cal) = (N/N_cal)^p (shape p), or "
-                "converging D(N)/D(N_cal) = (1 + r/N)/(1 + r/N_cal) (shape r, grains); N grains across a square "
-                "cell; ln factor linear in C between series at one I, then linear in ln I, held beyond",
+        "form": "per (I, C) series, the form its data chose: power D(N)/D(N_cal) = (N/N_cal)^p (shape p), "
+                "converging D(N)/D(N_cal) = (1 + r/N)/(1 + r/N_cal) (shape r, grains), or saturating "
+                "D(N)/D(N_cal) = (1 + (xi/N_cal)^q)/(1 + (xi/N)^q) (shape xi, grains; exponent q; correlation of "
+                "xi and q); N grains across a square cell; ln factor linear in C between series at one I, then "
+                "linear in ln I, held beyond",
         "series": entries,
         "source": "validation/finite_size.py, fits of D_einstein against the cell side (docs/finite-size.md)"}}
     tmp = args.out_law + ".tmp"

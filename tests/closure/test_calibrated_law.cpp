@@ -7,6 +7,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "closure/calibrated_law.hpp"
 #include "closure/closure_file.hpp"
@@ -336,6 +339,115 @@ TEST(CellSizeLaw, EachSeriesFormAndItsInterpolation) {
   auto pole_inside = size_law;
   pole_inside.series[0].shape = -25.0;  // pole at 25 grains, above the smallest cell (20)
   EXPECT_THROW(pole_inside.validate(), std::invalid_argument);
+}
+
+// The saturating form D = D_∞/(1 + (ξ/N)^q) (I = 0.1, C = 0 over 20–400 grains): the factor by hand, its
+// limits (the power law N^q well below ξ, converged well above), the error with the (ξ, q) correlation
+// against central differences, validation, and a round trip of all three parameters through closure.json.
+CellSizeSeries saturating_series() {
+  CellSizeSeries s;
+  s.inertial_number = 0.1;
+  s.form = CellSizeForm::saturating;
+  s.shape = 60.0;  // ξ [grains]
+  s.shape_err = 20.0;
+  s.exponent = 0.8;
+  s.exponent_err = 0.15;
+  s.shape_exponent_correlation = -0.9;
+  s.grains_min = 20;
+  s.grains_max = 400;
+  return s;
+}
+
+TEST(CellSizeLaw, SaturatingSeriesConvergesAboveItsScale) {
+  CellSizeLaw law;
+  law.series = {saturating_series()};
+  ASSERT_NO_THROW(law.validate());
+  const auto& s = law.series[0];
+  const double by_hand = (1.0 + std::pow(60.0 / 40.0, 0.8)) / (1.0 + std::pow(60.0 / 100.0, 0.8));
+  EXPECT_NEAR(law.factor(0.1, 0.0, 100, 40), by_hand, round_off);
+  // Far above ξ the factor stops growing: D(10^8)/D(40) = 1 + (ξ/40)^q, up to (1 + (ξ/40)^q)(ξ/10^8)^q
+  // ≈ 2.5e-5.
+  constexpr double converged_tolerance = 1e-4;
+  EXPECT_NEAR(law.factor(0.1, 0.0, 1e8, 40), 1.0 + std::pow(1.5, 0.8), converged_tolerance);
+  // Far below ξ it is the power law with exponent q: D(N)/D(2N) → 2^−q, with a relative correction
+  // O((N/ξ)^q) ≈ 2e-4 at N = 10^−3 grains (a mathematical limit, not a physical cell).
+  constexpr double power_regime_tolerance = 1e-3;
+  EXPECT_NEAR(std::log(law.factor(0.1, 0.0, 1e-3, 2e-3)) / std::log(0.5), 0.8, power_regime_tolerance);
+
+  // σ² = g_ξ² σ_ξ² + g_q² σ_q² + 2ρ g_ξ g_q σ_ξ σ_q with g from central differences of ln F.
+  constexpr double step = 1e-6, difference_tolerance = 1e-7;
+  auto log_factor_with = [&](double scale, double exponent) {
+    auto shifted = s;
+    shifted.shape = scale;
+    shifted.exponent = exponent;
+    return shifted.log_factor(100, 40);
+  };
+  const double g_scale = (log_factor_with(60.0 + step, 0.8) - log_factor_with(60.0 - step, 0.8)) / (2 * step);
+  const double g_exponent =
+      (log_factor_with(60.0, 0.8 + step) - log_factor_with(60.0, 0.8 - step)) / (2 * step);
+  const double by_scale = g_scale * s.shape_err, by_exponent = g_exponent * s.exponent_err;
+  const double expected =
+      std::sqrt(by_scale * by_scale + by_exponent * by_exponent + 2 * -0.9 * by_scale * by_exponent);
+  EXPECT_NEAR(s.log_factor_err(100, 40), expected, difference_tolerance);
+  // The strong anticorrelation matters: without it the error would be larger.
+  EXPECT_LT(s.log_factor_err(100, 40), std::hypot(by_scale, by_exponent));
+  // Coverage follows the series a factor is made of: with a shorter C = 5 series beside it, 400 grains
+  // are covered at C = 0 but not where the C = 5 series enters.
+  auto two_series = law;
+  two_series.series.push_back({0.1, 5.0, CellSizeForm::power, 0.23, 0.01, 20, 200, 1.3});
+  ASSERT_NO_THROW(two_series.validate());
+  EXPECT_TRUE(two_series.covers(0.1, 0.0, 400));
+  EXPECT_FALSE(two_series.covers(0.1, 2.5, 400));
+  EXPECT_TRUE(two_series.covers(0.1, 2.5, 200));
+  EXPECT_FALSE(two_series.covers(0.1, 5.0, 300));
+  EXPECT_NE(law.describe().find("saturating xi = 60"), std::string::npos) << law.describe();
+  EXPECT_NE(law.describe().find("q = 0.8"), std::string::npos) << law.describe();
+
+  for (const auto& [what, mutate] : std::vector<std::pair<std::string, void (*)(CellSizeSeries&)>>{
+           {".shape", [](CellSizeSeries& bad) { bad.shape = 0.0; }},
+           {".exponent", [](CellSizeSeries& bad) { bad.exponent = -0.5; }},
+           {".exponent", [](CellSizeSeries& bad) { bad.exponent = 5.0; }},
+           {".exponent_err", [](CellSizeSeries& bad) { bad.exponent_err = -1.0; }},
+           {".correlation", [](CellSizeSeries& bad) { bad.shape_exponent_correlation = 1.5; }}}) {
+    auto bad = law;
+    mutate(bad.series[0]);
+    try {
+      bad.validate();
+      ADD_FAILURE() << what << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("series[0]" + what + " = "), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST_F(ClosureFile, SaturatingCellSizeLawRoundTrips) {
+  std::mt19937_64 rng(7);
+  CalibrationOptions options;
+  options.bootstrap_resamples = 0;
+  auto cal = calibrate(testing::synthetic_sweep(testing::TrueLaw{}, testing::SweepDesign{}, rng), options);
+  CellSizeLaw size_law;
+  size_law.series = {saturating_series()};
+  size_law.source = "test";
+  cal.cell_size_law = size_law;
+  auto law = load_closure(write("saturating.json", closure_json_text(cal)),
+                          ClosureLawChoice::calibrated_paper_exponents);
+  const auto* calibrated = dynamic_cast<CalibratedDiffusivity*>(law.get());
+  ASSERT_NE(calibrated, nullptr);
+  const auto& read_back = calibrated->parameters().cell_size_law->series.at(0);
+  EXPECT_EQ(read_back.form, CellSizeForm::saturating);
+  EXPECT_DOUBLE_EQ(read_back.shape, 60.0);
+  EXPECT_DOUBLE_EQ(read_back.exponent, 0.8);
+  EXPECT_DOUBLE_EQ(read_back.exponent_err, 0.15);
+  EXPECT_DOUBLE_EQ(read_back.shape_exponent_correlation, -0.9);
+  // A saturating series without its exponent is incomplete, and the message names the key.
+  auto doc = nlohmann::json::parse(closure_json_text(cal));
+  doc["cell_size_law"]["series"][0].erase("exponent");
+  try {
+    load_closure(write("no_exponent.json", doc.dump()), ClosureLawChoice::calibrated_paper_exponents);
+    ADD_FAILURE() << "saturating series without exponent accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("exponent"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(ClosureFile, CellSizeLawCarriesDToAnotherCell) {

@@ -52,3 +52,15 @@ def cli_warnings(completed, command):
     """The warnings `granmix <command>` printed, without their 'granmix <command>: warning: ' prefix."""
     prefix = f"granmix {command}: warning: "
     return [line[len(prefix):] for line in completed.stderr.splitlines() if line.startswith(prefix)]
+
+
+def size_factor_by_hand(entry, grains, calibration_grains):
+    """D(N)/D(N_cal) of one cell_size_law series of a closure.json, in the form closure/cell_size_law.hpp
+    states, written out here from the JSON so the tests compare the library against the formula."""
+    if entry["law"] == "power":
+        return (grains / calibration_grains) ** entry["shape"]
+    if entry["law"] == "saturating":
+        xi, q = entry["shape"], entry["exponent"]
+        return (1 + (xi / calibration_grains) ** q) / (1 + (xi / grains) ** q)
+    assert entry["law"] == "converging", entry["law"]
+    return (1 + entry["shape"] / grains) / (1 + entry["shape"] / calibration_grains)

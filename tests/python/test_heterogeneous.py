@@ -9,7 +9,7 @@ import pytest
 
 import granmix
 import granmix.heterogeneous as het
-from conftest import cli_error_message
+from conftest import cli_error_message, size_factor_by_hand
 
 # The propagator of a constant D (no packing gradient) spreads as exactly 2Dt; its fitted half-slope
 # over the DEM's lags differs from D only by the time discretisation (rtol 1e-6 of the integrator) and
@@ -73,7 +73,8 @@ def test_compare_on_a_tiny_modulated_run(tiny_modulated, reference_closure):
 def test_the_closure_is_carried_to_the_runs_cell_by_its_own_size_law(tiny_modulated, reference_closure):
     """By default (size_law="closure", as granmix mix and granmix compare) every closure-derived law is
     scaled by the cell-size law the closure carries, at the local I (the law depends on I: each
-    measured series has its own form, a power law or a converging 1 + r/N, checked here from
+    measured series has its own form, a power law, a converging 1 + r/N or a saturating
+    1/(1 + (xi/N)^q), checked here from
     closure.json at two measured points); with size_law="none" the closure is used as calibrated. The constant law (the run's own D)
     is not scaled."""
     doc = json.load(open(reference_closure))
@@ -81,14 +82,9 @@ def test_the_closure_is_carried_to_the_runs_cell_by_its_own_size_law(tiny_modula
     series = {(e["I"], e["C"]): e for e in doc["cell_size_law"]["series"]}
     closure = granmix.load_closure(reference_closure, "free")
 
-    def by_hand(entry, grains):  # the series' own form, as closure/cell_size_law.hpp states it
-        if entry["law"] == "power":
-            return (grains / calibration_grains) ** entry["shape"]
-        return (1 + entry["shape"] / grains) / (1 + entry["shape"] / calibration_grains)
-
     for inertial in (0.02, 0.1):
         assert closure.cell_size_factor(16, 0.0, inertial) == pytest.approx(
-            by_hand(series[(inertial, 0.0)], 16), rel=1e-12)
+            size_factor_by_hand(series[(inertial, 0.0)], 16, calibration_grains), rel=1e-12)
     carried = het.compare(tiny_modulated, reference_closure, "free")
     plain = het.compare(tiny_modulated, reference_closure, "free", size_law="none")
     assert carried["size_law"] == "closure" and plain["size_law"] == "none" and plain["size_factor"] == 1.0

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import granmix
-from conftest import cli_warnings
+from conftest import cli_warnings, size_factor_by_hand
 
 # The 1D (nx = 1) Lees-Edwards cell of `granmix mix`: L_y = 39.897 d, two red/blue interfaces L_y/2 apart.
 # With D = 0.05 d^2/t_i and I = 0.1, strain 20 is t = 200 t_i and sigma = 4.5 d, well short of the
@@ -130,20 +130,19 @@ def test_closure_runs_use_the_closure_and_warn_like_the_cli(run_cli, reference_c
 
 
 def test_cell_grains_carries_d_by_the_closures_size_law(reference_closure):
-    """D in a cell of N grains across = D in the calibration cell x (N/N_cal)^p, with p of the closure's
-    cell_size_law series at I = 0.1, C = 0 (read here with json); a law that is not a calibrated closure
-    is refused."""
+    """D in a cell of N grains across = D in the calibration cell x the factor of the closure's
+    cell_size_law series at I = 0.1, C = 0 (read here with json, in that series' own form); a law that is
+    not a calibrated closure is refused."""
     with open(reference_closure) as f:
         doc = json.load(f)
     level = next(e for e in doc["cell_size_law"]["series"] if (e["I"], e["C"]) == (0.1, 0.0))
-    assert level["law"] == "power"
     calibration_grains = doc["calibration_cell"]["grains_y"]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", granmix.ClosureRangeWarning)
         plain = granmix.mix(reference_closure, I=0.1, C=0.0, strain=1.0, grid=(1, 32))
         carried = granmix.mix(reference_closure, I=0.1, C=0.0, strain=1.0, grid=(1, 32), cell_grains=100)
     assert carried.diffusivity == pytest.approx(
-        plain.diffusivity * (100 / calibration_grains) ** level["shape"], rel=1e-12)
+        plain.diffusivity * size_factor_by_hand(level, 100, calibration_grains), rel=1e-12)
     with pytest.raises(ValueError, match="cell_grains applies to a calibrated closure"):
         granmix.mix(diffusivity=0.01, cell_grains=100, strain=1.0, grid=(1, 32))
 
