@@ -39,19 +39,21 @@ LogFactor blend(const LogFactor& a, const LogFactor& b, double t) {
   return {(1.0 - t) * a.value + t * b.value, (1.0 - t) * a.err + t * b.err};
 }
 
-// The series of one I, sorted by C: linear in C between them, held beyond the ends.
+// The series of one I, sorted by C: linear in C between them, held beyond the ends; at a measured C its
+// series alone (so a neighbour's pole cannot refuse a cell that series covers).
 LogFactor at_level(std::span<const CellSizeSeries> level, double cohesion_number, double grains,
                    double calibration_grains) {
   if (cohesion_number <= level.front().cohesion_number)
     return series_log_factor(level.front(), grains, calibration_grains);
-  for (std::size_t k = 1; k < level.size(); ++k)
-    if (cohesion_number <= level[k].cohesion_number) {
-      const auto& a = level[k - 1];
-      const auto& b = level[k];
+  for (std::size_t k = 1; k < level.size(); ++k) {
+    const auto& a = level[k - 1];
+    const auto& b = level[k];
+    if (cohesion_number == b.cohesion_number) return series_log_factor(b, grains, calibration_grains);
+    if (cohesion_number < b.cohesion_number)
       return blend(series_log_factor(a, grains, calibration_grains),
                    series_log_factor(b, grains, calibration_grains),
                    (cohesion_number - a.cohesion_number) / (b.cohesion_number - a.cohesion_number));
-    }
+  }
   return series_log_factor(level.back(), grains, calibration_grains);
 }
 
@@ -103,7 +105,9 @@ LogFactor interpolated(const std::vector<CellSizeSeries>& series, double inertia
 bool level_covers(std::span<const CellSizeSeries> level, double cohesion_number, double grains) {
   if (cohesion_number < level.front().cohesion_number || cohesion_number > level.back().cohesion_number)
     return false;
-  auto within = [grains](const CellSizeSeries& s) { return grains >= s.grains_min && grains <= s.grains_max; };
+  auto within = [grains](const CellSizeSeries& s) {
+    return grains >= s.grains_min && grains <= s.grains_max;
+  };
   for (std::size_t k = 0; k < level.size(); ++k) {
     if (cohesion_number == level[k].cohesion_number) return within(level[k]);
     if (cohesion_number < level[k].cohesion_number) return within(level[k - 1]) && within(level[k]);

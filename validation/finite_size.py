@@ -57,14 +57,15 @@ def value(record, path):
     return block[path[-1]], block[path[-1] + "_err"]
 
 
-def seed_average(values):
-    """Weighted mean of (value, err) over seeds; the error is the larger of the propagated error and the
-    seeds' standard error (so scatter beyond the stated errors is not hidden)."""
+def seed_average(values, widen=1.0):
+    """Weighted mean of (value, err) over seeds; the error is the larger of the propagated error (each
+    run's error times `widen`) and the seeds' standard error (so scatter beyond the stated errors is not
+    hidden)."""
     v = np.array([x for x, _ in values])
     e = np.array([s for _, s in values])
     w = 1.0 / e**2
     mean = float(np.sum(w * v) / np.sum(w))
-    err = float(1.0 / math.sqrt(np.sum(w)))
+    err = widen * float(1.0 / math.sqrt(np.sum(w)))
     if len(v) > 1:
         err = max(err, float(np.std(v, ddof=1) / math.sqrt(len(v))))
     return mean, err
@@ -191,6 +192,8 @@ def seed_scatter(data):
 
 def chi2_survival(chi2, dof):
     """P(χ²_ν > chi2) for an integer ν >= 1 (closed forms of the regularised upper gamma function)."""
+    if dof < 1 or dof != int(dof):
+        raise ValueError(f"chi2_survival: dof = {dof} is invalid; valid: an integer >= 1")
     half = chi2 / 2.0
     if dof % 2 == 0:
         return math.exp(-half) * sum(half**j / math.factorial(j) for j in range(dof // 2))
@@ -206,13 +209,13 @@ FORM_COEFFICIENTS = {"power": 2, "converging": 2, "saturating": 3}
 ACCEPT_P_VALUE = 0.05  # a form is rejected when its chi2 (with seed-scatter errors) has p below this
 
 
-def choose_form(candidates, scatter):
+def choose_form(candidates):
     """The form a series carries: the simplest one (fewest coefficients, then the lowest chi2/nu) that the
-    data do not reject once each run's error is widened by the pooled seed scatter (chi2 / scatter with
-    p >= ACCEPT_P_VALUE); when every form is rejected, the lowest chi2/nu. candidates: {law: (chi2, dof)}."""
+    data do not reject (p >= ACCEPT_P_VALUE, the fits' errors already widened by the seed scatter); when
+    every form is rejected, the lowest chi2/nu. candidates: {law: (chi2, dof)}."""
     def accepted(law):
         chi2, dof = candidates[law]
-        return dof > 0 and chi2_survival(chi2 / scatter, dof) >= ACCEPT_P_VALUE
+        return dof > 0 and chi2_survival(chi2, dof) >= ACCEPT_P_VALUE
     pool = [law for law in candidates if accepted(law)] or list(candidates)
     return min(pool, key=lambda law: (FORM_COEFFICIENTS[law] if accepted(law) else 0,
                                       candidates[law][0] / max(candidates[law][1], 1)))
@@ -245,7 +248,8 @@ def main():
     scatter = seed_scatter(data)
     fits = {}
     os.makedirs(args.figures, exist_ok=True)
-    fig, axes = plt.subplots(2, 3, figsize=(14, 8))
+    quantities_fig, axes = plt.subplots(2, 3, figsize=(14, 8))
+    colours = {}
     for (inertial, cohesion) in groups:
         sizes = sorted({L for i, c, L, _ in data if (i, c) == (inertial, cohesion)})
         print(f"\n### I = {inertial}, C = {cohesion}\n")
@@ -263,11 +267,17 @@ def main():
             print(f"| {L} | {len(runs)} | {strain:g} | {cells} |")
         key = f"I{inertial:g}_C{cohesion:g}"
         fits[key] = {"I": inertial, "C": cohesion, "L": sizes}
-        for name in ("D_E/(γ̇d²)", "D_GK/(γ̇d²)"):
+        for path, name in QUANTITIES[:2]:  # D_E and D_GK
             x = np.array(sizes, float)
             y = np.array([table[L][name][0] for L in sizes])
-            e = np.array([table[L][name][1] for L in sizes])
-            fits[key][name] = {"values": y.tolist(), "errors": e.tolist()}
+            # The fits weigh each cell by its error with every run's error widened by the pooled seed
+            # scatter (the larger of that and the seeds' standard error), so that their chi2 judge the
+            # forms against the run-to-run scatter the data show, not against errors known to be small.
+            e = np.array([seed_average([value(r, path) for (i, c, l, s_), r in sorted(data.items())
+                                        if (i, c, l) == (inertial, cohesion, L)], math.sqrt(scatter))[1]
+                          for L in sizes])
+            fits[key][name] = {"values": y.tolist(), "errors": [table[L][name][1] for L in sizes],
+                               "fit_errors": e.tolist()}
             if len(x) < 3:
                 continue
             inv, inv_err, inv_chi2, inv_nu, inv_cov = weighted_fit(x, y, e, [lambda t: np.ones_like(t), lambda t: 1 / t])
@@ -304,14 +314,12 @@ def main():
             x = np.array(sizes, float)
             y = np.array([table[L][label][0] for L in sizes])
             e = np.array([table[L][label][1] for L in sizes])
-            ax.errorbar(x, y, e, marker="o", capsize=3, label=f"I = {inertial:g}, C = {cohesion:g}")
+            drawn = ax.errorbar(x, y, e, marker="o", capsize=3, label=f"I = {inertial:g}, C = {cohesion:g}")
+            colours[(inertial, cohesion)] = drawn[0].get_color()
             ax.set_xscale("log")
             ax.set_xlabel("L (grains across)")
             ax.set_ylabel(label)
-    for ax in axes.flat:
-        ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(os.path.join(args.figures, "finite_size_quantities.png"), dpi=110)
+    quantities_axes = axes
 
     # VACF tails against L.
     columns = min(4, len(groups))
@@ -346,8 +354,8 @@ def main():
     # saturating D_inf/(1 + (xi/L)^q) three, and is a candidate only where its fit determines xi and q),
     # sorted by I then C (closure/cell_size_law.hpp).
     entries = []
-    print(f"\nThe cell-size law (per series, the simplest form of D_E not rejected at p >= {ACCEPT_P_VALUE} once the "
-          f"errors are widened by the seed scatter (chi2/{scatter:.2f}), else the lowest chi2/nu):")
+    print(f"\nThe cell-size law (per series, the simplest form of D_E not rejected at p >= {ACCEPT_P_VALUE}, each run's "
+          f"error widened by the seed scatter ×{math.sqrt(scatter):.2f}; else the lowest chi2/nu):")
     for v in sorted(fits.values(), key=lambda v: (v["I"], v["C"])):
         fit = v["D_E/(γ̇d²)"]
         if "power_L" not in fit:
@@ -356,7 +364,7 @@ def main():
         candidates = {"power": (power["chi2"], power["dof"]), "converging": (inverse["chi2"], inverse["dof"])}
         if sat is not None and sat["determined"]:
             candidates["saturating"] = (sat["chi2"], sat["dof"])
-        law = choose_form(candidates, scatter)
+        law = choose_form(candidates)
         if law == "power":
             entry = {"law": "power", "shape": power["p"], "shape_err": power["p_err"]}
         elif law == "converging":
@@ -365,7 +373,7 @@ def main():
             entry = {"law": "saturating", "shape": sat["xi"], "shape_err": sat["xi_err"], "exponent": sat["q"],
                      "exponent_err": sat["q_err"], "correlation": sat["xi_q_correlation"]}
         entry["chi2_per_dof"] = candidates[law][0] / candidates[law][1]
-        others = ", ".join(f"{other} chi2 {chi2:.2f}/{dof} (p {chi2_survival(chi2 / scatter, dof):.2g})"
+        others = ", ".join(f"{other} chi2 {chi2:.2f}/{dof} (p {chi2_survival(chi2, dof):.2g})"
                            for other, (chi2, dof) in candidates.items() if other != law)
         entries.append({"I": v["I"], "C": v["C"], **entry, "grains": [min(v["L"]), max(v["L"])]})
         shape = {"power": "p", "converging": "r", "saturating": "xi"}[law]
@@ -373,7 +381,7 @@ def main():
                  if law == "saturating" else "")
         chi2, dof = candidates[law]
         print(f"  I = {v['I']:g}, C = {v['C']:g}, L = {v['L']}: {law}, {shape} = {entry['shape']:.3f} ± "
-              f"{entry['shape_err']:.3f}{extra}, chi2/nu = {chi2:.2f}/{dof} (p {chi2_survival(chi2 / scatter, dof):.2g}); "
+              f"{entry['shape_err']:.3f}{extra}, chi2/nu = {chi2:.2f}/{dof} (p {chi2_survival(chi2, dof):.2g}); "
               f"{others}")
     # The L -> infinity closure where a series converges: D_inf/D(N_cal) = 1/(1 + r/N_cal) (converging)
     # or 1 + (xi/N_cal)^q (saturating, its error from the (xi, q) covariance).
@@ -406,6 +414,23 @@ def main():
         else:
             print(f"| {entry['I']:g} | {entry['C']:g} | power, p = {entry['shape']:.3f} | — (no limit in the form) | — | — "
                   f"| {step} |")
+    # The D_E panel carries each series' chosen form (dashed), fitted to that series, over its cells.
+    for entry in entries:
+        fit = fits[f"I{entry['I']:g}_C{entry['C']:g}"]["D_E/(γ̇d²)"]
+        grid = np.geomspace(entry["grains"][0], entry["grains"][1], 100)
+        if entry["law"] == "power":
+            curve = fit["power_L"]["D_40"] * (grid / 40.0) ** entry["shape"]
+        elif entry["law"] == "converging":
+            curve = fit["inverse_L"]["D_inf"] + fit["inverse_L"]["a"] / grid
+        else:
+            sat = fit["saturating_L"]
+            curve = saturating(grid, (sat["D_inf"], sat["xi"], sat["q"]))
+        quantities_axes.flat[0].plot(grid, curve, "--", lw=1, color=colours[(entry["I"], entry["C"])])
+    quantities_axes.flat[0].set_title("D_E with each series' law (dashed)", fontsize=9)
+    for ax in quantities_axes.flat:
+        ax.legend(fontsize=7)
+    quantities_fig.tight_layout()
+    quantities_fig.savefig(os.path.join(args.figures, "finite_size_quantities.png"), dpi=110)
     law = {"cell_size_law": {
         "form": "per (I, C) series, the form its data chose: power D(N)/D(N_cal) = (N/N_cal)^p (shape p), "
                 "converging D(N)/D(N_cal) = (1 + r/N)/(1 + r/N_cal) (shape r, grains), or saturating "

@@ -336,6 +336,15 @@ TEST(CellSizeLaw, EachSeriesFormAndItsInterpolation) {
   auto unsorted = size_law;
   std::swap(unsorted.series[0], unsorted.series[1]);
   EXPECT_THROW(unsorted.validate(), std::invalid_argument);
+  // At a measured C its series alone: a neighbouring converging series' pole (30 grains) does not refuse a
+  // 25-grain cell that the C = 5 power series covers, while a C between the two needs both.
+  CellSizeLaw with_pole;
+  with_pole.series = {{0.1, 0.0, CellSizeForm::converging, -30.0, 1.0, 40, 200, 1.0},
+                      {0.1, 5.0, CellSizeForm::power, 0.31, 0.03, 20, 200, 1.0}};
+  ASSERT_NO_THROW(with_pole.validate());
+  EXPECT_NEAR(with_pole.factor(0.1, 5.0, 25, 40), std::pow(25.0 / 40.0, 0.31), round_off);
+  EXPECT_TRUE(with_pole.covers(0.1, 5.0, 25));
+  EXPECT_THROW(with_pole.factor(0.1, 2.5, 25, 40), std::invalid_argument);
   auto pole_inside = size_law;
   pole_inside.series[0].shape = -25.0;  // pole at 25 grains, above the smallest cell (20)
   EXPECT_THROW(pole_inside.validate(), std::invalid_argument);
@@ -436,6 +445,8 @@ TEST_F(ClosureFile, SaturatingCellSizeLawRoundTrips) {
   const auto& read_back = calibrated->parameters().cell_size_law->series.at(0);
   EXPECT_EQ(read_back.form, CellSizeForm::saturating);
   EXPECT_DOUBLE_EQ(read_back.shape, 60.0);
+  EXPECT_DOUBLE_EQ(read_back.shape_err, 20.0);
+  EXPECT_DOUBLE_EQ(read_back.grains_max, 400.0);
   EXPECT_DOUBLE_EQ(read_back.exponent, 0.8);
   EXPECT_DOUBLE_EQ(read_back.exponent_err, 0.15);
   EXPECT_DOUBLE_EQ(read_back.shape_exponent_correlation, -0.9);
@@ -443,10 +454,10 @@ TEST_F(ClosureFile, SaturatingCellSizeLawRoundTrips) {
   auto doc = nlohmann::json::parse(closure_json_text(cal));
   doc["cell_size_law"]["series"][0].erase("exponent");
   try {
-    load_closure(write("no_exponent.json", doc.dump()), ClosureLawChoice::calibrated_paper_exponents);
+    load_closure(write("incomplete.json", doc.dump()), ClosureLawChoice::calibrated_paper_exponents);
     ADD_FAILURE() << "saturating series without exponent accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("exponent"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("series[0].exponent' is missing"), std::string::npos) << e.what();
   }
 }
 
