@@ -185,8 +185,8 @@ def seed_scatter(data):
     if not pooled_nu:
         return 1.0
     print(f"\nSeed scatter of D_E beyond the stated errors (chi2/nu about the weighted mean): pooled "
-              f"{pooled_chi2:.1f}/{pooled_nu} = {pooled_chi2 / pooled_nu:.2f}, so one run's error understates "
-              f"the run-to-run scatter by a factor {math.sqrt(max(1.0, pooled_chi2 / pooled_nu)):.2f}; " + "; ".join(rows))
+          f"{pooled_chi2:.1f}/{pooled_nu} = {pooled_chi2 / pooled_nu:.2f}, so one run's error understates "
+          f"the run-to-run scatter by a factor {math.sqrt(max(1.0, pooled_chi2 / pooled_nu)):.2f}; " + "; ".join(rows))
     return max(1.0, pooled_chi2 / pooled_nu)
 
 
@@ -256,26 +256,27 @@ def main():
         print("| L | seeds | strains | " + " | ".join(label for _, label in QUANTITIES) + " |")
         print("|---|---|---|" + "---|" * len(QUANTITIES))
         table = {}
+        # The fits weigh each cell by its error with every run's error widened by the pooled seed scatter
+        # (the larger of that and the seeds' standard error), so that their chi2 judge the forms against
+        # the run-to-run scatter the data show, not against errors known to be small.
+        fit_errors = {}
         for L in sizes:
             runs = [r for (i, c, l, s), r in sorted(data.items()) if (i, c, l) == (inertial, cohesion, L)]
             row = {}
             for path, label in QUANTITIES:
                 row[label] = seed_average([value(r, path) for r in runs])
             table[L] = row
+            fit_errors[L] = {label: seed_average([value(r, path) for r in runs], math.sqrt(scatter))[1]
+                             for path, label in QUANTITIES[:2]}  # D_E and D_GK
             strain = runs[0]["summary"]["inputs"]["parameters"]["measure_strain"]
             cells = " | ".join(f"{m:.4g} ± {e:.2g}" for m, e in row.values())
             print(f"| {L} | {len(runs)} | {strain:g} | {cells} |")
         key = f"I{inertial:g}_C{cohesion:g}"
         fits[key] = {"I": inertial, "C": cohesion, "L": sizes}
-        for path, name in QUANTITIES[:2]:  # D_E and D_GK
+        for _, name in QUANTITIES[:2]:  # D_E and D_GK
             x = np.array(sizes, float)
             y = np.array([table[L][name][0] for L in sizes])
-            # The fits weigh each cell by its error with every run's error widened by the pooled seed
-            # scatter (the larger of that and the seeds' standard error), so that their chi2 judge the
-            # forms against the run-to-run scatter the data show, not against errors known to be small.
-            e = np.array([seed_average([value(r, path) for (i, c, l, s_), r in sorted(data.items())
-                                        if (i, c, l) == (inertial, cohesion, L)], math.sqrt(scatter))[1]
-                          for L in sizes])
+            e = np.array([fit_errors[L][name] for L in sizes])
             fits[key][name] = {"values": y.tolist(), "errors": [table[L][name][1] for L in sizes],
                                "fit_errors": e.tolist()}
             if len(x) < 3:
