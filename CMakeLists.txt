@@ -36,6 +36,10 @@ if(GRANMIX_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
+if((GRANMIX_SANITIZE OR GRANMIX_FUZZ) AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  # The sanitizers' checks keep clang from vectorising the `omp simd` loops, and it says so for each.
+  add_compile_options(-Wno-pass-failed)
+endif()
 
 # --- dependencies (DESIGN.md §5) -------------------------------------------------------------
 # PETSc links the OpenMPI flavour of HDF5; take the same one so a process holds one HDF5 copy.

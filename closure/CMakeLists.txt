@@ -5,4 +5,4 @@ granmix_add_library(closure diffusivity_law.cpp
 target_link_libraries(granmix_closure PUBLIC granmix::common PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt)
 # GCC 12 reports -Wmaybe-uninitialized inside its own AVX-512 intrinsics (the `__Y = __Y` idiom of
 # _mm256_undefined_pd) when Eigen's reductions are inlined with -march=native; not our code.
-set_source_files_properties(fits.cpp rheology.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+set_source_files_properties(fits.cpp rheology.cpp PROPERTIES COMPILE_OPTIONS $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)

@@ -20,14 +20,16 @@ PYTHONPATH="$PWD/build/install/lib/python3/dist-packages" /usr/bin/python3 examp
 
 echo "== DEM, common, compare and closure unit tests under AddressSanitizer + UndefinedBehaviorSanitizer =="
 # (The continuum tests are left out: PETSc/OpenMPI are not built with the sanitizers and report
-# their own allocations as leaks.)
-if [[ ! -f build-asan/build.ninja ]]; then
-  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRANMIX_SANITIZE=ON \
-    -DGRANMIX_BUILD_BENCH=OFF >build/asan-configure.log
+# their own allocations as leaks.) Built with clang: gcc's sanitized -O2 -g build of the same targets
+# took 668 s on 2 cores (CI, 2026-12-21), clang's about a quarter of that. A build of its own, not the
+# fuzz build's objects: libFuzzer's comparison tracing would run test_dem 2.6x slower.
+if [[ ! -f build-asan-clang/build.ninja ]]; then
+  CC=clang CXX=clang++ cmake -S . -B build-asan-clang -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DGRANMIX_SANITIZE=ON -DGRANMIX_BUILD_BENCH=OFF >build/asan-configure.log
 fi
-ninja -C build-asan test_dem test_common test_compare test_closure
+ninja -C build-asan-clang test_dem test_common test_compare test_closure
 for t in dem/test_dem common/test_common compare/test_compare closure/test_closure; do
-  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 "build-asan/tests/$t" --gtest_brief=1
+  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 "build-asan-clang/tests/$t" --gtest_brief=1
 done
 
 echo "== fuzzing the config and closure-file parsers (libFuzzer, 20 s each) =="

@@ -128,8 +128,9 @@ TEST(CalibratedLaw, DiffusivityAtEqualsDiffusivityOfTheDemState) {
     }
     return std::string("no exception");
   };
-  for (const auto& [i, c] : std::vector<std::pair<double, double>>{
+  for (const auto& [inertial, cohesion] : std::vector<std::pair<double, double>>{
            {0.0, 1.0}, {-0.1, 1.0}, {NAN, 1.0}, {INFINITY, 1.0}, {0.1, -0.5}, {0.1, NAN}, {0.1, 30.0}}) {
+    const double i = inertial, c = cohesion;  // lambdas cannot capture structured bindings before clang 16
     const std::string expected = message([&] { law.diffusivity(dem_state(i, c)); });
     EXPECT_NE(expected, "no exception") << "I = " << i << ", C = " << c;
     EXPECT_EQ(message([&] { law.diffusivity_at(i, c); }), expected);
