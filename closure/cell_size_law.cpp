@@ -39,22 +39,37 @@ LogFactor blend(const LogFactor& a, const LogFactor& b, double t) {
   return {(1.0 - t) * a.value + t * b.value, (1.0 - t) * a.err + t * b.err};
 }
 
-// The series of one I, sorted by C: linear in C between them, held beyond the ends; at a measured C its
-// series alone (so a neighbour's pole cannot refuse a cell that series covers).
-LogFactor at_level(std::span<const CellSizeSeries> level, double cohesion_number, double grains,
-                   double calibration_grains) {
-  if (cohesion_number <= level.front().cohesion_number)
-    return series_log_factor(level.front(), grains, calibration_grains);
+// Where C falls among the series of one I (sorted by C): the one series at a measured C or beyond the
+// ends (low == high), else the two that bracket it with the weight of the second (linear in C).
+struct CohesionBracket {
+  const CellSizeSeries* low = nullptr;
+  const CellSizeSeries* high = nullptr;
+  double weight = 0.0;
+  bool within_range = false;  // C within the level's measured C
+};
+
+CohesionBracket bracket_cohesion(std::span<const CellSizeSeries> level, double cohesion_number) {
+  const bool within_range =
+      cohesion_number >= level.front().cohesion_number && cohesion_number <= level.back().cohesion_number;
+  if (cohesion_number <= level.front().cohesion_number) return {&level.front(), &level.front(), 0.0, within_range};
   for (std::size_t k = 1; k < level.size(); ++k) {
     const auto& a = level[k - 1];
     const auto& b = level[k];
-    if (cohesion_number == b.cohesion_number) return series_log_factor(b, grains, calibration_grains);
+    if (cohesion_number == b.cohesion_number) return {&b, &b, 0.0, true};
     if (cohesion_number < b.cohesion_number)
-      return blend(series_log_factor(a, grains, calibration_grains),
-                   series_log_factor(b, grains, calibration_grains),
-                   (cohesion_number - a.cohesion_number) / (b.cohesion_number - a.cohesion_number));
+      return {&a, &b, (cohesion_number - a.cohesion_number) / (b.cohesion_number - a.cohesion_number), true};
   }
-  return series_log_factor(level.back(), grains, calibration_grains);
+  return {&level.back(), &level.back(), 0.0, within_range};
+}
+
+// The factor of one I level: linear in C between its series, held beyond the ends; at a measured C its
+// series alone (so a neighbour's pole cannot refuse a cell that series covers).
+LogFactor at_level(std::span<const CellSizeSeries> level, double cohesion_number, double grains,
+                   double calibration_grains) {
+  const CohesionBracket c = bracket_cohesion(level, cohesion_number);
+  const LogFactor low = series_log_factor(*c.low, grains, calibration_grains);
+  if (c.low == c.high) return low;
+  return blend(low, series_log_factor(*c.high, grains, calibration_grains), c.weight);
 }
 
 // The series grouped by I (the law is sorted by I, then C).
@@ -103,16 +118,11 @@ LogFactor interpolated(const std::vector<CellSizeSeries>& series, double inertia
 // Within the C of the level, and N within the cells of the series the factor at C is made of (the one at
 // C, or the two bracketing it), not of every series at that I.
 bool level_covers(std::span<const CellSizeSeries> level, double cohesion_number, double grains) {
-  if (cohesion_number < level.front().cohesion_number || cohesion_number > level.back().cohesion_number)
-    return false;
+  const CohesionBracket c = bracket_cohesion(level, cohesion_number);
   auto within = [grains](const CellSizeSeries& s) {
     return grains >= s.grains_min && grains <= s.grains_max;
   };
-  for (std::size_t k = 0; k < level.size(); ++k) {
-    if (cohesion_number == level[k].cohesion_number) return within(level[k]);
-    if (cohesion_number < level[k].cohesion_number) return within(level[k - 1]) && within(level[k]);
-  }
-  return false;  // unreachable: C lies within the level's range
+  return c.within_range && within(*c.low) && within(*c.high);
 }
 
 }  // namespace
