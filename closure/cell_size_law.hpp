@@ -33,6 +33,15 @@ std::string_view to_string(CellSizeForm form);
 // Throws std::invalid_argument naming the valid values.
 CellSizeForm parse_cell_size_form(std::string_view name);
 
+// What the law's series mean, as the "form" key of every cell_size_law block says it (closure files and
+// data/cell_size_law.json, which validation/finite_size.py writes with this text via the Python module).
+inline constexpr std::string_view cell_size_law_form =
+    "per (I, C) series, the form its data chose: power D(N)/D(N_cal) = (N/N_cal)^p (shape p), "
+    "converging D(N)/D(N_cal) = (1 + r/N)/(1 + r/N_cal) (shape r, grains), or saturating "
+    "D(N)/D(N_cal) = (1 + (xi/N_cal)^q)/(1 + (xi/N)^q) (shape xi, grains; exponent q; correlation of "
+    "xi and q); N grains across a square cell; ln factor linear in C between series at one I, then "
+    "linear in ln I, held beyond";
+
 // One finite-size series: D_E measured against the cell side at fixed (I, C).
 struct CellSizeSeries {
   double inertial_number = 0.0;  // I of the series [-]

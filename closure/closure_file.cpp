@@ -75,12 +75,7 @@ json cell_size_law_json(const CellSizeLaw& law) {
     }
     series.push_back(std::move(entry));
   }
-  return {{"form",
-           "per (I, C) series, the form its data chose: power D(N)/D(N_cal) = (N/N_cal)^p (shape p), "
-           "converging D(N)/D(N_cal) = (1 + r/N)/(1 + r/N_cal) (shape r, grains), or saturating "
-           "D(N)/D(N_cal) = (1 + (xi/N_cal)^q)/(1 + (xi/N)^q) (shape xi, grains; exponent q; correlation of "
-           "xi and q); N grains across a square cell; ln factor linear in C between series at one I, then "
-           "linear in ln I, held beyond"},
+  return {{"form", cell_size_law_form},
           {"series", series},
           {"source", law.source}};
 }

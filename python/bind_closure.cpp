@@ -464,6 +464,7 @@ range. From granmix.load_cell_size_law, or carried by a closure (Closure.cell_si
       .def("describe_at", &closure::CellSizeLaw::describe_at, "I"_a,
            "The series the factor at I is made of, one line.")
       .def_readonly("source", &closure::CellSizeLaw::source, "Where the law was measured.");
+  m.attr("cell_size_law_form") = std::string(closure::cell_size_law_form);
   m.def(
       "load_cell_size_law", [](const std::filesystem::path& path) { return closure::load_cell_size_law(path); },
       "path"_a, R"doc(

@@ -24,6 +24,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "build", "python"))
+import granmix  # noqa: E402  (the law is written, and evaluated, by the library's own definitions)
+
+# A cell side [grains] so large that r/N and (xi/N)^q of the fitted series are below 1e-9: the law's
+# factor to it is D_inf/D(N_cal).
+UNBOUNDED_CELL = 1e12
 QUANTITIES = [  # summary path, label, unit
     (("diffusion", "D_einstein"), "D_E/(γ̇d²)"),
     (("diffusion", "D_green_kubo"), "D_GK/(γ̇d²)"),
@@ -83,17 +89,40 @@ def weighted_fit(x, y, e, basis):
     return coef, np.sqrt(np.diag(cov)), chi2, nu, cov
 
 
+def limit_table(law_path, entries, fits):
+    """Prints the L -> infinity closure where a series converges, D_inf/D(N_cal), from granmix's own
+    evaluation of the written law (its factor to UNBOUNDED_CELL, with its error)."""
+    print("\nWhere D converges (the chosen form is 'converging' or 'saturating'): D_inf/D(N) for the 40x40 and "
+          "100x100 calibration cells; where it does not, the last two sizes:\n")
+    print("| I | C | form | D_∞/(γ̇d²) | D_∞/D(40) | D_∞/D(100) | D(L_max)/D(L_prev) |")
+    print("|---|---|---|---|---|---|---|")
+    written = granmix.load_cell_size_law(law_path)
+    for entry in entries:
+        v = fits[f"I{entry['I']:g}_C{entry['C']:g}"]
+        sizes, values, errors = v["L"], v["D_E/(γ̇d²)"]["values"], v["D_E/(γ̇d²)"]["errors"]
+        last = values[-1] / values[-2]
+        last_err = last * math.hypot(errors[-1] / values[-1], errors[-2] / values[-2])
+        step = f"{last:.3f} ± {last_err:.3f} ({sizes[-2]} → {sizes[-1]})"
+        if entry["law"] == "power":
+            print(f"| {entry['I']:g} | {entry['C']:g} | power, p = {entry['shape']:.3f} | — (no limit in the form) | — | — "
+                  f"| {step} |")
+            continue
+        to = [f"{written.factor(UNBOUNDED_CELL, entry['C'], entry['I'], n):.3f} ± "
+              f"{written.factor_err(UNBOUNDED_CELL, entry['C'], entry['I'], n):.3f}" for n in (40, 100)]
+        if entry["law"] == "converging":
+            form, limit = "converging", v["D_E/(γ̇d²)"]["inverse_L"]
+        else:
+            form = f"saturating, ξ = {entry['shape']:.3g}, q = {entry['exponent']:.3g}"
+            limit = v["D_E/(γ̇d²)"]["saturating_L"]
+        print(f"| {entry['I']:g} | {entry['C']:g} | {form} | {limit['D_inf']:.4g} ± {limit['D_inf_err']:.2g} | "
+              f"{to[0]} | {to[1]} | {step} |")
+
+
 def sweep_check(law_path):
     """The law against two sweeps it was not fitted to as a whole: every (I, C) where both the 40x40
     reference sweep and the 100x100 paper-scale sweep shear homogeneously, the measured
     D_E(100)/D_E(40) against the law's factor (granmix's own evaluation of the written law). Returns the
     rows (I, C, measured, error, law, law error)."""
-    sys.path.insert(0, os.path.join(ROOT, "build", "python"))
-    try:
-        import granmix
-    except ImportError as e:
-        print(f"\n(sweep check skipped: the granmix Python module is not built: {e})")
-        return []
     law = granmix.load_cell_size_law(law_path)
     small = {r["case"]: r["summary"] for r in map(lambda p: json.load(open(p)),
                                                   glob.glob(os.path.join(ROOT, "data/studies/reference-40x40/*.json")))}
@@ -384,37 +413,6 @@ def main():
         print(f"  I = {v['I']:g}, C = {v['C']:g}, L = {v['L']}: {law}, {shape} = {entry['shape']:.3f} ± "
               f"{entry['shape_err']:.3f}{extra}, chi2/nu = {chi2:.2f}/{dof} (p {chi2_survival(chi2, dof):.2g}); "
               f"{others}")
-    # The L -> infinity closure where a series converges: D_inf/D(N_cal) = 1/(1 + r/N_cal) (converging)
-    # or 1 + (xi/N_cal)^q (saturating, its error from the (xi, q) covariance).
-    print("\nWhere D converges (the chosen form is 'converging' or 'saturating'): D_inf/D(N) for the 40x40 and "
-          "100x100 calibration cells; where it does not, the last two sizes:\n")
-    print("| I | C | form | D_∞/(γ̇d²) | D_∞/D(40) | D_∞/D(100) | D(L_max)/D(L_prev) |")
-    print("|---|---|---|---|---|---|---|")
-    for entry in entries:
-        v = fits[f"I{entry['I']:g}_C{entry['C']:g}"]
-        sizes, values, errors = v["L"], v["D_E/(γ̇d²)"]["values"], v["D_E/(γ̇d²)"]["errors"]
-        last = values[-1] / values[-2]
-        last_err = last * math.hypot(errors[-1] / values[-1], errors[-2] / values[-2])
-        step = f"{last:.3f} ± {last_err:.3f} ({sizes[-2]} → {sizes[-1]})"
-        if entry["law"] == "converging":
-            r, r_err = entry["shape"], entry["shape_err"]
-            inv = v["D_E/(γ̇d²)"]["inverse_L"]
-            to = [f"{1 / (1 + r / n):.3f} ± {abs(r_err / n) / (1 + r / n) ** 2:.3f}" for n in (40, 100)]
-            print(f"| {entry['I']:g} | {entry['C']:g} | converging | {inv['D_inf']:.4g} ± {inv['D_inf_err']:.2g} | "
-                  f"{to[0]} | {to[1]} | {step} |")
-        elif entry["law"] == "saturating":
-            sat = v["D_E/(γ̇d²)"]["saturating_L"]
-            xi, q, rho = entry["shape"], entry["exponent"], entry["correlation"]
-            to = []
-            for n in (40, 100):
-                u = (xi / n) ** q  # D_inf/D(n) = 1 + u; du = u (q/xi dxi + ln(xi/n) dq)
-                by_xi, by_q = u * q / xi * entry["shape_err"], u * math.log(xi / n) * entry["exponent_err"]
-                to.append(f"{1 + u:.3f} ± {math.sqrt(max(0.0, by_xi**2 + by_q**2 + 2 * rho * by_xi * by_q)):.3f}")
-            print(f"| {entry['I']:g} | {entry['C']:g} | saturating, ξ = {xi:.3g}, q = {q:.3g} | {sat['D_inf']:.4g} ± "
-                  f"{sat['D_inf_err']:.2g} | {to[0]} | {to[1]} | {step} |")
-        else:
-            print(f"| {entry['I']:g} | {entry['C']:g} | power, p = {entry['shape']:.3f} | — (no limit in the form) | — | — "
-                  f"| {step} |")
     # The D_E panel carries each series' chosen form (dashed), fitted to that series, over its cells.
     for entry in entries:
         fit = fits[f"I{entry['I']:g}_C{entry['C']:g}"]["D_E/(γ̇d²)"]
@@ -433,17 +431,14 @@ def main():
     quantities_fig.tight_layout()
     quantities_fig.savefig(os.path.join(args.figures, "finite_size_quantities.png"), dpi=110)
     law = {"cell_size_law": {
-        "form": "per (I, C) series, the form its data chose: power D(N)/D(N_cal) = (N/N_cal)^p (shape p), "
-                "converging D(N)/D(N_cal) = (1 + r/N)/(1 + r/N_cal) (shape r, grains), or saturating "
-                "D(N)/D(N_cal) = (1 + (xi/N_cal)^q)/(1 + (xi/N)^q) (shape xi, grains; exponent q; correlation of "
-                "xi and q); N grains across a square cell; ln factor linear in C between series at one I, then "
-                "linear in ln I, held beyond",
+        "form": granmix.cell_size_law_form,
         "series": entries,
         "source": "validation/finite_size.py, fits of D_einstein against the cell side (docs/finite-size.md)"}}
     tmp = args.out_law + ".tmp"
     with open(tmp, "w") as f:
         json.dump(law, f, indent=1)
     os.replace(tmp, args.out_law)
+    limit_table(args.out_law, entries, fits)
     sweep_check(args.out_law)
     print(f"\nfits in {os.path.relpath(args.out_json, ROOT)}; figures finite_size_quantities.png, finite_size_vacf.png")
 
