@@ -1,6 +1,6 @@
 #pragma once
 // The velocity-Verlet half steps of the shear cell (shear_cell.hpp), over a block of grains: plain
-// loops the compiler vectorises. Compiled apart from the pair loop, without fused multiply-adds
+// loops the compiler vectorises. Compiled, like the pair loop, without fused multiply-adds
 // (dem/CMakeLists.txt): GCC contracts the vector body of these loops and their scalar remainder
 // differently, and a grain would then move by another last bit depending on where the thread blocks
 // put it in the loop. Without contraction each grain's update rounds the same anywhere, which the

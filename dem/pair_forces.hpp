@@ -53,6 +53,12 @@ struct alignas(64) TouchingPairs {
   std::vector<double> force_x, force_y;             // on the second grain [Pd²]
   std::vector<double> torque_first, torque_second;  // [Pd³]
   std::vector<double> overlap;                      // [d]
+  // The touching pairs' grain slots and tangential stretch, gathered into contiguous arrays for the law
+  // (evaluate_pairs): its loop then loads grains through one index, not two, and writes the stretch in
+  // place instead of through the pair index (AVX2 has no indexed store); with either, GCC 12 left the
+  // loop scalar on AVX2 hosts (docs/dem-validation.md, 2026-12-21).
+  std::vector<std::uint32_t> first_slot, second_slot;
+  std::vector<double> stretch;  // [d]
 };
 
 // Per-thread pair scratch, reused across steps: one TouchingPairs per grain block (thread), and one per
@@ -129,8 +135,10 @@ void evaluate_pairs(const Law& law, const Particles& p, const LeesEdwardsBox& bo
   find_touching_pairs(p, box, pairs, begin, end, touching, interaction_reach(law));
   const std::size_t count = touching.indices.size();
   for (auto* v : {&touching.force_x, &touching.force_y, &touching.torque_first, &touching.torque_second,
-                  &touching.overlap})
+                  &touching.overlap, &touching.stretch})
     v->resize(count);
+  touching.first_slot.resize(count);
+  touching.second_slot.resize(count);
   const double velocity_jump = box.velocity_jump();
   const auto image = box.with_inverses();
   const std::uint32_t* indices = touching.indices.data();
@@ -144,11 +152,19 @@ void evaluate_pairs(const Law& law, const Particles& p, const LeesEdwardsBox& bo
   double* out_torque_first = touching.torque_first.data();
   double* out_torque_second = touching.torque_second.data();
   double* out_overlap = touching.overlap.data();
+  std::uint32_t* first_slot = touching.first_slot.data();
+  std::uint32_t* second_slot = touching.second_slot.data();
+  double* pair_stretch = touching.stretch.data();
+  for (std::size_t c = 0; c < count; ++c) {
+    const std::uint32_t k = indices[c];
+    first_slot[c] = first[k];
+    second_slot[c] = second[k];
+    pair_stretch[c] = stretch[k];
+  }
   double virial_xx = 0.0, virial_xy = 0.0, virial_yx = 0.0, virial_yy = 0.0, max_overlap = 0.0;
 #pragma omp simd reduction(+ : virial_xx, virial_xy, virial_yx, virial_yy) reduction(max : max_overlap)
   for (std::size_t c = 0; c < count; ++c) {
-    const std::uint32_t k = indices[c];
-    const std::uint32_t i = first[k], j = second[k];
+    const std::uint32_t i = first_slot[c], j = second_slot[c];
     const auto separation = image.min_image(x[j] - x[i], y[j] - y[i]);
     const double distance = std::sqrt(separation.dx * separation.dx + separation.dy * separation.dy);
     const double nx = separation.dx / distance, ny = separation.dy / distance;
@@ -165,9 +181,9 @@ void evaluate_pairs(const Law& law, const Particles& p, const LeesEdwardsBox& bo
     contact.approach_velocity = -(dvx * nx + dvy * ny);
     contact.tangential_velocity = -dvx * ny + dvy * nx - spin;
     contact.effective_mass = 1.0 / (inv_mass[i] + inv_mass[j]);
-    double tangential_stretch = stretch[k];
+    double tangential_stretch = pair_stretch[c];
     const ContactForce f = contact_force(law, contact, tangential_stretch, dt);
-    stretch[k] = tangential_stretch;
+    pair_stretch[c] = tangential_stretch;
     const double fx = to_force_quantum(f.normal * nx - f.tangential * ny);  // on j
     const double fy = to_force_quantum(f.normal * ny + f.tangential * nx);
     out_fx[c] = fx;
@@ -181,6 +197,7 @@ void evaluate_pairs(const Law& law, const Particles& p, const LeesEdwardsBox& bo
     virial_yx += to_virial_quantum(separation.dy * fx);
     virial_yy += to_virial_quantum(separation.dy * fy);
   }
+  for (std::size_t c = 0; c < count; ++c) stretch[indices[c]] = pair_stretch[c];
   // Sums accumulate in locals (registers), not in `result`: the threads' results sit side by side in
   // memory, and updating them per contact would make the cores fight over one cache line.
   ContactSums sums;
