@@ -221,13 +221,12 @@ void evaluate_pairs(const Law& law, const Particles& p, const LeesEdwardsBox& bo
 // Adds the forces and torques of `touching` onto the grains for which onto(slot) holds, in pair order
 // (a scalar loop, since two pairs may share a grain). A block's own segment touches only its grains
 // (onto_all); the pairs that cross blocks are added by each block's thread onto its own (onto_block).
+// The grains are those evaluate_pairs gathered into `touching` (first_slot, second_slot).
 template <class Onto>
-void scatter_pairs(const PairList& pairs, const TouchingPairs& touching, const Onto& onto, double* force_x,
-                   double* force_y, double* torque) {
-  const std::uint32_t* indices = touching.indices.data();
+void scatter_pairs(const TouchingPairs& touching, const Onto& onto, double* force_x, double* force_y,
+                   double* torque) {
   for (std::size_t c = 0; c < touching.indices.size(); ++c) {
-    const std::uint32_t k = indices[c];
-    const std::uint32_t i = pairs.first[k], j = pairs.second[k];
+    const std::uint32_t i = touching.first_slot[c], j = touching.second_slot[c];
     if (onto(j)) {
       force_x[j] += touching.force_x[c];
       force_y[j] += touching.force_y[c];
@@ -280,7 +279,7 @@ void own_block_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, P
        chunk += detail::pair_chunk) {
     detail::evaluate_pairs(law, p, box, pairs, dt, chunk,
                            std::min(chunk + detail::pair_chunk, pairs.segment_end(t)), chunk_pairs, own_sums);
-    detail::scatter_pairs(pairs, chunk_pairs, detail::onto_all, p.fx.data(), p.fy.data(), p.torque.data());
+    detail::scatter_pairs(chunk_pairs, detail::onto_all, p.fx.data(), p.fy.data(), p.torque.data());
     if (!record_contacts) continue;
     block.indices.insert(block.indices.end(), chunk_pairs.indices.begin(), chunk_pairs.indices.end());
     block.force_x.insert(block.force_x.end(), chunk_pairs.force_x.begin(), chunk_pairs.force_x.end());
@@ -306,7 +305,7 @@ inline void add_crossing_forces(Particles& p, const PairList& pairs, const PairL
   const std::size_t first_grain = pairs.block_begin(t), last_grain = pairs.block_end(t);
   const auto onto_block = [&](std::uint32_t slot) { return slot >= first_grain && slot < last_grain; };
   for (int s = 0; s < scratch.threads(); ++s)
-    detail::scatter_pairs(pairs, scratch.crossing(s), onto_block, p.fx.data(), p.fy.data(), p.torque.data());
+    detail::scatter_pairs(scratch.crossing(s), onto_block, p.fx.data(), p.fy.data(), p.torque.data());
 }
 
 // Thread t's whole part of a force evaluation: call it from every thread of the team (inside a parallel
