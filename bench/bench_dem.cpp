@@ -1,7 +1,8 @@
 // DEM speed (issues 2, 14): particle-steps per second of the sheared 100x100 cell at I = 0.1 (steady
 // state, 1 and 2 threads), 1 against 2 threads for cell sides 40, 100, 200, cost per step against N
-// from 10^3 to 10^6 (same preparation for each N, so the contact density is comparable), and what an
-// OpenMP barrier and fork/join cost on the machine. Run: build/bench/bench_dem --benchmark_repetitions=3
+// from 10^3 to 10^6 (same preparation for each N, so the contact density is comparable), one Verlet-list
+// rebuild, and what an OpenMP barrier and fork/join cost on the machine. Run: build/bench/bench_dem
+// --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
@@ -96,6 +97,22 @@ BENCHMARK(BM_SteadyShearThreads)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(2.0);
+
+// One Verlet-list rebuild (cell search, key sort, history carry, block grouping) of the steady 100x100
+// cell, on one thread: on 2 threads the other one waits for it (ShearCell::rebuild_list), so its cost
+// bounds the 2-thread gain. Reports the time per build and per grain.
+void BM_NeighborListBuild(benchmark::State& state) {
+  const ShearCell& cell = cached_steady_cell(1, default_skin_centi_d, 100);
+  NeighborList list(cell.parameters().skin, 1);
+  list.build(cell.particles(), cell.box());  // the history to carry is the list's own, as in a run
+  for (auto _ : state) list.build(cell.particles(), cell.box());
+  const double grains = static_cast<double>(cell.particles().size());
+  state.counters["ns_per_grain"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * grains,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["pairs_per_grain"] = static_cast<double>(list.pairs().size()) / grains;
+}
+BENCHMARK(BM_NeighborListBuild)->Unit(benchmark::kMicrosecond)->UseRealTime()->MinTime(1.0);
 
 // What sharing a step between 2 threads costs on this machine, whatever the work: an OpenMP barrier
 // inside one parallel region, and an empty parallel region (fork and join), per iteration.

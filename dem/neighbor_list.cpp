@@ -38,47 +38,96 @@ void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSear
       old_contacts_.emplace_back(pairs_.key(k), pairs_.tangential_stretch[k]);
   std::sort(old_contacts_.begin(), old_contacts_.end());
   keys_.clear();
-  auto consider = [&](std::uint32_t a, std::uint32_t b) {
-    const auto s = box.min_image(p.x[b] - p.x[a], p.y[b] - p.y[a]);
-    const double range = p.radius[a] + p.radius[b] + reach_ + skin_;
-    if (s.dx * s.dx + s.dy * s.dy < range * range) keys_.push_back(pair_key(a, b));
-  };
+  const auto image = box.with_inverses();
+  const double margin = reach_ + skin_;
 
   const int cells_x = static_cast<int>(box.length_x / list_range_);
   const int cells_y = static_cast<int>(box.length_y / list_range_);
   if (search == PairSearch::brute_force || cells_x < min_cells_x || cells_y < min_cells_y) {
     last_search_ = PairSearch::brute_force;
     for (std::uint32_t a = 0; a < n; ++a)
-      for (std::uint32_t b = a + 1; b < n; ++b) consider(a, b);
+      for (std::uint32_t b = a + 1; b < n; ++b) {
+        const auto s = image.min_image(p.x[b] - p.x[a], p.y[b] - p.y[a]);
+        const double range = p.radius[a] + p.radius[b] + margin;
+        if (s.dx * s.dx + s.dy * s.dy < range * range) keys_.push_back(pair_key(a, b));
+      }
   } else {
     last_search_ = PairSearch::cell_list;
     const double width_x = box.length_x / cells_x;
     const double width_y = box.length_y / cells_y;
     const auto cell_count = static_cast<std::size_t>(cells_x) * static_cast<std::size_t>(cells_y);
-    // Counting sort of grains into cells.
-    std::vector<std::uint32_t> cell_of(n);
+    // Counting sort of grains into cells, with copies of their coordinates in that order: the search's
+    // inner loops then read memory in sequence instead of gathering through the member list.
+    cell_of_.resize(n);
     cell_start_.assign(cell_count + 1, 0);
     for (std::uint32_t i = 0; i < n; ++i) {
       const int cx = std::min(static_cast<int>(p.x[i] / width_x), cells_x - 1);
       const int cy = std::min(static_cast<int>(p.y[i] / width_y), cells_y - 1);
-      cell_of[i] = static_cast<std::uint32_t>(cy * cells_x + cx);
-      ++cell_start_[cell_of[i] + 1];
+      cell_of_[i] = static_cast<std::uint32_t>(cy * cells_x + cx);
+      ++cell_start_[cell_of_[i] + 1];
     }
     for (std::size_t c = 0; c < cell_count; ++c) cell_start_[c + 1] += cell_start_[c];
     cell_members_.resize(n);
+    member_x_.resize(n);
+    member_y_.resize(n);
+    member_radius_.resize(n);
     {
       std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-      for (std::uint32_t i = 0; i < n; ++i) cell_members_[fill[cell_of[i]]++] = i;
+      for (std::uint32_t i = 0; i < n; ++i) {
+        const std::uint32_t m = fill[cell_of_[i]]++;
+        cell_members_[m] = i;
+        member_x_[m] = p.x[i];
+        member_y_[m] = p.y[i];
+        member_radius_[m] = p.radius[i];
+      }
     }
     auto cell_index = [&](int cx, int cy) {
       cx %= cells_x;
       if (cx < 0) cx += cells_x;
       return static_cast<std::size_t>(cy * cells_x + cx);
     };
-    auto pair_cells = [&](std::size_t c, std::size_t d) {
-      for (auto ia = cell_start_[c]; ia < cell_start_[c + 1]; ++ia)
-        for (auto ib = cell_start_[d]; ib < cell_start_[d + 1]; ++ib)
-          consider(cell_members_[ia], cell_members_[ib]);
+    keys_.resize(std::max(keys_.capacity(), 4 * n));  // room for the expected ~2.4 pairs per grain
+    std::size_t count = 0;
+    const std::uint32_t* members = cell_members_.data();
+    const double* mx = member_x_.data();
+    const double* my = member_y_.data();
+    const double* mr = member_radius_.data();
+    // Grain a against members [b_begin, b_end), without a branch: each candidate's key is written, and
+    // the count moves on only if the pair is within range. The test is the brute-force one, operand for
+    // operand (r_b − r_a, R_a + R_b + margin), so both searches give the same list.
+    auto test_members = [&](std::uint32_t a, std::uint32_t b_begin, std::uint32_t b_end) {
+      if (count + (b_end - b_begin) > keys_.size()) keys_.resize(2 * (keys_.size() + (b_end - b_begin)));
+      std::uint64_t* keys = keys_.data();
+      const double xa = mx[a], ya = my[a], ra = mr[a];
+      const std::uint32_t grain_a = members[a];
+      // A local count: the keys are 64-bit like it, so writing them through a pointer would make the
+      // compiler store and reload a captured count at every candidate.
+      std::size_t found = count;
+      for (std::uint32_t b = b_begin; b < b_end; ++b) {
+        const auto s = image.min_image(mx[b] - xa, my[b] - ya);
+        const double range = ra + mr[b] + margin;
+        keys[found] = pair_key(grain_a, members[b]);
+        found += s.dx * s.dx + s.dy * s.dy < range * range;
+      }
+      count = found;
+    };
+    // Members of cells (cx + first, cy) .. (cx + last, cy), one range when they do not wrap in x (cells
+    // of a row are consecutive in member order): a grain then runs one loop of ~5 candidates instead of
+    // three of ~2, whose exits the branch predictor cannot foresee.
+    struct MemberRange {
+      std::uint32_t begin, end;
+    };
+    auto row_members = [&](int cx, int cy, int first, int last, MemberRange* out) {
+      if (cx + first >= 0 && cx + last < cells_x) {
+        out[0] = {cell_start_[cell_index(cx + first, cy)], cell_start_[cell_index(cx + last, cy) + 1]};
+        return 1;
+      }
+      int ranges = 0;
+      for (int k = first; k <= last; ++k) {
+        const std::size_t d = cell_index(cx + k, cy);
+        out[ranges++] = {cell_start_[d], cell_start_[d + 1]};
+      }
+      return ranges;
     };
     // Top-row cells see the bottom row through the boundary, displaced by +Δx: bottom cells from
     // floor(cx − 1 − Δx/w) on, four of them, cover every image within range.
@@ -86,18 +135,22 @@ void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSear
     for (int cy = 0; cy < cells_y; ++cy) {
       for (int cx = 0; cx < cells_x; ++cx) {
         const std::size_t c = cell_index(cx, cy);
-        for (auto ia = cell_start_[c]; ia < cell_start_[c + 1]; ++ia)
-          for (auto ib = ia + 1; ib < cell_start_[c + 1]; ++ib)
-            consider(cell_members_[ia], cell_members_[ib]);
-        pair_cells(c, cell_index(cx + 1, cy));
-        if (cy + 1 < cells_y) {
-          for (int dx = -1; dx <= 1; ++dx) pair_cells(c, cell_index(cx + dx, cy + 1));
-        } else {
-          const int first_cell = static_cast<int>(std::floor(cx - 1 - offset_in_cells));
-          for (int k = 0; k < 4; ++k) pair_cells(c, cell_index(first_cell + k, 0));
+        // The cell's later members and the cell to its right; then the three cells above (or, from the
+        // top row, the four bottom-row cells its image faces).
+        MemberRange beside[2]{}, above[4]{};
+        const int beside_ranges = row_members(cx, cy, 0, 1, beside);
+        const int above_ranges =
+            cy + 1 < cells_y
+                ? row_members(cx, cy + 1, -1, 1, above)
+                : row_members(static_cast<int>(std::floor(cx - 1 - offset_in_cells)), 0, 0, 3, above);
+        for (auto a = cell_start_[c]; a < cell_start_[c + 1]; ++a) {
+          test_members(a, a + 1, beside[0].end);
+          for (int r = 1; r < beside_ranges; ++r) test_members(a, beside[r].begin, beside[r].end);
+          for (int r = 0; r < above_ranges; ++r) test_members(a, above[r].begin, above[r].end);
         }
       }
     }
+    keys_.resize(count);
   }
   sort_keys_by_pair(n);
 

@@ -137,7 +137,8 @@ class NeighborList {
   std::vector<std::uint64_t> keys_, sorted_keys_;
   std::vector<std::uint32_t> first_start_;  // sort_keys_by_pair scratch: where each first grain's pairs begin
   std::vector<std::pair<std::uint64_t, double>> old_contacts_;
-  std::vector<std::uint32_t> cell_start_, cell_members_;
+  std::vector<std::uint32_t> cell_start_, cell_members_, cell_of_;
+  std::vector<double> member_x_, member_y_, member_radius_;  // the cell members' coordinates, in member order
 };
 
 }  // namespace granmix::dem
