@@ -110,10 +110,16 @@ void ShearCell::reorder_grains() {
 void ShearCell::rebuild_list() {
   if (params_.reorder_interval > 0 && ++builds_since_reorder_ >= params_.reorder_interval) reorder_grains();
   if (params_.threads > 1) {
-    std::vector<double> busy;
-    for (auto& thread : thread_busy_) busy.push_back(std::exchange(thread.seconds, 0.0));
+    std::vector<double> pass_busy, force_busy;
+    for (auto& thread : thread_busy_) {
+      pass_busy.push_back(std::exchange(thread.pass_seconds, 0.0));
+      force_busy.push_back(std::exchange(thread.force_seconds, 0.0));
+    }
     neighbor_list_.set_block_starts(
-        balanced_block_starts(neighbor_list_.pairs().block_start, busy, particles_.size()));
+        balanced_block_starts(neighbor_list_.pairs().block_start, force_busy, particles_.size()));
+    pass_block_starts_ = balanced_block_starts(pass_block_starts_, pass_busy, particles_.size());
+  } else {
+    pass_block_starts_ = {0, particles_.size()};
   }
   neighbor_list_.build(particles_, box_);
   std::fill(drift_x_.begin(), drift_x_.end(), 0.0);
@@ -206,14 +212,15 @@ void ShearCell::step_once(bool complete) {
   box_.length_y *= scale;
 
   // One parallel region for the whole step (each fork and join costs a few µs, a tenth of a 10⁴-grain
-  // step on 2 threads). Thread t owns grain block t throughout: first half kick and drift, then the list
-  // check (every thread decides alike from the blocks' drifts, so the ~99% of steps without a rebuild
-  // need no second wait) and, when due, the rebuild on one thread while the others wait (it may move the
-  // blocks, so they are read again after it), the forces of its block (own_block_forces, then
-  // add_crossing_forces once every thread has evaluated its share of the crossing pairs), then the
-  // second half kick. Each thread times its work between the waits (thread_busy_), by which the next
-  // rebuild sizes the blocks (balanced_block_starts). The sums are exact (to_force_quantum), so the
-  // result does not depend on the blocks: any thread count gives the same trajectory bit for bit.
+  // step on 2 threads). Thread t runs, on grain blocks of its own: the first half kick and drift (pass
+  // block t), then the list check (every thread decides alike from the blocks' drifts, so the ~99% of
+  // steps without a rebuild need no second wait) and, when due, the rebuild on one thread while the
+  // others wait (it may move the blocks, so they are read again after it), the forces of force block t
+  // (own_block_forces, then add_crossing_forces once every thread has evaluated its share of the
+  // crossing pairs), then the second half kick of that block. Each thread times its work in the pass and
+  // in the forces (thread_busy_), by which the next rebuild sizes each phase's blocks
+  // (balanced_block_starts). The sums are exact (to_force_quantum), so the result does not depend on
+  // the blocks: any thread count gives the same trajectory bit for bit.
   const LeesEdwardsBox box = box_;
   const int threads = params_.threads;
   const bool fused = kick_pending_;
@@ -230,8 +237,8 @@ void ShearCell::step_once(bool complete) {
   const bool timed = threads > 1;
   auto team_step = [&](int t) {
     auto since = timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
-    double busy = 0.0;
-    const auto worked = [&] {  // the time since the last mark was work
+    double pass_busy = 0.0, force_busy = 0.0;
+    const auto worked = [&](double& busy) {  // the time since the last mark was work (of one phase)
       if (timed) busy += lap(since);
     };
     const auto waited = [&] {  // ... or waiting (and the rebuild, which is nobody's block)
@@ -240,16 +247,19 @@ void ShearCell::step_once(bool complete) {
     const PairList& pairs = neighbor_list_.pairs();
     const HalfStep half_step{half_dt, dt, shear_rate, mid_height, scale};
     const auto tb = static_cast<std::size_t>(t);
+    // The pass runs over its own blocks (pass_block_starts_): every force of the last step is complete
+    // (the last region's end), and the forces below wait for the whole pass (the barrier).
+    const std::size_t pass_begin = pass_block_starts_[tb], pass_end = pass_block_starts_[tb + 1];
     if (fused) {
-      const auto first = complete_and_first_half_step(p, drift_x_.data(), drift_y_.data(), box,
-                                                      pairs.block_begin(t), pairs.block_end(t), half_step);
+      const auto first = complete_and_first_half_step(p, drift_x_.data(), drift_y_.data(), box, pass_begin,
+                                                      pass_end, half_step);
       block_results_[tb].max_drift_sq = first.max_drift_sq;
       block_results_[tb].completed_kinetic_virial_yy = first.kinetic_virial_yy;
     } else {
-      block_results_[tb].max_drift_sq = first_half_step(p, drift_x_.data(), drift_y_.data(), box,
-                                                        pairs.block_begin(t), pairs.block_end(t), half_step);
+      block_results_[tb].max_drift_sq =
+          first_half_step(p, drift_x_.data(), drift_y_.data(), box, pass_begin, pass_end, half_step);
     }
-    worked();
+    worked(pass_busy);
 #pragma omp barrier
     double drift = drift_before;
     for (const auto& block : block_results_) drift = std::max(drift, block.max_drift_sq);
@@ -270,23 +280,27 @@ void ShearCell::step_once(bool complete) {
     // Only a whole step's contacts can be read (between advance() calls): a fused one skips the record.
     own_block_forces(law_, p, box_, neighbor_list_.pairs(), dt, pair_scratch_, t, contact_sums_of_, complete);
     if (has_crossing_pairs(pairs)) {
-      worked();
+      worked(force_busy);
 #pragma omp barrier
       waited();
       add_crossing_forces(p, pairs, pair_scratch_, t);
     }
     if (body_force_per_mass_ != 0.0) {
-      worked();
+      worked(force_busy);
 #pragma omp barrier
 #pragma omp single
       add_body_force();
       waited();
     }
+    // Over the force block, whose forces this thread has just completed (no wait needed).
     if (complete)
       block_results_[tb].kinetic_virial_yy =
           second_half_kick(p, half_dt, pairs.block_begin(t), pairs.block_end(t));
-    worked();
-    if (timed) thread_busy_[static_cast<std::size_t>(t)].seconds += busy;
+    worked(force_busy);
+    if (timed) {
+      thread_busy_[tb].pass_seconds += pass_busy;
+      thread_busy_[tb].force_seconds += force_busy;
+    }
   };
   if (threads <= 1) {
     team_step(0);
@@ -618,6 +632,7 @@ void ShearCell::load(const common::Hdf5File& file, const std::string& group) {
   if (!(std::abs(box_.shear_offset) <= box_.length_x) || !(box_.length_y > 0.0))
     refuse("cell offset or height");
   neighbor_list_.restore(std::move(pairs), list_range, file.read_int64_attribute(group, "list_builds"), n);
+  pass_block_starts_ = equal_block_starts(n, params_.threads);  // the restored list's blocks are equal too
   body_force_per_mass_ = dem::body_force_per_mass(params_.modulation, box_.length_x, grain_area_);
   body_sine_.assign(n, 0.0);
   pair_scratch_.resize(params_.threads);

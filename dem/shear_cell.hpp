@@ -168,10 +168,18 @@ class ShearCell {
   };
   std::vector<BlockResults> block_results_;
   std::vector<ContactSums> contact_sums_of_;  // per thread part of the force evaluation, scratch of step()
-  struct alignas(64) ThreadBusy {             // a cache line each: the threads add to them every step
-    double seconds = 0.0;                     // at work in step() since the last rebuild [s]
+  // Each thread's time at work in step() since the last rebuild, in the half-step pass and in the
+  // force evaluation [s]. A cache line each: the threads add to them every step.
+  struct alignas(64) ThreadBusy {
+    double pass_seconds = 0.0;
+    double force_seconds = 0.0;
   };
   std::vector<ThreadBusy> thread_busy_;
+  // The grain blocks of the half-step pass (B + 1 slots), apart from the force blocks (the pair list's
+  // block_start): each phase is balanced on its own time, since a core's speed differs between the
+  // streaming pass and the pair loop (docs/dem-validation.md, 2026-12-21), and one split for both left
+  // a thread waiting at each of the two barriers between them.
+  std::vector<std::size_t> pass_block_starts_;
   double body_force_per_mass_ = 0.0;  // G [d/t_i²]
   double mean_body_sine_ = 0.0;       // s̄ of the last force evaluation
   std::vector<double> body_sine_;     // sin(2πy/L_y) per slot, scratch
