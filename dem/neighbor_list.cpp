@@ -14,6 +14,15 @@ namespace {
 constexpr int min_cells_x = 4;
 constexpr int min_cells_y = 3;
 
+// Whether grains a and b, b − a = (dx, dy) before the minimum image, are close enough to be listed:
+// centre distance below R_a + R_b + margin. The one test of both searches, so they list the same pairs.
+inline bool within_list_range(const LeesEdwardsBox::WithInverses& image, double dx, double dy,
+                              double radius_a, double radius_b, double margin) {
+  const auto s = image.min_image(dx, dy);
+  const double range = radius_a + radius_b + margin;
+  return s.dx * s.dx + s.dy * s.dy < range * range;
+}
+
 }  // namespace
 
 void NeighborList::build(const Particles& particles, const LeesEdwardsBox& box) {
@@ -46,11 +55,9 @@ void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSear
   if (search == PairSearch::brute_force || cells_x < min_cells_x || cells_y < min_cells_y) {
     last_search_ = PairSearch::brute_force;
     for (std::uint32_t a = 0; a < n; ++a)
-      for (std::uint32_t b = a + 1; b < n; ++b) {
-        const auto s = image.min_image(p.x[b] - p.x[a], p.y[b] - p.y[a]);
-        const double range = p.radius[a] + p.radius[b] + margin;
-        if (s.dx * s.dx + s.dy * s.dy < range * range) keys_.push_back(pair_key(a, b));
-      }
+      for (std::uint32_t b = a + 1; b < n; ++b)
+        if (within_list_range(image, p.x[b] - p.x[a], p.y[b] - p.y[a], p.radius[a], p.radius[b], margin))
+          keys_.push_back(pair_key(a, b));
   } else {
     last_search_ = PairSearch::cell_list;
     const double width_x = box.length_x / cells_x;
@@ -93,8 +100,7 @@ void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSear
     const double* my = member_y_.data();
     const double* mr = member_radius_.data();
     // Grain a against members [b_begin, b_end), without a branch: each candidate's key is written, and
-    // the count moves on only if the pair is within range. The test is the brute-force one, operand for
-    // operand (r_b − r_a, R_a + R_b + margin), so both searches give the same list.
+    // the count moves on only if the pair is within range (within_list_range, as the brute force).
     auto test_members = [&](std::uint32_t a, std::uint32_t b_begin, std::uint32_t b_end) {
       if (count + (b_end - b_begin) > keys_.size()) keys_.resize(2 * (keys_.size() + (b_end - b_begin)));
       std::uint64_t* keys = keys_.data();
@@ -104,10 +110,8 @@ void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSear
       // compiler store and reload a captured count at every candidate.
       std::size_t found = count;
       for (std::uint32_t b = b_begin; b < b_end; ++b) {
-        const auto s = image.min_image(mx[b] - xa, my[b] - ya);
-        const double range = ra + mr[b] + margin;
         keys[found] = pair_key(grain_a, members[b]);
-        found += s.dx * s.dx + s.dy * s.dy < range * range;
+        found += within_list_range(image, mx[b] - xa, my[b] - ya, ra, mr[b], margin);
       }
       count = found;
     };
