@@ -5,35 +5,16 @@
 // id[i] is the grain's stable identity, by which measurements and outputs follow a grain.
 #include <cstddef>
 #include <cstdint>
-#include <new>
 #include <numbers>
 #include <span>
 #include <vector>
 
+#include "dem/grain_storage.hpp"
+
 namespace granmix::dem {
 
-// Storage that starts on a cache line (64 B). Threads own blocks of grain slots whose boundaries are
-// multiples of 8 (thread_balance.hpp, block_alignment): with the arrays aligned too, no line of a
-// per-grain array holds two threads' grains, so the cores never hand a line back and forth within a
-// step (std::vector's own storage starts 16 B into a line, and then every array shares one line at
-// each block boundary).
-template <class T>
-struct CacheLineAllocator {
-  using value_type = T;
-  static constexpr std::align_val_t alignment{64};
-  CacheLineAllocator() = default;
-  template <class U>
-  CacheLineAllocator(const CacheLineAllocator<U>&) {}
-  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), alignment)); }
-  void deallocate(T* p, std::size_t) { ::operator delete(p, alignment); }
-  template <class U>
-  bool operator==(const CacheLineAllocator<U>&) const {
-    return true;
-  }
-};
-
 // One per-grain array of doubles, indexed by storage slot.
-using GrainArray = std::vector<double, CacheLineAllocator<double>>;
+using GrainArray = std::vector<double, GrainStorageAllocator<double>>;
 
 struct Particles {
   std::vector<std::int64_t> id;

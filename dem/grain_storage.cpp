@@ -1,0 +1,64 @@
+#include "dem/grain_storage.hpp"
+
+#include <sys/mman.h>
+
+#include <atomic>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+
+namespace granmix::dem {
+
+namespace {
+
+constexpr std::size_t cache_line = 64;
+constexpr std::size_t huge_page = std::size_t{2} << 20;
+// Successive large arrays start this many bytes further into their storage: one cache line more than a
+// 4 KB page, so they differ in their L1 set (bits 6-11 of the address) and, over 15 arrays (60 KB),
+// in their L2 set on a huge page (bits 6-15 for a 512 KB, 8-way L2).
+constexpr std::size_t stagger_step = 4096 + cache_line;
+constexpr std::size_t stagger_slots = 15;
+
+// What release_grain_storage needs, in the cache line before the array.
+struct Header {
+  void* storage;  // what the allocation returned
+};
+static_assert(sizeof(Header) <= cache_line);
+
+std::size_t round_up(std::size_t bytes, std::size_t to) {
+  return (bytes + to - 1) / to * to;
+}
+
+}  // namespace
+
+void* allocate_grain_storage(std::size_t bytes) {
+  if (bytes < staggered_array_bytes) {
+    // Small: the header line and the array, aligned like the line.
+    void* storage = std::aligned_alloc(cache_line, round_up(bytes + cache_line, cache_line));
+    if (!storage) throw std::bad_alloc();
+    auto* array = static_cast<char*>(storage) + cache_line;
+    reinterpret_cast<Header*>(array - cache_line)->storage = storage;
+    return array;
+  }
+  // The cycle is shared by all threads; which slot an array gets changes only its speed.
+  static std::atomic<std::size_t> next_slot{0};
+  const std::size_t offset =
+      cache_line + (next_slot.fetch_add(1, std::memory_order_relaxed) % stagger_slots) * stagger_step;
+  const bool huge = bytes >= huge_page_array_bytes;
+  const std::size_t alignment = huge ? huge_page : cache_line;
+  const std::size_t total = round_up(bytes + offset, alignment);
+  void* storage = std::aligned_alloc(alignment, total);
+  if (!storage) throw std::bad_alloc();
+  // A hint only: without THP (or with it off) the array stays on ordinary pages, which is also correct.
+  if (huge) madvise(storage, total, MADV_HUGEPAGE);
+  auto* array = static_cast<char*>(storage) + offset;
+  reinterpret_cast<Header*>(array - cache_line)->storage = storage;
+  return array;
+}
+
+void release_grain_storage(void* array) noexcept {
+  if (!array) return;
+  std::free(reinterpret_cast<Header*>(static_cast<char*>(array) - cache_line)->storage);
+}
+
+}  // namespace granmix::dem
