@@ -1,18 +1,21 @@
 // DEM speed (issues 2, 14): particle-steps per second of the sheared 100x100 cell at I = 0.1 (steady
 // state, 1 and 2 threads), 1 against 2 threads for cell sides 40, 100, 200, cost per step against N
-// from 10^3 to 10^6 (same preparation for each N, so the contact density is comparable), one Verlet-list
+// from 10^3 to 10^6 (same preparation for each N, so the contact density is comparable) and, paired in
+// one process, against the 10^4-grain cell's (BM_CostRatioTo10k), one Verlet-list
 // rebuild, and what an OpenMP barrier and fork/join cost on the machine. Run: build/bench/bench_dem
 // --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <map>
 #include <memory>
 #include <string>
 #include <tuple>
+#include <vector>
 
 #include "dem/shear_cell.hpp"
 
@@ -191,6 +194,66 @@ BENCHMARK(BM_CostPerStep)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(10);
+
+// The cost per grain-step of an N-grain cell against the 10⁴-grain cell (issue 14: no loss at 10⁵-10⁶),
+// paired in one process so the host's minute-to-minute noise (±25% on shared machines) cancels: each
+// iteration runs the 10⁴-grain cell, the N-grain cell and the 10⁴-grain cell again for about the same
+// grain-steps, and the ratio is the N-grain cost over the mean of the two around it. Both cells are
+// prepared as in BM_CostPerStep. Reports the median ratio over the iterations and each cell's median cost.
+ShearCell& cost_cell(int side) {
+  static std::map<int, std::unique_ptr<ShearCell>> cells;
+  auto& cell = cells[side];
+  if (!cell) {
+    ShearCellParameters params;
+    params.grains_x = params.grains_y = side;
+    params.barostat_time = 4.0;
+    cell = std::make_unique<ShearCell>(params);
+    cell->run(4000);
+    cell->start_shearing();
+    cell->run(1000);
+  }
+  return *cell;
+}
+double ns_per_grain_step(ShearCell& cell, std::int64_t steps) {
+  const auto start = std::chrono::steady_clock::now();
+  cell.run(steps);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return 1e9 * seconds / static_cast<double>(steps) / static_cast<double>(cell.particles().size());
+}
+double median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+void BM_CostRatioTo10k(benchmark::State& state) {
+  constexpr int reference_side = 100;
+  constexpr std::int64_t reference_steps = 3000;  // per window; two windows per iteration
+  const auto side = static_cast<int>(std::lround(std::sqrt(static_cast<double>(state.range(0)))));
+  ShearCell& reference = cost_cell(reference_side);
+  ShearCell& cell = cost_cell(side);
+  // About the two reference windows' grain-steps, and at least ~one list rebuild's worth of steps.
+  const std::int64_t steps = std::max<std::int64_t>(
+      100, 2 * reference_steps * reference_side * reference_side / (std::int64_t{side} * side));
+  std::vector<double> ratios, reference_costs, costs;
+  for (auto _ : state) {
+    const double before = ns_per_grain_step(reference, reference_steps);
+    const double cost = ns_per_grain_step(cell, steps);
+    const double after = ns_per_grain_step(reference, reference_steps);
+    ratios.push_back(cost / (0.5 * (before + after)));
+    reference_costs.push_back(0.5 * (before + after));
+    costs.push_back(cost);
+  }
+  state.counters["grains"] = static_cast<double>(cell.particles().size());
+  state.counters["cost_ratio_to_10k"] = median(ratios);
+  state.counters["ns_per_grain_step"] = median(costs);
+  state.counters["ns_per_grain_step_10k"] = median(reference_costs);
+}
+BENCHMARK(BM_CostRatioTo10k)
+    ->Arg(100000)
+    ->Arg(1000000)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(5);
 
 }  // namespace
 
