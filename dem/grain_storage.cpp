@@ -12,6 +12,7 @@ namespace granmix::dem {
 namespace {
 
 constexpr std::size_t cache_line = 64;
+constexpr std::size_t page = 4096;
 constexpr std::size_t huge_page = std::size_t{2} << 20;
 // Successive large arrays start this many bytes further into their storage: one cache line more than a
 // 4 KB page, so they differ in their L1 set (bits 6-11 of the address) and, over 15 arrays (60 KB),
@@ -45,7 +46,10 @@ void* allocate_grain_storage(std::size_t bytes) {
   const std::size_t offset =
       cache_line + (next_slot.fetch_add(1, std::memory_order_relaxed) % stagger_slots) * stagger_step;
   const bool huge = bytes >= huge_page_array_bytes;
-  const std::size_t alignment = huge ? huge_page : cache_line;
+  // Page-aligned at least, so the offset alone decides where in a page the array starts (from the heap,
+  // below glibc's mmap threshold, a line-aligned block may start anywhere in a page, and two staggered
+  // arrays could then meet at one offset).
+  const std::size_t alignment = huge ? huge_page : page;
   const std::size_t total = round_up(bytes + offset, alignment);
   void* storage = std::aligned_alloc(alignment, total);
   if (!storage) throw std::bad_alloc();
