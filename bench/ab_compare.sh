@@ -2,7 +2,8 @@
 # Two bench_dem binaries (e.g. before and after a change) on the same benchmarks, interleaved round by
 # round on one core so both see the same machine, medians per benchmark and the ratio new/old of the
 # benchmark's counter (ns_per_grain_step for BM_CostPerStep and cost_ratio_to_10k for BM_CostRatioTo10k:
-# lower is better; particle_steps_per_second for BM_SteadyShear100x100: higher is better). Issue 14: what a DEM change does to the engine's speed.
+# lower is better; particle_steps_per_second for BM_SteadyShear100x100: higher is better). Issue 14:
+# what a DEM change does to the engine's speed.
 #
 #   bench/ab_compare.sh OLD_BENCH NEW_BENCH ROUNDS FILTER [FILTER ...]
 #   e.g. bench/ab_compare.sh /tmp/bench_dem_old build/bench/bench_dem 3 'CostPerStep/10000/' 'CostPerStep/1000000/'

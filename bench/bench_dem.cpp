@@ -162,18 +162,25 @@ BENCHMARK(BM_SteadyShear100x100)
     ->UseRealTime()
     ->MinTime(5.0);
 
-// Scaling: an N-grain square cell compressed for a fixed 4000 steps (fast barostat), then sheared;
-// reports the wall time per step and per grain-step.
-void BM_CostPerStep(benchmark::State& state) {
-  const auto side = static_cast<int>(std::lround(std::sqrt(static_cast<double>(state.range(0)))));
-  const double resident_before = resident_bytes();
+// The scaling cells: a side x side cell compressed for a fixed 4000 steps (fast barostat, the same
+// preparation for every N, so the contact density is comparable), then sheared for `sheared_steps`.
+std::unique_ptr<ShearCell> scaling_cell(int side, std::int64_t sheared_steps) {
   ShearCellParameters params;
   params.grains_x = params.grains_y = side;
   params.barostat_time = 4.0;
-  ShearCell cell(params);
-  cell.run(4000);
-  cell.start_shearing();
-  cell.run(200);
+  auto cell = std::make_unique<ShearCell>(params);
+  cell->run(4000);
+  cell->start_shearing();
+  cell->run(sheared_steps);
+  return cell;
+}
+
+// Scaling: the wall time per step and per grain-step of an N-grain scaling cell.
+void BM_CostPerStep(benchmark::State& state) {
+  const auto side = static_cast<int>(std::lround(std::sqrt(static_cast<double>(state.range(0)))));
+  const double resident_before = resident_bytes();
+  const auto owned = scaling_cell(side, 200);
+  ShearCell& cell = *owned;
   constexpr std::int64_t steps_per_iteration = 20;
   for (auto _ : state) cell.run(steps_per_iteration);
   const double grains = static_cast<double>(cell.particles().size());
@@ -198,20 +205,13 @@ BENCHMARK(BM_CostPerStep)
 // The cost per grain-step of an N-grain cell against the 10⁴-grain cell (issue 14: no loss at 10⁵-10⁶),
 // paired in one process so the host's minute-to-minute noise (±25% on shared machines) cancels: each
 // iteration runs the 10⁴-grain cell, the N-grain cell and the 10⁴-grain cell again for about the same
-// grain-steps, and the ratio is the N-grain cost over the mean of the two around it. Both cells are
-// prepared as in BM_CostPerStep. Reports the median ratio over the iterations and each cell's median cost.
+// grain-steps, and the ratio is the N-grain cost over the mean of the two around it. Both are scaling
+// cells, sheared for 1000 steps first and kept across calls. Reports the median ratio over the
+// iterations and each cell's median cost.
 ShearCell& cost_cell(int side) {
   static std::map<int, std::unique_ptr<ShearCell>> cells;
   auto& cell = cells[side];
-  if (!cell) {
-    ShearCellParameters params;
-    params.grains_x = params.grains_y = side;
-    params.barostat_time = 4.0;
-    cell = std::make_unique<ShearCell>(params);
-    cell->run(4000);
-    cell->start_shearing();
-    cell->run(1000);
-  }
+  if (!cell) cell = scaling_cell(side, 1000);
   return *cell;
 }
 double ns_per_grain_step(ShearCell& cell, std::int64_t steps) {

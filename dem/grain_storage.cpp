@@ -3,9 +3,8 @@
 #include <sys/mman.h>
 
 #include <atomic>
-#include <cstdint>
 #include <cstdlib>
-#include <cstring>
+#include <new>
 
 namespace granmix::dem {
 
@@ -17,7 +16,7 @@ constexpr std::size_t huge_page = std::size_t{2} << 20;
 // Successive large arrays start this many bytes further into their storage: one cache line more than a
 // 4 KB page, so they differ in their L1 set (bits 6-11 of the address) and, over 15 arrays (60 KB),
 // in their L2 set on a huge page (bits 6-15 for a 512 KB, 8-way L2).
-constexpr std::size_t stagger_step = 4096 + cache_line;
+constexpr std::size_t stagger_step = page + cache_line;
 constexpr std::size_t stagger_slots = 15;
 
 // What release_grain_storage needs, in the cache line before the array.
@@ -33,23 +32,18 @@ std::size_t round_up(std::size_t bytes, std::size_t to) {
 }  // namespace
 
 void* allocate_grain_storage(std::size_t bytes) {
-  if (bytes < staggered_array_bytes) {
-    // Small: the header line and the array, aligned like the line.
-    void* storage = std::aligned_alloc(cache_line, round_up(bytes + cache_line, cache_line));
-    if (!storage) throw std::bad_alloc();
-    auto* array = static_cast<char*>(storage) + cache_line;
-    reinterpret_cast<Header*>(array - cache_line)->storage = storage;
-    return array;
-  }
-  // The cycle is shared by all threads; which slot an array gets changes only its speed.
-  static std::atomic<std::size_t> next_slot{0};
-  const std::size_t offset =
-      cache_line + (next_slot.fetch_add(1, std::memory_order_relaxed) % stagger_slots) * stagger_step;
+  // Small arrays: one header line, then the array, on a cache line. Large ones: a staggered offset,
+  // page-aligned at least, so the offset alone decides where in a page the array starts (a heap block
+  // below glibc's mmap threshold may otherwise start anywhere in a page, and two staggered arrays could
+  // then meet at one offset); huge-page-aligned from huge_page_array_bytes.
+  std::size_t offset = cache_line, alignment = cache_line;
   const bool huge = bytes >= huge_page_array_bytes;
-  // Page-aligned at least, so the offset alone decides where in a page the array starts (from the heap,
-  // below glibc's mmap threshold, a line-aligned block may start anywhere in a page, and two staggered
-  // arrays could then meet at one offset).
-  const std::size_t alignment = huge ? huge_page : page;
+  if (bytes >= staggered_array_bytes) {
+    // The cycle is shared by all threads; which slot an array gets changes only its speed.
+    static std::atomic<std::size_t> next_slot{0};
+    offset += (next_slot.fetch_add(1, std::memory_order_relaxed) % stagger_slots) * stagger_step;
+    alignment = huge ? huge_page : page;
+  }
   const std::size_t total = round_up(bytes + offset, alignment);
   void* storage = std::aligned_alloc(alignment, total);
   if (!storage) throw std::bad_alloc();

@@ -15,12 +15,11 @@
 // two 10^6-grain cells alternating (docs/dem-validation.md, 2026-12-21): the offsets alone 0.957x the
 // time per grain-step, with huge pages 0.904x.
 #include <cstddef>
-#include <new>
 
 namespace granmix::dem {
 
-// Arrays from this size on start at a staggered offset [bytes]: above glibc's mmap threshold, where
-// allocations come page-aligned.
+// Arrays from this size on start at a staggered offset within a page [bytes] (below it, the header
+// line and the page rounding would cost more than the array).
 inline constexpr std::size_t staggered_array_bytes = std::size_t{64} << 10;
 // Arrays from this size on are placed on transparent huge pages (two 2 MB pages: below that the
 // rounding would waste more than it gains) [bytes].
