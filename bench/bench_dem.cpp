@@ -1,7 +1,8 @@
 // DEM speed (issues 2, 14): particle-steps per second of the sheared 100x100 cell at I = 0.1 (steady
 // state, 1 and 2 threads), 1 against 2 threads for cell sides 40, 100, 200, cost per step against N
 // from 10^3 to 10^6 (same preparation for each N, so the contact density is comparable) and, paired in
-// one process, against the 10^4-grain cell's (BM_CostRatioTo10k), one Verlet-list
+// one process, against the 10^4-grain cell's (BM_CostRatioTo10k), the tiled step against the untiled
+// one on one cell (BM_TiledToUntiled), one Verlet-list
 // rebuild, and what an OpenMP barrier and fork/join cost on the machine. Run: build/bench/bench_dem
 // --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
@@ -164,10 +165,11 @@ BENCHMARK(BM_SteadyShear100x100)
 
 // The scaling cells: a side x side cell compressed for a fixed 4000 steps (fast barostat, the same
 // preparation for every N, so the contact density is comparable), then sheared for `sheared_steps`.
-std::unique_ptr<ShearCell> scaling_cell(int side, std::int64_t sheared_steps) {
+std::unique_ptr<ShearCell> scaling_cell(int side, std::int64_t sheared_steps, int threads = 1) {
   ShearCellParameters params;
   params.grains_x = params.grains_y = side;
   params.barostat_time = 4.0;
+  params.threads = threads;
   auto cell = std::make_unique<ShearCell>(params);
   cell->run(4000);
   cell->start_shearing();
@@ -254,6 +256,38 @@ BENCHMARK(BM_CostRatioTo10k)
     ->Unit(benchmark::kSecond)
     ->UseRealTime()
     ->Iterations(5);
+
+// The tiled step against the untiled one (shear_cell.hpp, ShearCellParameters::tile_grains) on one
+// N-grain scaling cell, switched between windows of about 10⁶ grain-steps (set_tile_grains: the same
+// trajectory either way): each iteration runs untiled, tiled (tiles of auto_tile_grains) and untiled
+// again, and the ratio is the tiled cost over the mean of the two around it. Reports the median ratio,
+// which sets where the default (tile_grains -1) tiles.
+void BM_TiledToUntiled(benchmark::State& state) {
+  const auto side = static_cast<int>(std::lround(std::sqrt(static_cast<double>(state.range(0)))));
+  const auto threads = static_cast<int>(state.range(1));
+  const auto cell = scaling_cell(side, 200, threads);
+  const std::int64_t steps = std::max<std::int64_t>(30, 1'000'000 / (std::int64_t{side} * side));
+  const auto cost = [&](int tile_grains) {
+    cell->set_tile_grains(tile_grains);
+    cell->run(10);  // the switch's list check and cache state are not timed
+    return ns_per_grain_step(*cell, steps);
+  };
+  std::vector<double> ratios;
+  for (auto _ : state) {
+    const double before = cost(0);
+    const double tiled = cost(static_cast<int>(auto_tile_grains));
+    const double after = cost(0);
+    ratios.push_back(tiled / (0.5 * (before + after)));
+  }
+  state.counters["grains"] = static_cast<double>(cell->particles().size());
+  state.counters["tiled_to_untiled"] = median(ratios);
+}
+BENCHMARK(BM_TiledToUntiled)
+    ->ArgsProduct({{10000, 200000, 1000000}, {1, 2}})
+    ->ArgNames({"grains", "threads"})
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(7);
 
 }  // namespace
 

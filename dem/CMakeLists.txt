@@ -6,6 +6,7 @@ granmix_add_library(dem
   neighbor_list.cpp
   shear_cell.cpp
   integrator.cpp
+  tile_plan.cpp
   shear_run.cpp
   parameters_json.cpp
   correlator.cpp

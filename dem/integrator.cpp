@@ -17,13 +17,14 @@ inline void half_kick(double& vx, double& vy, double& omega, double fx, double f
   omega += half_dt * torque * inv_inertia;
 }
 
-// v += F/m dt/2, ω += τ/I dt/2, r += v dt (remapped by the barostat, wrapped through the box) for
-// grains [begin, end). With `CompleteLastStep` the same forces first complete the last step (its second
-// half kick, with that step's Σ m v_y²), in the same pass: the state streams from memory once instead
-// of twice, and each grain's arithmetic is exactly that of second_half_kick followed by the plain half
-// step (no contraction in this file), so fusing never changes a trajectory. Branch-free (the wrap uses
-// selects) and written on plain pointers, so the compiler vectorises it.
-template <bool CompleteLastStep>
+// The drift of one step, r += v dt (remapped by the barostat, wrapped through the box), for grains
+// [begin, end), after `Kicks` half kicks v += F/m dt/2, ω += τ/I dt/2 with the current forces: 1 for a
+// step that starts from a whole step, 2 when the last step's second half kick is fused into this pass,
+// 0 when the kicks were already given right after the forces (the tiled step, kick_and_predict). The
+// state streams from memory once; each grain's arithmetic is exactly that of the separate kicks and
+// drift (no contraction in this file), so how the kicks are grouped never changes a trajectory.
+// Branch-free (the wrap uses selects) and written on plain pointers, so the compiler vectorises it.
+template <int Kicks>
 FirstHalfResult half_step_pass(Particles& p, double* drift_x, double* drift_y, const LeesEdwardsBox& box,
                                std::size_t begin, std::size_t end, const HalfStep& c) {
   double* x = p.x.data();
@@ -46,15 +47,19 @@ FirstHalfResult half_step_pass(Particles& p, double* drift_x, double* drift_y, c
   double virial = 0.0;
 #pragma omp simd reduction(max : max_drift) reduction(+ : virial)
   for (std::size_t i = begin; i < end; ++i) {
-    double grain_vx = vx[i], grain_vy = vy[i], grain_omega = omega[i];
-    if constexpr (CompleteLastStep) {
+    double grain_vx = vx[i], grain_vy = vy[i];
+    if constexpr (Kicks > 0) {
+      double grain_omega = omega[i];
+      if constexpr (Kicks == 2) {
+        half_kick(grain_vx, grain_vy, grain_omega, fx[i], fy[i], torque[i], inv_mass[i], inv_inertia[i],
+                  half_dt);
+        virial += to_virial_quantum(grain_vy * grain_vy / inv_mass[i]);  // exact: any blocks, any order
+      }
       half_kick(grain_vx, grain_vy, grain_omega, fx[i], fy[i], torque[i], inv_mass[i], inv_inertia[i],
                 half_dt);
-      virial += to_virial_quantum(grain_vy * grain_vy / inv_mass[i]);  // exact: any blocks, any order
+      vy[i] = grain_vy;
+      omega[i] = grain_omega;
     }
-    half_kick(grain_vx, grain_vy, grain_omega, fx[i], fy[i], torque[i], inv_mass[i], inv_inertia[i], half_dt);
-    vy[i] = grain_vy;
-    omega[i] = grain_omega;
     const double dx = grain_vx * dt;
     const double dy = grain_vy * dt;
     // The mean flow at the step's mid-height (midpoint rule: exact for straight motion).
@@ -75,17 +80,71 @@ FirstHalfResult half_step_pass(Particles& p, double* drift_x, double* drift_y, c
   return {max_drift, virial};
 }
 
+// `Applied` half kicks with the forces just completed (2: the step's second and the next step's first,
+// 1: the second only, for a whole step; 0: none), and the largest move relative to the affine flow that
+// the next drift will give a grain: the same operations as half_step_pass<Pending> on the same operands,
+// with Pending = 2 − Applied half kicks left to it (at most 1), so the move is exact. With both kicks
+// given the forces are spent, and are zeroed here for the next evaluation while their lines are in
+// cache (a separate clear of a tile's forces would fetch them from memory first).
+template <int Applied>
+KickResult kick_and_predict(Particles& p, std::size_t begin, std::size_t end, const HalfStep& next) {
+  constexpr bool pending_kick = Applied < 2;
+  double* vx = p.vx.data();
+  double* vy = p.vy.data();
+  double* omega = p.omega.data();
+  const double* y = p.y.data();
+  double* fx = p.fx.data();
+  double* fy = p.fy.data();
+  double* torque = p.torque.data();
+  const double* inv_mass = p.inv_mass.data();
+  const double* inv_inertia = p.inv_inertia.data();
+  const double half_dt = next.half_dt, dt = next.dt, shear_rate = next.shear_rate,
+               mid_height = next.mid_height;
+  double virial = 0.0, max_move = 0.0;
+#pragma omp simd reduction(+ : virial) reduction(max : max_move)
+  for (std::size_t i = begin; i < end; ++i) {
+    double grain_vx = vx[i], grain_vy = vy[i], grain_omega = omega[i];
+    if constexpr (Applied > 0) {
+      half_kick(grain_vx, grain_vy, grain_omega, fx[i], fy[i], torque[i], inv_mass[i], inv_inertia[i],
+                half_dt);
+      virial += to_virial_quantum(grain_vy * grain_vy / inv_mass[i]);  // exact: any blocks, any order
+      if constexpr (Applied == 2) {
+        half_kick(grain_vx, grain_vy, grain_omega, fx[i], fy[i], torque[i], inv_mass[i], inv_inertia[i],
+                  half_dt);
+        fx[i] = 0.0;
+        fy[i] = 0.0;
+        torque[i] = 0.0;
+      }
+      vx[i] = grain_vx;
+      vy[i] = grain_vy;
+      omega[i] = grain_omega;
+    }
+    if constexpr (pending_kick)
+      half_kick(grain_vx, grain_vy, grain_omega, fx[i], fy[i], torque[i], inv_mass[i], inv_inertia[i],
+                half_dt);
+    const double dy = grain_vy * dt;
+    const double nonaffine_dx = (grain_vx - shear_rate * (y[i] + 0.5 * dy - mid_height)) * dt;
+    max_move = std::max(max_move, nonaffine_dx * nonaffine_dx + dy * dy);
+  }
+  return {virial, max_move};
+}
+
 }  // namespace
 
 double first_half_step(Particles& p, double* drift_x, double* drift_y, const LeesEdwardsBox& box,
                        std::size_t begin, std::size_t end, const HalfStep& c) {
-  return half_step_pass<false>(p, drift_x, drift_y, box, begin, end, c).max_drift_sq;
+  return half_step_pass<1>(p, drift_x, drift_y, box, begin, end, c).max_drift_sq;
+}
+
+double drift_step(Particles& p, double* drift_x, double* drift_y, const LeesEdwardsBox& box,
+                  std::size_t begin, std::size_t end, const HalfStep& c) {
+  return half_step_pass<0>(p, drift_x, drift_y, box, begin, end, c).max_drift_sq;
 }
 
 FirstHalfResult complete_and_first_half_step(Particles& p, double* drift_x, double* drift_y,
                                              const LeesEdwardsBox& box, std::size_t begin, std::size_t end,
                                              const HalfStep& c) {
-  return half_step_pass<true>(p, drift_x, drift_y, box, begin, end, c);
+  return half_step_pass<2>(p, drift_x, drift_y, box, begin, end, c);
 }
 
 // v += F/m dt/2, ω += τ/I dt/2 for grains [begin, end); returns their Σ m v_y² [Pd³] (the barostat's
@@ -106,6 +165,18 @@ double second_half_kick(Particles& p, double half_dt, std::size_t begin, std::si
     virial += to_virial_quantum(vy[i] * vy[i] / inv_mass[i]);  // exact: the same sum for any blocks
   }
   return virial;
+}
+
+KickResult kick_and_predict(Particles& p, std::size_t begin, std::size_t end, const HalfStep& next,
+                            int kicks) {
+  switch (kicks) {
+    case 0:
+      return kick_and_predict<0>(p, begin, end, next);
+    case 1:
+      return kick_and_predict<1>(p, begin, end, next);
+    default:
+      return kick_and_predict<2>(p, begin, end, next);
+  }
 }
 
 }  // namespace granmix::dem

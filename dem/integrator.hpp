@@ -37,6 +37,26 @@ FirstHalfResult complete_and_first_half_step(Particles& p, double* drift_x, doub
                                              const LeesEdwardsBox& box, std::size_t begin, std::size_t end,
                                              const HalfStep& c);
 
+// r += v dt only (remapped, wrapped, drift tracked as first_half_step): the step's drift when the
+// kicks were already given right after the last forces (kick_and_predict). Returns the largest squared
+// drift since the list was built.
+double drift_step(Particles& p, double* drift_x, double* drift_y, const LeesEdwardsBox& box,
+                  std::size_t begin, std::size_t end, const HalfStep& c);
+
+struct KickResult {
+  double kinetic_virial_yy = 0.0;  // Σ m v_y² after the completing half kick [Pd³] (0 with no kick)
+  double next_max_move_sq = 0.0;  // largest squared move of the next drift, relative to the affine flow [d²]
+};
+
+// Right after the forces of grains [begin, end) are complete: `kicks` half kicks with them (2: this
+// step's second and the next step's first, leaving the next pass a drift_step, and the forces zeroed for
+// the next evaluation; 1: the second only, a whole step, for a first_half_step next; 0: none, the state
+// as it is, whole), and the largest move the next step's drift will give a grain, computed exactly as
+// that pass will (`next`: its dt, γ̇ and mid-height), so a list rebuild can be decided before that pass
+// instead of after it (the drift since the build grows by at most this move).
+KickResult kick_and_predict(Particles& p, std::size_t begin, std::size_t end, const HalfStep& next,
+                            int kicks);
+
 // v += F/m dt/2, ω += τ/I dt/2 for grains [begin, end); returns their Σ m v_y² [Pd³] (the barostat's
 // kinetic part of σ_yy), each term rounded to the virial quantum so the sum is exact in any grouping.
 double second_half_kick(Particles& p, double half_dt, std::size_t begin, std::size_t end);

@@ -208,13 +208,15 @@ void NeighborList::group_by_blocks(std::size_t grains) {
     return static_cast<std::size_t>(
         std::upper_bound(starts.begin() + 1, starts.end() - 1, std::size_t{slot}) - (starts.begin() + 1));
   };
-  // Stable counting sort of the pairs by segment: block b when both grains are in it, else crossing.
+  // Stable counting sort of the pairs by segment: block b when both grains are in it (and not far apart
+  // in storage), else crossing.
   const std::size_t count = pairs_.size();
   std::vector<std::uint32_t> segment(count);
   std::vector<std::size_t> start(blocks + 2, 0);
   for (std::size_t k = 0; k < count; ++k) {
     const std::size_t a = block_of(pairs_.first[k]), b = block_of(pairs_.second[k]);
-    segment[k] = static_cast<std::uint32_t>(a == b ? a : blocks);
+    const bool own = a == b && !far_in_storage(pairs_.first[k], pairs_.second[k], grains);
+    segment[k] = static_cast<std::uint32_t>(own ? a : blocks);
     ++start[segment[k] + 1];
   }
   for (std::size_t g = 0; g + 1 < start.size(); ++g) start[g + 1] += start[g];

@@ -16,10 +16,18 @@ namespace granmix::dem {
 
 // The pairs, grouped for threads: with B grain blocks (slots [block_start[b], block_start[b+1]), the
 // blocks the integrator's threads own), segment b < B holds the pairs with both grains in block b, and
-// segment B the pairs that cross blocks. Thread b then writes the forces of segment b straight into its
-// own grains, and only the short crossing segment is shared. Within a segment the pairs are sorted by
+// segment B the pairs that cross blocks or whose slots lie more than half the grain count apart (with
+// the grains in cell order, those that meet across the sheared y boundary): thread b then writes the
+// forces of segment b straight into its own grains, and only the short crossing segment is shared; and
+// a sweep that evaluates a block's own pairs tile by tile behind its drift (ShearCell's tiled step) need
+// run only a few cell rows ahead of the pairs. Within a segment the pairs are sorted by
 // (first, second), so the pair loop walks memory in order; merged, the segments give the list in that
 // order whatever the blocks (for_each_pair_in_key_order).
+// Whether a pair goes to the crossing segment although both grains are in one block (PairList).
+inline bool far_in_storage(std::uint32_t first, std::uint32_t second, std::size_t grains) {
+  return 2 * static_cast<std::size_t>(second - first) > grains;
+}
+
 // Pair key: slots are < 2^32 (validated grain counts are far below), smaller slot in the high half,
 // so sorted keys walk the first grain in storage order.
 inline std::uint64_t pair_key(std::uint32_t slot_a, std::uint32_t slot_b) {

@@ -252,45 +252,80 @@ inline constexpr auto onto_all = [](std::uint32_t) { return true; };
 // `record_contacts`: keep each own pair's contact (pair, force) in the block's entry for the observers
 // and checkpoints (ShearCell::for_each_contact); a force evaluation nobody will look at skips it (at 10⁶
 // grains the copy is ~40 MB of stores per evaluation).
-template <class Law>
-void own_block_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, PairList& pairs, double dt,
-                      PairLoopScratch& scratch, int t, std::vector<ContactSums>& sums_of,
-                      bool record_contacts = true) {
-  const int blocks = pairs.blocks();
-  const int threads = scratch.threads();
-  assert(blocks == threads);
-  const std::size_t first_grain = pairs.block_begin(t), last_grain = pairs.block_end(t);
-  std::fill(p.fx.begin() + first_grain, p.fx.begin() + last_grain, 0.0);
-  std::fill(p.fy.begin() + first_grain, p.fy.begin() + last_grain, 0.0);
-  std::fill(p.torque.begin() + first_grain, p.torque.begin() + last_grain, 0.0);
+// The pieces of own_block_forces, which the tiled step (ShearCell) also calls one tile of grains at a
+// time. Zeroes the forces and torques of grains [begin, end).
+inline void zero_forces(Particles& p, std::size_t begin, std::size_t end) {
+  std::fill(p.fx.begin() + begin, p.fx.begin() + end, 0.0);
+  std::fill(p.fy.begin() + begin, p.fy.begin() + end, 0.0);
+  std::fill(p.torque.begin() + begin, p.torque.begin() + end, 0.0);
+}
+
+// Forgets thread t's recorded contacts, before its block's pairs are evaluated again.
+inline void clear_recorded_contacts(PairLoopScratch& scratch, int t) {
   auto& block = scratch.touching(t);
-  auto& chunk_pairs = scratch.chunk(t);
   block.indices.clear();
   block.force_x.clear();
   block.force_y.clear();
-  // The thread's sums build up in locals and are stored once at the end: the threads' entries of
-  // sums_of share cache lines, and adding to them chunk by chunk made the two cores trade those lines.
-  ContactSums own_sums, crossing_sums;
-  // The block's own pairs chunk by chunk, each evaluated and scattered while its buffers sit in L1: one
-  // pass over the pair list instead of five (flags, indices, the law's outputs, the largest overlap,
-  // the scatter), which at 10^6 grains is most of the memory traffic of a step. Each chunk's contacts
-  // (pair, force) are kept in the block's entry when recorded.
-  for (std::size_t chunk = pairs.segment_begin(t); chunk < pairs.segment_end(t);
-       chunk += detail::pair_chunk) {
-    detail::evaluate_pairs(law, p, box, pairs, dt, chunk,
-                           std::min(chunk + detail::pair_chunk, pairs.segment_end(t)), chunk_pairs, own_sums);
+}
+
+// The pairs [begin, end) of block t's own segment, chunk by chunk, each evaluated and scattered onto
+// the grains while its buffers sit in L1: one pass over the pair list instead of five (flags, indices,
+// the law's outputs, the largest overlap, the scatter), which at 10^6 grains is most of the memory
+// traffic of a step. Each chunk's contacts (pair, force) are kept in the block's entry when recorded.
+// The sums build up in `sums` (the caller's locals: the threads' entries of sums_of share cache lines,
+// and adding to them chunk by chunk made the two cores trade those lines).
+template <class Law>
+void own_pair_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, PairList& pairs, double dt,
+                     PairLoopScratch& scratch, int t, std::size_t begin, std::size_t end, ContactSums& sums,
+                     bool record_contacts) {
+  auto& block = scratch.touching(t);
+  auto& chunk_pairs = scratch.chunk(t);
+  for (std::size_t chunk = begin; chunk < end; chunk += detail::pair_chunk) {
+    detail::evaluate_pairs(law, p, box, pairs, dt, chunk, std::min(chunk + detail::pair_chunk, end),
+                           chunk_pairs, sums);
     detail::scatter_pairs(chunk_pairs, detail::onto_all, p.fx.data(), p.fy.data(), p.torque.data());
     if (!record_contacts) continue;
     block.indices.insert(block.indices.end(), chunk_pairs.indices.begin(), chunk_pairs.indices.end());
     block.force_x.insert(block.force_x.end(), chunk_pairs.force_x.begin(), chunk_pairs.force_x.end());
     block.force_y.insert(block.force_y.end(), chunk_pairs.force_y.begin(), chunk_pairs.force_y.end());
   }
+}
+
+// Thread t's share (1/T) of the pairs that cross blocks, evaluated into its crossing entry (added onto
+// the grains by add_crossing_forces once every share is done).
+template <class Law>
+void crossing_share_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, PairList& pairs,
+                           double dt, PairLoopScratch& scratch, int t, ContactSums& sums) {
+  const int blocks = pairs.blocks();
+  const int threads = scratch.threads();
   const std::size_t crossing_begin = pairs.segment_begin(blocks), crossing_end = pairs.segment_end(blocks);
   const std::size_t crossing = crossing_end - crossing_begin;
   const auto share = [&](int s) { return crossing_begin + crossing * static_cast<std::size_t>(s) / threads; };
-  detail::evaluate_pairs(law, p, box, pairs, dt, share(t), share(t + 1), scratch.crossing(t), crossing_sums);
+  detail::evaluate_pairs(law, p, box, pairs, dt, share(t), share(t + 1), scratch.crossing(t), sums);
+}
+
+// Thread t's part of a force evaluation on a team of T = scratch.threads() threads, in two halves with
+// a barrier between them (contact_forces_of_block): own_block_forces zeroes and fills the forces of its
+// own grain block from the pairs inside it (no two threads write the same grain) and evaluates the law
+// on its share (1/T) of the pairs that cross blocks; add_crossing_forces then adds the crossing pairs'
+// forces onto its own grains, from every share. Nothing runs on one thread alone. sums_of[t] and
+// sums_of[T + t] receive the thread's sums; combine them with combine_contact_sums.
+// `record_contacts`: keep each own pair's contact (pair, force) in the block's entry for the observers
+// and checkpoints (ShearCell::for_each_contact); a force evaluation nobody will look at skips it (at 10⁶
+// grains the copy is ~40 MB of stores per evaluation).
+template <class Law>
+void own_block_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, PairList& pairs, double dt,
+                      PairLoopScratch& scratch, int t, std::vector<ContactSums>& sums_of,
+                      bool record_contacts = true) {
+  assert(pairs.blocks() == scratch.threads());
+  zero_forces(p, pairs.block_begin(t), pairs.block_end(t));
+  clear_recorded_contacts(scratch, t);
+  ContactSums own_sums, crossing_sums;
+  own_pair_forces(law, p, box, pairs, dt, scratch, t, pairs.segment_begin(t), pairs.segment_end(t), own_sums,
+                  record_contacts);
+  crossing_share_forces(law, p, box, pairs, dt, scratch, t, crossing_sums);
   sums_of[static_cast<std::size_t>(t)] = own_sums;
-  sums_of[static_cast<std::size_t>(threads + t)] = crossing_sums;
+  sums_of[static_cast<std::size_t>(scratch.threads() + t)] = crossing_sums;
 }
 
 // Whether a force evaluation has pairs that cross blocks (the same answer on every thread of the team):

@@ -62,6 +62,8 @@ void ShearCellParameters::validate() const {
           steps_per_contact_time, "[5, 1000]");
   require(skin > 0.0 && skin <= 1.0, "skin", skin, "(0, 1] d");
   require(reorder_interval >= 0, "reorder_interval", reorder_interval, ">= 0 (0: never)");
+  require(tile_grains >= -1, "tile_grains", tile_grains,
+          ">= -1 (0: the untiled step, -1: by the cell's size)");
   require(barostat_time > 0.0 && std::isfinite(barostat_time), "barostat_time", barostat_time, "> 0 t_i");
   require(initial_packing_fraction >= 0.05 && initial_packing_fraction <= 0.5, "initial_packing_fraction",
           initial_packing_fraction, "[0.05, 0.5]");

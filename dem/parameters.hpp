@@ -34,7 +34,11 @@ struct ShearCellParameters {
   double steps_per_contact_time = 25;  // dt = t_c(0.8d pair)/n; see docs/dem-validation.md (time-step study)
   double skin = 0.2;                   // Verlet skin [d]
   int reorder_interval = 1;            // grains re-sorted along space every this many list builds (0: never)
-  double barostat_time = 10.0;         // τ_p [t_i] in L̇_y/L_y = (σ_yy − P)/(P τ_p)
+  // Grains per tile of the tiled step (shear_cell.hpp: drift, forces and kicks a tile at a time, in
+  // cache); 0: the untiled step (one pass over all grains, then all pairs), which a body force also uses;
+  // -1: chosen by the cell's size (ShearCell::tiled_step_tile_grains). The trajectory is the same.
+  int tile_grains = -1;
+  double barostat_time = 10.0;  // τ_p [t_i] in L̇_y/L_y = (σ_yy − P)/(P τ_p)
   // Preparation and run lengths.
   double initial_packing_fraction = 0.45;  // random loose placement before compression
   double preparation_time = 30.0;          // compression at γ̇ = 0 [t_i]

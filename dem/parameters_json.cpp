@@ -43,6 +43,7 @@ const std::vector<Key>& keys() {
       {"skin", &P::skin, "Verlet skin [d]"},
       {"reorder_interval", &P::reorder_interval,
        "list builds between spatial re-sorts of the grains (0: never)"},
+      {"tile_grains", &P::tile_grains, "grains per tile of the tiled step (0: untiled, -1: by cell size)"},
       {"barostat_time", &P::barostat_time, "τ_p [t_i]"},
       {"initial_packing_fraction", &P::initial_packing_fraction, "loose random packing before compression"},
       {"preparation_time", &P::preparation_time, "compression at zero shear [t_i]"},

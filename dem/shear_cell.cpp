@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <stdexcept>
 #include <string_view>
 #include <type_traits>
 #include <utility>
@@ -55,6 +56,7 @@ ShearCell::ShearCell(const ShearCellParameters& params, Particles particles, Lee
 
 void ShearCell::start_shearing() {
   box_.shear_rate = derived_.shear_rate;
+  prediction_valid_ = false;
   // With a modulated body force the steady profile is not linear: start from the local-rheology
   // estimate γ̇(y) ≈ γ̇ + (A/b) cos(2πy/L_y) (body_force.hpp), v_x = γ̇(y − L_y/2) + (A/b) sin(2πy/L_y)/k,
   // so the transient does not have to build it by momentum diffusion over the whole height (a time
@@ -66,12 +68,12 @@ void ShearCell::start_shearing() {
                         extra_rate * std::sin(wavenumber * particles_.y[i]) / wavenumber;
 }
 
-ShearCell::RebuildCriterion ShearCell::rebuild_criterion(double strain_since_build) const {
+ShearCell::RebuildCriterion ShearCell::rebuild_criterion(double strain_since_build, double length_y) const {
   // A pair's separation changes by at most the two grains' drifts relative to the affine flow plus the
   // affine change itself, γ̇t·r_y + (L_y/L_y0 − 1)·r_y, with |r_y| below the list range for any pair that
   // can come into contact. Rebuild before the sum can exceed the skin.
   const double affine =
-      (strain_since_build + std::abs(box_.length_y / length_y_at_build_ - 1.0)) * neighbor_list_.list_range();
+      (strain_since_build + std::abs(length_y / length_y_at_build_ - 1.0)) * neighbor_list_.list_range();
   return {affine, neighbor_list_.skin()};
 }
 
@@ -122,6 +124,7 @@ void ShearCell::rebuild_list() {
     pass_block_starts_ = {0, particles_.size()};
   }
   neighbor_list_.build(particles_, box_);
+  if (tiled()) tile_plan_ = plan_tiles(neighbor_list_.pairs(), tiled_step_tile_grains());
   std::fill(drift_x_.begin(), drift_x_.end(), 0.0);
   std::fill(drift_y_.begin(), drift_y_.end(), 0.0);
   max_drift_sq_ = 0.0;
@@ -187,9 +190,40 @@ void ShearCell::advance(std::int64_t steps) {
 }
 
 void ShearCell::complete_pending_kick() {
+  // A failure inside a tiled advance() leaves the velocities half a kick ahead of the positions (the
+  // forces that gave it are spent): the failed state as it is, for its diagnosis.
+  velocities_ahead_ = false;
   if (!kick_pending_) return;
   kinetic_virial_yy_ = second_half_kick(particles_, 0.5 * derived_.time_step, 0, particles_.size());
   kick_pending_ = false;
+}
+
+std::size_t ShearCell::tiled_step_tile_grains() const {
+  if (body_force_per_mass_ != 0.0) return 0;  // its mass-weighted mean needs every grain's drift first
+  if (params_.tile_grains >= 0) return static_cast<std::size_t>(params_.tile_grains);
+  const bool large =
+      particles_.size() >= auto_tiled_grains_per_thread * static_cast<std::size_t>(params_.threads);
+  return large ? auto_tile_grains : 0;
+}
+
+void ShearCell::set_tile_grains(int tile_grains) {
+  auto params = params_;
+  params.tile_grains = tile_grains;
+  params.validate();
+  params_ = params;
+  prediction_valid_ = false;
+  if (tiled()) tile_plan_ = plan_tiles(neighbor_list_.pairs(), tiled_step_tile_grains());
+}
+
+double ShearCell::barostat_scale() const {
+  // Barostat (first order): the cell height follows the normal-stress error, its contact part from the
+  // last force evaluation and its kinetic part Σ m v_y² from the step before (one step older, so the
+  // last step's second half kick can run in this step's first pass, which must already know the new
+  // height; the kinetic part is a few per cent of σ_yy and the barostat's time τ_p ~10⁴ steps).
+  if (!barostat_on_) return 1.0;
+  const double sigma_yy = (last_contacts_.virial_yy + barostat_kinetic_virial_yy_) / box_.area();
+  return 1.0 +
+         derived_.time_step * (sigma_yy - imposed_pressure) / (imposed_pressure * params_.barostat_time);
 }
 
 void ShearCell::step_once(bool complete) {
@@ -197,15 +231,8 @@ void ShearCell::step_once(bool complete) {
   const double half_dt = 0.5 * dt;
   auto& p = particles_;
 
-  // Barostat (first order): the cell height follows the normal-stress error, its contact part from the
-  // last force evaluation and its kinetic part Σ m v_y² from the step before (one step older, so the
-  // last step's second half kick can run in this step's first pass, which must already know the new
-  // height; the kinetic part is a few per cent of σ_yy and the barostat's time τ_p ~10⁴ steps).
-  double scale = 1.0;
-  if (barostat_on_) {
-    const double sigma_yy = (last_contacts_.virial_yy + barostat_kinetic_virial_yy_) / box_.area();
-    scale = 1.0 + dt * (sigma_yy - imposed_pressure) / (imposed_pressure * params_.barostat_time);
-  }
+  if (tiled()) return tiled_step(complete);
+  const double scale = barostat_scale();
   const double shear_rate = box_.shear_rate;
   const double mid_height = 0.5 * box_.length_y;
   box_.advance_offset(dt);
@@ -229,7 +256,7 @@ void ShearCell::step_once(bool complete) {
   // Read before the region: the rebuild (inside it) changes them, while another thread may still decide.
   const double drift_before = max_drift_sq_;
   const double strain_since_build = strain_since_build_ + std::abs(shear_rate) * dt;
-  const RebuildCriterion rebuild = rebuild_criterion(strain_since_build);
+  const RebuildCriterion rebuild = rebuild_criterion(strain_since_build, box_.length_y);
   double max_drift_sq = drift_before;
   bool rebuilt = false;
   std::exception_ptr rebuild_error;
@@ -329,6 +356,11 @@ void ShearCell::step_once(bool complete) {
   ++steps_;
   if (shearing()) strain_ += shear_rate * dt;
 
+  check_last_contacts();
+}
+
+void ShearCell::check_last_contacts() const {
+  const auto& p = particles_;
   if (last_contacts_.max_overlap > max_physical_overlap || !std::isfinite(last_contacts_.virial_yy)) {
     const auto k = last_contacts_.max_overlap_pair;
     const auto i = neighbor_list_.pairs().first[k];
@@ -338,6 +370,156 @@ void ShearCell::step_once(bool complete) {
                     last_contacts_.max_overlap, max_physical_overlap, p.id[i], p.x[i], p.y[i],
                     p.id[neighbor_list_.pairs().second[k]], strain_, time_));
   }
+}
+
+void ShearCell::predict_next_drift() {
+  const double half_dt = 0.5 * derived_.time_step;
+  const HalfStep next{half_dt, derived_.time_step, box_.shear_rate, 0.5 * box_.length_y, 1.0};
+  predicted_move_sq_ = kick_and_predict(particles_, 0, particles_.size(), next, /*kicks=*/0).next_max_move_sq;
+  prediction_valid_ = true;
+}
+
+void ShearCell::tiled_step(bool complete) {
+  const double dt = derived_.time_step;
+  const double half_dt = 0.5 * dt;
+  auto& p = particles_;
+  const double scale = barostat_scale();
+  const double shear_rate = box_.shear_rate;
+
+  // The list, checked before the drift it must cover: no grain's drift since the build can exceed the
+  // largest drift so far plus the largest move of this step, which the last step's kicks computed
+  // exactly (or, after the state was set from outside, a pass that only reads it), against the
+  // criterion with this step's affine change (a hair wider than the sum, for its last bit). When due,
+  // the list is rebuilt from the grains as they are, and then covers this step's move alone.
+  if (!prediction_valid_) predict_next_drift();
+  constexpr double bound_rounding = 1e-12;
+  const double move = std::sqrt(predicted_move_sq_);
+  const double bound = (std::sqrt(max_drift_sq_) + move) * (1.0 + bound_rounding);
+  double strain_since_build = strain_since_build_ + std::abs(shear_rate) * dt;
+  RebuildCriterion rebuild = rebuild_criterion(strain_since_build, box_.length_y * scale);
+  const bool rebuilt = rebuild.due(bound * bound);
+  if (rebuilt) {
+    rebuild_list();
+    strain_since_build = std::abs(shear_rate) * dt;
+    rebuild = rebuild_criterion(strain_since_build, box_.length_y * scale);
+  }
+  prediction_valid_ = false;  // until this step's kicks have made the next one
+
+  const double mid_height = 0.5 * box_.length_y;
+  box_.advance_offset(dt);
+  box_.length_y *= scale;
+  const LeesEdwardsBox box = box_;
+  const HalfStep half_step{half_dt, dt, shear_rate, mid_height, scale};
+  const HalfStep next_step{half_dt, dt, shear_rate, 0.5 * box_.length_y, 1.0};  // what the next pass will use
+  const bool ahead = velocities_ahead_;  // the drift only, or the first half kick and the drift
+  const int kicks = complete ? 1 : 2;    // a whole step, or half a step ahead
+  const int threads = params_.threads;
+  block_results_.resize(static_cast<std::size_t>(threads));
+  contact_sums_of_.resize(2 * static_cast<std::size_t>(threads));
+  const bool timed = threads > 1;
+
+  // Thread t: the tiles of its block, then (after every thread's drift is done) its share of the
+  // crossing pairs, and (after every share is) their forces on its grains and those grains' kicks.
+  auto team_step = [&](int t) {
+    auto since = timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
+    const auto tb = static_cast<std::size_t>(t);
+    PairList& pairs = neighbor_list_.pairs();
+    const auto& tiles = tile_plan_.tiles[tb];
+    const auto& deferred = tile_plan_.deferred[tb];
+    clear_recorded_contacts(pair_scratch_, t);
+    ContactSums own_sums, crossing_sums;
+    double max_drift_sq = 0.0;
+    KickResult kicked;
+    const auto kick = [&](std::size_t begin, std::size_t end) {
+      if (begin >= end) return;
+      const auto r = kick_and_predict(p, begin, end, next_step, kicks);
+      kicked.kinetic_virial_yy += r.kinetic_virial_yy;  // exact sums (virial quantum): any grouping
+      kicked.next_max_move_sq = std::max(kicked.next_max_move_sq, r.next_max_move_sq);
+    };
+    std::size_t drifted = pairs.block_begin(t), next_deferred = 0, deferred_until = 0;
+    for (const GrainTile& tile : tiles) {
+      if (tile.drift_until > drifted) {
+        const double drift =
+            ahead ? drift_step(p, drift_x_.data(), drift_y_.data(), box, drifted, tile.drift_until, half_step)
+                  : first_half_step(p, drift_x_.data(), drift_y_.data(), box, drifted, tile.drift_until,
+                                    half_step);
+        max_drift_sq = std::max(max_drift_sq, drift);
+        if (!ahead) zero_forces(p, drifted, tile.drift_until);  // else the last kicks zeroed them
+        drifted = tile.drift_until;
+      }
+      own_pair_forces(law_, p, box, pairs, dt, pair_scratch_, t, tile.pair_begin, tile.pair_end, own_sums,
+                      complete);
+      // The tile's grains are complete now, but for those in crossing pairs (kicked after them; in runs
+      // of consecutive slots, TilePlan).
+      std::size_t from = std::max(tile.grain_begin, deferred_until);  // a run may reach into this tile
+      for (; next_deferred < deferred.size() && deferred[next_deferred].begin < tile.grain_end;
+           ++next_deferred) {
+        kick(from, deferred[next_deferred].begin);
+        from = deferred[next_deferred].end;
+      }
+      deferred_until = from;
+      kick(from, tile.grain_end);
+    }
+    // One block split for the whole sweep, balanced on each thread's time at work (not waiting).
+    double busy = 0.0;
+    if (threads > 1) {
+      busy += lap(since);
+#pragma omp barrier
+      lap(since);
+    }
+    crossing_share_forces(law_, p, box, pairs, dt, pair_scratch_, t, crossing_sums);
+    if (threads > 1) {
+      busy += lap(since);
+#pragma omp barrier
+      lap(since);
+    }
+    add_crossing_forces(p, pairs, pair_scratch_, t);
+    for (const auto& run : deferred) kick(run.begin, run.end);
+    block_results_[tb].kinetic_virial_yy = kicked.kinetic_virial_yy;
+    block_results_[tb].max_drift_sq = max_drift_sq;
+    block_results_[tb].next_max_move_sq = kicked.next_max_move_sq;
+    contact_sums_of_[tb] = own_sums;
+    contact_sums_of_[static_cast<std::size_t>(threads) + tb] = crossing_sums;
+    if (timed) thread_busy_[tb].force_seconds += busy + lap(since);
+  };
+  if (threads <= 1) {
+    team_step(0);
+  } else {
+#pragma omp parallel num_threads(threads)
+    team_step(omp_get_thread_num());
+  }
+
+  double max_drift_sq = 0.0, kinetic_virial_yy = 0.0;
+  predicted_move_sq_ = 0.0;
+  for (const auto& block : block_results_) {
+    max_drift_sq = std::max(max_drift_sq, block.max_drift_sq);
+    kinetic_virial_yy += block.kinetic_virial_yy;
+    predicted_move_sq_ = std::max(predicted_move_sq_, block.next_max_move_sq);
+  }
+  prediction_valid_ = true;
+  velocities_ahead_ = !complete;
+  // The drift the list was checked for bounds the one that happened. Past a rebuild it is this step's
+  // move alone, and a move the fresh list cannot cover is a breakdown.
+  if (rebuild.due(max_drift_sq)) {
+    if (rebuilt)
+      throw PhysicalBreakdown(
+          fmt::format("a grain moved {:.4g} d in one step, more than the list's skin "
+                      "allows ({} d), at strain {:.4g}, time {:.6g} t_i",
+                      std::sqrt(max_drift_sq), neighbor_list_.skin(), strain_, time_));
+    throw std::logic_error(
+        fmt::format("granmix internal error: the tiled step's list check predicted a "
+                    "drift it did not get (largest drift² {} d²)",
+                    max_drift_sq));
+  }
+  max_drift_sq_ = max_drift_sq;
+  strain_since_build_ = strain_since_build;
+  last_contacts_ = combine_contact_sums(contact_sums_of_);
+  barostat_kinetic_virial_yy_ = kinetic_virial_yy_;  // what the next step's barostat reads (one step older)
+  kinetic_virial_yy_ = kinetic_virial_yy;            // Σ m v_y² of this whole step
+  time_ += dt;
+  ++steps_;
+  if (shearing()) strain_ += shear_rate * dt;
+  check_last_contacts();
 }
 
 void ShearCell::check_sanity() const {
@@ -610,6 +792,8 @@ void ShearCell::load(const common::Hdf5File& file, const std::string& group) {
   });
   if (!has_barostat_kinetic) barostat_kinetic_virial_yy_ = kinetic_virial_yy_;
   kick_pending_ = false;
+  velocities_ahead_ = false;
+  prediction_valid_ = false;
   const double list_range = file.read_double_attribute(group, "list_range");
   all_finite = all_finite && std::isfinite(list_range);
   // A damaged checkpoint (a flipped bit HDF5 cannot detect) must be refused here, not crash the
@@ -634,6 +818,7 @@ void ShearCell::load(const common::Hdf5File& file, const std::string& group) {
   neighbor_list_.restore(std::move(pairs), list_range, file.read_int64_attribute(group, "list_builds"), n);
   pass_block_starts_ = equal_block_starts(n, params_.threads);  // the restored list's blocks are equal too
   body_force_per_mass_ = dem::body_force_per_mass(params_.modulation, box_.length_x, grain_area_);
+  if (tiled()) tile_plan_ = plan_tiles(neighbor_list_.pairs(), tiled_step_tile_grains());
   body_sine_.assign(n, 0.0);
   pair_scratch_.resize(params_.threads);
   restore_contacts(file, group);

@@ -8,6 +8,15 @@
 //                 rebuild the list if needed;  F, τ from the contact law;  v += F/m dt/2, ω += τ/I dt/2.
 // At list rebuilds the grains are re-sorted into cell order (row-major cells of the list range), so a
 // grain's neighbours sit near it in memory; measurements follow grains by id, never by storage slot.
+//
+// The tiled step (tile_grains > 0, no body force) does the same arithmetic in another order: each
+// thread sweeps its grain block in tiles (tile_plan.hpp), drifting a tile's grains just ahead of its
+// pairs, evaluating them and giving the tile's grains both half kicks (this step's second, the next
+// step's first) while they are in cache; the grains of crossing pairs are kicked once those are added.
+// The list is therefore checked before the drift rather than after it: the kicks also compute exactly
+// the largest move the next drift will make (kick_and_predict), and a list that the largest drift so
+// far plus that move could outgrow is rebuilt first. The sums are exact, so the trajectory is bit for bit
+// that of the untiled step (tests/dem/test_shear_cell.cpp).
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -19,6 +28,7 @@
 #include "dem/parameters.hpp"
 #include "dem/particles.hpp"
 #include "dem/thread_balance.hpp"
+#include "dem/tile_plan.hpp"
 
 namespace granmix::common {
 class Hdf5File;
@@ -47,6 +57,15 @@ struct CellMeasures {
   double max_overlap = 0.0;        // [d]
 };
 
+// The tiled step chosen by the cell's size (tile_grains -1): it pays where the step's state no longer
+// stays in the last-level cache between passes (~170 B per grain; 32 MB on the AVX2 host), and costs a
+// few per cent below that, where its separate kick loop is extra work. Tiled against untiled, paired in
+// one cell (bench_dem BM_TiledToUntiled; docs/dem-validation.md, 2026-12-21): 1 thread 10⁴ grains
+// ×1.03-1.05, 2×10⁵ ×0.96, 10⁶ ×0.85-0.90; 2 threads 10⁴ ×1.05, 2×10⁵ ×1.04, 4×10⁵ ×0.91, 10⁶ ×0.83.
+inline constexpr std::size_t auto_tiled_grains_per_thread = 200'000;
+// Its tiles: at 10⁶ grains on 1 thread, tiles of 1024 grains ×0.90, 2048 ×0.85, 4096 ×0.86, 8192 ×0.88.
+inline constexpr std::size_t auto_tile_grains = 2048;
+
 class ShearCell {
  public:
   // A new cell: random loose packing from params.seed, not yet compressed, not shearing.
@@ -67,12 +86,19 @@ class ShearCell {
   bool shearing() const { return box_.shear_rate != 0.0; }
   // Turns the barostat off (tests of conservation laws at fixed volume).
   void set_barostat(bool on) { barostat_on_ = on; }
+  // Switches between the tiled and the untiled step (ShearCellParameters::tile_grains) between advance()
+  // calls; the trajectory is the same either way (benchmarks compare the two on one cell).
+  void set_tile_grains(int tile_grains);
 
   CellMeasures measure() const;
   StressTensor stress() const;
 
   const Particles& particles() const { return particles_; }
-  Particles& particles() { return particles_; }
+  // Writable grains (tests, restarts): the next step recomputes what it predicted from them.
+  Particles& particles() {
+    prediction_valid_ = false;
+    return particles_;
+  }
   const LeesEdwardsBox& box() const { return box_; }
   const NeighborList& neighbor_list() const { return neighbor_list_; }
   const ShearCellParameters& parameters() const { return params_; }
@@ -117,6 +143,16 @@ class ShearCell {
   void compute_forces();
   // One step; without `complete` its second half kick is left to the next step's first pass.
   void step_once(bool complete);
+  void tiled_step(bool complete);
+  // Throws PhysicalBreakdown when the last force evaluation found an overlap beyond the model's range.
+  void check_last_contacts() const;
+  // The tile size of the tiled step for these parameters and this cell, 0 for the untiled step.
+  std::size_t tiled_step_tile_grains() const;
+  bool tiled() const { return tiled_step_tile_grains() > 0; }
+  // The barostat's L_y(new)/L_y(old) for the next step (step_once).
+  double barostat_scale() const;
+  // The tiled step's prediction from the state as it is (a whole step): kick_and_predict without kicks.
+  void predict_next_drift();
   void complete_pending_kick();
   template <typename Cell, typename F>
   static void for_each_grain_array(Cell& cell, F&& f);
@@ -128,7 +164,8 @@ class ShearCell {
     double skin = 0.0;    // [d]
     bool due(double max_drift_sq) const { return 2.0 * std::sqrt(max_drift_sq) + affine > skin; }
   };
-  RebuildCriterion rebuild_criterion(double strain_since_build) const;
+  // With the cell height `length_y` [d] at the check.
+  RebuildCriterion rebuild_criterion(double strain_since_build, double length_y) const;
   void rebuild_list();
   void reorder_grains();
   void add_body_force();
@@ -145,6 +182,13 @@ class ShearCell {
   double kinetic_virial_yy_ = 0.0;           // Σ m v_y² after the last step [Pd³]
   double barostat_kinetic_virial_yy_ = 0.0;  // ... after the step before: the next step's barostat reads it
   bool kick_pending_ = false;                // inside advance(): the last step awaits its second half kick
+  // Inside advance(), tiled step: the velocities are half a step ahead (both half kicks given).
+  bool velocities_ahead_ = false;
+  // The tiled step's prediction of the next drift (kick_and_predict), valid until the state is changed
+  // from outside a step: the largest squared move it will give a grain [d²].
+  bool prediction_valid_ = false;
+  double predicted_move_sq_ = 0.0;
+  TilePlan tile_plan_;
   bool barostat_on_ = true;
   double grain_area_ = 0.0;
   double time_ = 0.0;
@@ -165,6 +209,7 @@ class ShearCell {
     double kinetic_virial_yy = 0.0;            // Σ m v_y² after this step's second half kick [Pd³]
     double completed_kinetic_virial_yy = 0.0;  // ... after the last step's, when it is fused into this one
     double max_drift_sq = 0.0;                 // largest drift² since the list build [d²]
+    double next_max_move_sq = 0.0;             // tiled step: largest squared move of the next drift [d²]
   };
   std::vector<BlockResults> block_results_;
   std::vector<ContactSums> contact_sums_of_;  // per thread part of the force evaluation, scratch of step()

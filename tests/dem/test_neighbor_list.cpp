@@ -9,6 +9,7 @@
 #include "dem/neighbor_list.hpp"
 #include "dem/packing.hpp"
 #include "dem/thread_balance.hpp"
+#include "dem/tile_plan.hpp"
 #include "test_support.hpp"
 
 using namespace granmix::dem;
@@ -103,7 +104,8 @@ TEST(NeighborList, GroupsPairsByGrainBlock) {
   const std::size_t n = packing.particles.size();
   NeighborList single(params.skin);
   single.build(packing.particles, packing.box);
-  const auto all = pairs_of(single);
+  auto all = pairs_of(single);  // in key order (one block still puts the far pairs last)
+  std::sort(all.begin(), all.end());
   // Equal blocks, and blocks as uneven as the thread balancing may make them (set_block_starts).
   const std::vector<std::vector<std::size_t>> block_starts = {
       equal_block_starts(n, 2), equal_block_starts(n, 3), {0, 40, n}, {0, 8, n - 64, n}};
@@ -135,8 +137,8 @@ TEST(NeighborList, GroupsPairsByGrainBlock) {
         if (s < blocks) {
           EXPECT_EQ(a, s);
           EXPECT_EQ(b, s);
-        } else {
-          EXPECT_NE(a, b);
+        } else {  // across blocks, or across the storage (the sheared boundary's pairs)
+          EXPECT_TRUE(a != b || far_in_storage(pairs.first[k], pairs.second[k], n));
           ++crossing;
         }
         if (k > pairs.segment_begin(s)) {
@@ -243,5 +245,66 @@ TEST(ThreadBalance, GrainArraysStartOnACacheLine) {
     p.permute(order, scratch);
     EXPECT_TRUE(all_aligned(p)) << n << " grains, after permute";
     EXPECT_EQ(p.id.front(), static_cast<std::int64_t>(n - 1));
+  }
+}
+
+// The tiled step's plan (tile_plan.hpp): the tiles cover each block in order, a tile's pairs are the
+// block's own pairs whose first grain is in it, its drift reaches past each of their second grains
+// and never goes back, and the deferred runs hold exactly the grains of crossing pairs, under their
+// block. Checked on equal and uneven blocks and on tiles smaller and larger than a block.
+TEST(TilePlan, TilesCoverTheBlocksAndDeferTheCrossingGrains) {
+  ShearCellParameters params;
+  params.grains_x = 24;
+  params.grains_y = 20;
+  const auto packing = random_loose_packing(params);
+  const std::size_t n = packing.particles.size();
+  for (const auto& starts :
+       std::vector<std::vector<std::size_t>>{{0, n}, equal_block_starts(n, 3), {0, 8, n}}) {
+    const int blocks = static_cast<int>(starts.size()) - 1;
+    NeighborList list(params.skin, blocks);
+    list.set_block_starts(starts);
+    list.build(packing.particles, packing.box);
+    const auto& pairs = list.pairs();
+    for (const std::size_t tile_grains : {std::size_t{7}, std::size_t{64}, n}) {
+      const auto plan = plan_tiles(pairs, tile_grains);
+      ASSERT_EQ(plan.tiles.size(), static_cast<std::size_t>(blocks));
+      std::set<std::uint32_t> deferred;
+      for (int b = 0; b < blocks; ++b) {
+        std::size_t grain = pairs.block_begin(b), pair = pairs.segment_begin(b), drift = grain;
+        for (const auto& tile : plan.tiles[static_cast<std::size_t>(b)]) {
+          EXPECT_EQ(tile.grain_begin, grain);
+          EXPECT_LE(tile.grain_end - tile.grain_begin, tile_grains);
+          EXPECT_EQ(tile.pair_begin, pair);
+          for (std::size_t k = tile.pair_begin; k < tile.pair_end; ++k) {
+            EXPECT_GE(pairs.first[k], tile.grain_begin);
+            EXPECT_LT(pairs.first[k], tile.grain_end);
+            EXPECT_LT(pairs.second[k], tile.drift_until);
+          }
+          EXPECT_GE(tile.drift_until, std::max(drift, tile.grain_end));
+          grain = tile.grain_end, pair = tile.pair_end, drift = tile.drift_until;
+        }
+        EXPECT_EQ(grain, pairs.block_end(b));
+        EXPECT_EQ(pair, pairs.segment_end(b));
+        const auto& runs = plan.deferred[static_cast<std::size_t>(b)];
+        for (std::size_t r = 0; r < runs.size(); ++r) {
+          const auto& run = runs[r];
+          EXPECT_LT(run.begin, run.end);
+          if (r > 0) {
+            EXPECT_GT(run.begin, runs[r - 1].end);  // ascending, adjacent runs merged
+          }
+          EXPECT_GE(run.begin, pairs.block_begin(b));
+          EXPECT_LE(run.end, pairs.block_end(b));
+          for (std::size_t slot = run.begin; slot < run.end; ++slot)
+            deferred.insert(static_cast<std::uint32_t>(slot));
+        }
+      }
+      std::set<std::uint32_t> crossing;
+      for (std::size_t k = pairs.segment_begin(blocks); k < pairs.segment_end(blocks); ++k) {
+        crossing.insert(pairs.first[k]);
+        crossing.insert(pairs.second[k]);
+      }
+      EXPECT_FALSE(crossing.empty());  // the sheared boundary's pairs, even on one block
+      EXPECT_EQ(deferred, crossing) << blocks << " blocks, tiles of " << tile_grains;
+    }
   }
 }

@@ -209,6 +209,53 @@ TEST(ShearCell, FusedHalfKicksDoNotChangeTheTrajectory) {
   }
 }
 
+// The tiled step (tile_grains > 0) drifts, evaluates and kicks tile by tile and decides list rebuilds
+// before the drift from an exact prediction; the untiled step (tile_grains 0) runs one pass, then all
+// pairs, and decides after the drift. The same arithmetic per grain and per pair, and exact sums: the
+// same trajectory bit for bit, through compression, list rebuilds and shear, in advance() calls of
+// uneven lengths, on 1, 2 and 3 threads, with tiles small enough that each block has several.
+TEST(ShearCell, TiledStepGivesTheUntiledTrajectory) {
+  for (int threads : {1, 2, 3}) {
+    auto params = small_cell(16);
+    params.threads = threads;
+    params.skin = 0.02;  // many list builds within the comparison
+    auto untiled_params = params;
+    untiled_params.tile_grains = 0;
+    params.tile_grains = 40;  // 256 grains: 2-7 tiles per block
+    ShearCell tiled(params), untiled(untiled_params);
+    for (ShearCell* cell : {&tiled, &untiled}) {
+      cell->advance(3000);
+      cell->start_shearing();
+      for (std::int64_t chunk : {1, 7, 250, 2, 740}) cell->advance(chunk);
+    }
+    EXPECT_GT(tiled.neighbor_list().builds(), 40) << threads;  // the rebuild decision was exercised
+    EXPECT_EQ(largest_difference_by_id(tiled, untiled, &Particles::x_unwrapped), 0.0) << threads;
+    EXPECT_EQ(largest_difference_by_id(tiled, untiled, &Particles::y_unwrapped), 0.0) << threads;
+    EXPECT_EQ(largest_difference_by_id(tiled, untiled, &Particles::vx), 0.0) << threads;
+    EXPECT_EQ(largest_difference_by_id(tiled, untiled, &Particles::omega), 0.0) << threads;
+    EXPECT_EQ(tiled.box().length_y, untiled.box().length_y) << threads;
+    EXPECT_EQ(tiled.stress().xy, untiled.stress().xy) << threads;
+    EXPECT_EQ(tiled.measure().coordination, untiled.measure().coordination) << threads;
+    // The contacts the observers read, by grain id (the two steps re-sort the grains at different
+    // moments, so their slots differ): the same pairs and forces.
+    const auto contacts = [](const ShearCell& cell) {
+      std::vector<std::tuple<std::int64_t, std::int64_t, double, double>> list;
+      const auto& id = cell.particles().id;
+      cell.for_each_contact([&](std::uint32_t i, std::uint32_t j, double fx, double fy) {
+        if (id[i] < id[j])
+          list.emplace_back(id[i], id[j], fx, fy);
+        else
+          list.emplace_back(id[j], id[i], -fx, -fy);  // the force on the other grain
+      });
+      std::sort(list.begin(), list.end());
+      return list;
+    };
+    const auto tiled_contacts = contacts(tiled);
+    EXPECT_GT(tiled_contacts.size(), 50u) << threads;
+    EXPECT_EQ(tiled_contacts, contacts(untiled)) << threads;
+  }
+}
+
 // ShearRun advances the cell in chunks that end at the next sample, check, checkpoint or report, so how
 // a run is driven (callbacks present or not, a caller's step limit, as a resumable batch uses it) moves
 // the chunks' ends; none of it may change the run. The same short run, in one call and in calls of 37
