@@ -41,11 +41,14 @@ void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSear
 
   // The pairs of the current list that carry history (also right after a checkpoint restore), by key;
   // pairs out of contact hold zero stretch and need not be carried.
+  // (Sorted in O(pairs + grains), as the new keys are: after the grains were re-sorted in space the old
+  // keys are in no order, and std::sort of ~2 contacts per grain was 3% of a step at 10⁶ grains.)
   old_contacts_.clear();
   for (std::size_t k = 0; k < pairs_.size(); ++k)
     if (pairs_.tangential_stretch[k] != 0.0)
       old_contacts_.emplace_back(pairs_.key(k), pairs_.tangential_stretch[k]);
-  std::sort(old_contacts_.begin(), old_contacts_.end());
+  sort_by_pair_key(old_contacts_, old_contacts_scratch_, first_start_, n,
+                   [](const std::pair<std::uint64_t, double>& contact) { return contact.first; });
   keys_.clear();
   const auto image = box.with_inverses();
   const double margin = reach_ + skin_;
@@ -176,26 +179,8 @@ void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSear
   ++builds_;
 }
 
-// keys_ in increasing order (pair_key: by first grain, then second), in O(pairs + grains): a counting
-// sort by the first grain, then an insertion sort of each grain's few pairs (~2.4 on average, a dozen at
-// most) by the second. The same order as std::sort, which took ~1.5% of a step's time at 10⁴ grains
-// (O(P log P) once every ~300 steps) and, on 2 threads, ran while the other thread waited.
 void NeighborList::sort_keys_by_pair(std::size_t grains) {
-  first_start_.assign(grains + 1, 0);
-  for (const std::uint64_t key : keys_) ++first_start_[(key >> 32) + 1];
-  for (std::size_t g = 0; g < grains; ++g) first_start_[g + 1] += first_start_[g];
-  sorted_keys_.resize(keys_.size());
-  for (const std::uint64_t key : keys_) sorted_keys_[first_start_[key >> 32]++] = key;
-  // first_start_[g] is now where grain g + 1's pairs begin: each run ends at the next one's start.
-  std::size_t begin = 0;
-  for (std::size_t g = 0; g < grains; ++g) {
-    const std::size_t end = first_start_[g];
-    for (std::size_t k = begin + 1; k < end; ++k)
-      for (std::size_t j = k; j > begin && sorted_keys_[j - 1] > sorted_keys_[j]; --j)
-        std::swap(sorted_keys_[j - 1], sorted_keys_[j]);
-    begin = end;
-  }
-  keys_.swap(sorted_keys_);
+  sort_by_pair_key(keys_, sorted_keys_, first_start_, grains, [](std::uint64_t key) { return key; });
 }
 
 void NeighborList::group_by_blocks(std::size_t grains) {

@@ -90,6 +90,31 @@ void for_each_pair_in_key_order(const PairList& pairs, const F& f) {
       [&](int s, std::size_t c) { f(pairs.segment_begin(s) + c); });
 }
 
+// `items` in increasing key_of(item) (distinct pair keys, pair_key, of slots below `grains`), in
+// O(items + grains): a counting sort by the first grain, then an insertion sort of each grain's few items
+// (~2.4 pairs on average, a dozen at most) by the second. The same order as std::sort, which took ~1.5%
+// of a step's time at 10⁴ grains (O(P log P) once every ~300 steps) and, on 2 threads, ran while the
+// other thread waited. `scratch` and `first_start` are reused buffers.
+template <class T, class KeyOf>
+void sort_by_pair_key(std::vector<T>& items, std::vector<T>& scratch, std::vector<std::uint32_t>& first_start,
+                      std::size_t grains, const KeyOf& key_of) {
+  first_start.assign(grains + 1, 0);
+  for (const T& item : items) ++first_start[(key_of(item) >> 32) + 1];
+  for (std::size_t g = 0; g < grains; ++g) first_start[g + 1] += first_start[g];
+  scratch.resize(items.size());
+  for (const T& item : items) scratch[first_start[key_of(item) >> 32]++] = item;
+  // first_start[g] is now where grain g + 1's items begin: each run ends at the next one's start.
+  std::size_t begin = 0;
+  for (std::size_t g = 0; g < grains; ++g) {
+    const std::size_t end = first_start[g];
+    for (std::size_t k = begin + 1; k < end; ++k)
+      for (std::size_t j = k; j > begin && key_of(scratch[j - 1]) > key_of(scratch[j]); --j)
+        std::swap(scratch[j - 1], scratch[j]);
+    begin = end;
+  }
+  items.swap(scratch);
+}
+
 enum class PairSearch { cell_list, brute_force };
 
 class NeighborList {
@@ -144,7 +169,7 @@ class NeighborList {
   PairList pairs_;
   std::vector<std::uint64_t> keys_, sorted_keys_;
   std::vector<std::uint32_t> first_start_;  // sort_keys_by_pair scratch: where each first grain's pairs begin
-  std::vector<std::pair<std::uint64_t, double>> old_contacts_;
+  std::vector<std::pair<std::uint64_t, double>> old_contacts_, old_contacts_scratch_;
   std::vector<std::uint32_t> cell_start_, cell_members_, cell_of_;
   std::vector<double> member_x_, member_y_, member_radius_;  // the cell members' coordinates, in member order
 };

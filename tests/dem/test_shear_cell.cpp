@@ -256,6 +256,36 @@ TEST(ShearCell, TiledStepGivesTheUntiledTrajectory) {
   }
 }
 
+// The list check may only postpone a rebuild while no pair that could meet is missing from the list:
+// a cell with a tight skin (a rebuild every few steps, decided band by band from the grains' drifts)
+// follows a cell with a wide one (rarely rebuilt, its list holding every pair with a wide margin) bit
+// for bit, since pairs out of contact add nothing and the sums are exact. A missed contact would show.
+// Both steps, 1 and 2 threads.
+TEST(ShearCell, ListCheckMissesNoContact) {
+  for (int tile_grains : {0, 40}) {
+    for (int threads : {1, 2}) {
+      auto params = small_cell(20);
+      params.threads = threads;
+      params.tile_grains = tile_grains;
+      params.skin = 0.03;
+      auto wide = params;
+      wide.skin = 0.5;
+      ShearCell tight_cell(params), wide_cell(wide);
+      for (ShearCell* cell : {&tight_cell, &wide_cell}) {
+        cell->advance(3000);
+        cell->start_shearing();
+        cell->advance(2000);
+      }
+      EXPECT_GT(tight_cell.neighbor_list().builds(), 4 * wide_cell.neighbor_list().builds());
+      EXPECT_EQ(largest_difference_by_id(tight_cell, wide_cell, &Particles::x_unwrapped), 0.0)
+          << tile_grains << " " << threads;
+      EXPECT_EQ(largest_difference_by_id(tight_cell, wide_cell, &Particles::omega), 0.0)
+          << tile_grains << " " << threads;
+      EXPECT_EQ(tight_cell.box().length_y, wide_cell.box().length_y) << tile_grains << " " << threads;
+    }
+  }
+}
+
 // ShearRun advances the cell in chunks that end at the next sample, check, checkpoint or report, so how
 // a run is driven (callbacks present or not, a caller's step limit, as a resumable batch uses it) moves
 // the chunks' ends; none of it may change the run. The same short run, in one call and in calls of 37
