@@ -9,7 +9,9 @@
 // At list rebuilds the grains are re-sorted into cell order (row-major cells of the list range), so a
 // grain's neighbours sit near it in memory; measurements follow grains by id, never by storage slot.
 //
-// The tiled step (tile_grains > 0, no body force) does the same arithmetic in another order: each
+// The tiled step (ShearCellParameters::tile_grains; by default in cells of at least
+// auto_tiled_grains_per_thread grains per thread, never with a body force) does the same arithmetic in
+// another order: each
 // thread sweeps its grain block in tiles (tile_plan.hpp), drifting a tile's grains just ahead of its
 // pairs, evaluating them and giving the tile's grains both half kicks (this step's second, the next
 // step's first) while they are in cache; the grains of crossing pairs are kicked once those are added.
@@ -61,7 +63,8 @@ struct CellMeasures {
 // stays in the last-level cache between passes (~170 B per grain; 32 MB on the AVX2 host), and costs a
 // few per cent below that, where its separate kick loop is extra work. Tiled against untiled, paired in
 // one cell (bench_dem BM_TiledToUntiled; docs/dem-validation.md, 2026-12-21): 1 thread 10⁴ grains
-// ×1.03-1.05, 2×10⁵ ×0.96, 10⁶ ×0.85-0.90; 2 threads 10⁴ ×1.05, 2×10⁵ ×1.04, 4×10⁵ ×0.91, 10⁶ ×0.83.
+// ×1.03-1.05, 2×10⁵ ×0.96, 10⁶ ×0.85-0.91; 2 threads (noisier) 10⁴ ×1.05-1.09, 2×10⁵ ×0.89-1.04,
+// 4×10⁵ ×0.91, 10⁶ ×0.83-1.03.
 inline constexpr std::size_t auto_tiled_grains_per_thread = 200'000;
 // Its tiles: at 10⁶ grains on 1 thread, tiles of 1024 grains ×0.90, 2048 ×0.85, 4096 ×0.86, 8192 ×0.88.
 inline constexpr std::size_t auto_tile_grains = 2048;
@@ -74,9 +77,10 @@ class ShearCell {
   ShearCell(const ShearCellParameters& params, Particles particles, LeesEdwardsBox box);
 
   // Advances `steps` whole steps. Between two steps of one call the second half kick of the first is
-  // fused into the first pass of the next (one sweep over the state instead of two); the trajectory is
-  // bit for bit the same however the steps are split into calls, and between calls the state is always
-  // that of a whole step (what observers and checkpoints read).
+  // fused into the first pass of the next (one sweep over the state instead of two; the tiled step gives
+  // both right after the forces instead); the trajectory is bit for bit the same however the steps are
+  // split into calls, and between calls the state is always that of a whole step (what observers and
+  // checkpoints read). A failure inside a tiled call leaves the velocities half a kick ahead.
   void advance(std::int64_t steps);
   void step() { advance(1); }
   void run(std::int64_t steps) { advance(steps); }
