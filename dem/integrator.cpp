@@ -17,6 +17,17 @@ inline void half_kick(double& vx, double& vy, double& omega, double fx, double f
   omega += half_dt * torque * inv_inertia;
 }
 
+// A grain's move in one drift relative to the mean flow [d]: dy = v_y dt and the non-affine part of dx,
+// the flow taken at the step's mid-height (midpoint rule: exact for straight motion). The one
+// definition the drift and the kicks' prediction of it use, so the prediction is exact.
+struct Move {
+  double nonaffine_dx, dy;
+};
+inline Move nonaffine_move(double vx, double vy, double y, double dt, double shear_rate, double mid_height) {
+  const double dy = vy * dt;
+  return {(vx - shear_rate * (y + 0.5 * dy - mid_height)) * dt, dy};
+}
+
 // The drift of one step, r += v dt (remapped by the barostat, wrapped through the box), for grains
 // [begin, end), after `Kicks` half kicks v += F/m dt/2, ω += τ/I dt/2 with the current forces: 1 for a
 // step that starts from a whole step, 2 when the last step's second half kick is fused into this pass,
@@ -61,9 +72,7 @@ FirstHalfResult half_step_pass(Particles& p, double* drift_x, double* drift_y, c
       omega[i] = grain_omega;
     }
     const double dx = grain_vx * dt;
-    const double dy = grain_vy * dt;
-    // The mean flow at the step's mid-height (midpoint rule: exact for straight motion).
-    const double nonaffine_dx = (grain_vx - shear_rate * (y[i] + 0.5 * dy - mid_height)) * dt;
+    const auto [nonaffine_dx, dy] = nonaffine_move(grain_vx, grain_vy, y[i], dt, shear_rate, mid_height);
     const double y_moved = y[i] + dy;
     const double remap_dy = remap * y_moved;
     x_unwrapped[i] += dx;
@@ -122,9 +131,8 @@ KickResult kick_and_predict(Particles& p, std::size_t begin, std::size_t end, co
     if constexpr (pending_kick)
       half_kick(grain_vx, grain_vy, grain_omega, fx[i], fy[i], torque[i], inv_mass[i], inv_inertia[i],
                 half_dt);
-    const double dy = grain_vy * dt;
-    const double nonaffine_dx = (grain_vx - shear_rate * (y[i] + 0.5 * dy - mid_height)) * dt;
-    max_move = std::max(max_move, nonaffine_dx * nonaffine_dx + dy * dy);
+    const auto move = nonaffine_move(grain_vx, grain_vy, y[i], dt, shear_rate, mid_height);
+    max_move = std::max(max_move, move.nonaffine_dx * move.nonaffine_dx + move.dy * move.dy);
   }
   return {virial, max_move};
 }

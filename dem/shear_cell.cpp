@@ -124,7 +124,7 @@ void ShearCell::rebuild_list() {
     pass_block_starts_ = {0, particles_.size()};
   }
   neighbor_list_.build(particles_, box_);
-  if (tiled()) tile_plan_ = plan_tiles(neighbor_list_.pairs(), tiled_step_tile_grains());
+  plan_tiles_for_list();
   std::fill(drift_x_.begin(), drift_x_.end(), 0.0);
   std::fill(drift_y_.begin(), drift_y_.end(), 0.0);
   max_drift_sq_ = 0.0;
@@ -206,13 +206,17 @@ std::size_t ShearCell::tiled_step_tile_grains() const {
   return large ? auto_tile_grains : 0;
 }
 
+void ShearCell::plan_tiles_for_list() {
+  if (tiled()) tile_plan_ = plan_tiles(neighbor_list_.pairs(), tiled_step_tile_grains());
+}
+
 void ShearCell::set_tile_grains(int tile_grains) {
   auto params = params_;
   params.tile_grains = tile_grains;
   params.validate();
   params_ = params;
   prediction_valid_ = false;
-  if (tiled()) tile_plan_ = plan_tiles(neighbor_list_.pairs(), tiled_step_tile_grains());
+  plan_tiles_for_list();
 }
 
 double ShearCell::barostat_scale() const {
@@ -227,11 +231,11 @@ double ShearCell::barostat_scale() const {
 }
 
 void ShearCell::step_once(bool complete) {
+  if (tiled()) return tiled_step(complete);
   const double dt = derived_.time_step;
   const double half_dt = 0.5 * dt;
   auto& p = particles_;
 
-  if (tiled()) return tiled_step(complete);
   const double scale = barostat_scale();
   const double shear_rate = box_.shear_rate;
   const double mid_height = 0.5 * box_.length_y;
@@ -462,17 +466,15 @@ void ShearCell::tiled_step(bool complete) {
     }
     // One block split for the whole sweep, balanced on each thread's time at work (not waiting).
     double busy = 0.0;
-    if (threads > 1) {
+    const auto wait_for_team = [&] {
+      if (threads <= 1) return;
       busy += lap(since);
 #pragma omp barrier
       lap(since);
-    }
+    };
+    wait_for_team();  // every drift done
     crossing_share_forces(law_, p, box, pairs, dt, pair_scratch_, t, crossing_sums);
-    if (threads > 1) {
-      busy += lap(since);
-#pragma omp barrier
-      lap(since);
-    }
+    wait_for_team();  // every share evaluated
     add_crossing_forces(p, pairs, pair_scratch_, t);
     for (const auto& run : deferred) kick(run.begin, run.end);
     block_results_[tb].kinetic_virial_yy = kicked.kinetic_virial_yy;
@@ -818,7 +820,7 @@ void ShearCell::load(const common::Hdf5File& file, const std::string& group) {
   neighbor_list_.restore(std::move(pairs), list_range, file.read_int64_attribute(group, "list_builds"), n);
   pass_block_starts_ = equal_block_starts(n, params_.threads);  // the restored list's blocks are equal too
   body_force_per_mass_ = dem::body_force_per_mass(params_.modulation, box_.length_x, grain_area_);
-  if (tiled()) tile_plan_ = plan_tiles(neighbor_list_.pairs(), tiled_step_tile_grains());
+  plan_tiles_for_list();
   body_sine_.assign(n, 0.0);
   pair_scratch_.resize(params_.threads);
   restore_contacts(file, group);

@@ -153,6 +153,8 @@ class ShearCell {
   // The tile size of the tiled step for these parameters and this cell, 0 for the untiled step.
   std::size_t tiled_step_tile_grains() const;
   bool tiled() const { return tiled_step_tile_grains() > 0; }
+  // The tiled step's plan for the current list (after a build, a restore or a change of tile size).
+  void plan_tiles_for_list();
   // The barostat's L_y(new)/L_y(old) for the next step (step_once).
   double barostat_scale() const;
   // The tiled step's prediction from the state as it is (a whole step): kick_and_predict without kicks.

@@ -114,6 +114,21 @@ double largest_difference_by_id(const ShearCell& a, const ShearCell& b, const Gr
 constexpr double reordered_sum_tolerance = 1e-9;
 
 // Compresses and then shears a cell for the round-off comparisons.
+// The contacts of the last force evaluation (for_each_contact) by grain id, the smaller id first with
+// the force on the other grain, sorted: comparable between cells whose storage slots differ.
+std::vector<std::tuple<std::int64_t, std::int64_t, double, double>> contacts_by_id(const ShearCell& cell) {
+  std::vector<std::tuple<std::int64_t, std::int64_t, double, double>> list;
+  const auto& id = cell.particles().id;
+  cell.for_each_contact([&](std::uint32_t i, std::uint32_t j, double fx, double fy) {
+    if (id[i] < id[j])
+      list.emplace_back(id[i], id[j], fx, fy);
+    else
+      list.emplace_back(id[j], id[i], -fx, -fy);  // the force on the other grain
+  });
+  std::sort(list.begin(), list.end());
+  return list;
+}
+
 void compress_and_shear(ShearCell& cell) {
   cell.run(3000);
   cell.start_shearing();
@@ -196,15 +211,9 @@ TEST(ShearCell, FusedHalfKicksDoNotChangeTheTrajectory) {
       EXPECT_EQ(fused.box().length_y, stepped.box().length_y) << threads;
       EXPECT_EQ(fused.stress().yy, stepped.stress().yy) << threads;
       // The contacts the observers read: the fused steps do not record them, the last one must.
-      const auto contacts = [](const ShearCell& cell) {
-        std::vector<std::tuple<std::uint32_t, std::uint32_t, double, double>> list;
-        cell.for_each_contact(
-            [&](std::uint32_t i, std::uint32_t j, double fx, double fy) { list.emplace_back(i, j, fx, fy); });
-        return list;
-      };
-      const auto fused_contacts = contacts(fused);
+      const auto fused_contacts = contacts_by_id(fused);
       EXPECT_GT(fused_contacts.size(), 50u);  // 71–77 here: enough to compare
-      EXPECT_EQ(fused_contacts, contacts(stepped)) << threads;
+      EXPECT_EQ(fused_contacts, contacts_by_id(stepped)) << threads;
     }
   }
 }
@@ -238,28 +247,16 @@ TEST(ShearCell, TiledStepGivesTheUntiledTrajectory) {
     EXPECT_EQ(tiled.measure().coordination, untiled.measure().coordination) << threads;
     // The contacts the observers read, by grain id (the two steps re-sort the grains at different
     // moments, so their slots differ): the same pairs and forces.
-    const auto contacts = [](const ShearCell& cell) {
-      std::vector<std::tuple<std::int64_t, std::int64_t, double, double>> list;
-      const auto& id = cell.particles().id;
-      cell.for_each_contact([&](std::uint32_t i, std::uint32_t j, double fx, double fy) {
-        if (id[i] < id[j])
-          list.emplace_back(id[i], id[j], fx, fy);
-        else
-          list.emplace_back(id[j], id[i], -fx, -fy);  // the force on the other grain
-      });
-      std::sort(list.begin(), list.end());
-      return list;
-    };
-    const auto tiled_contacts = contacts(tiled);
+    const auto tiled_contacts = contacts_by_id(tiled);
     EXPECT_GT(tiled_contacts.size(), 50u) << threads;
-    EXPECT_EQ(tiled_contacts, contacts(untiled)) << threads;
+    EXPECT_EQ(tiled_contacts, contacts_by_id(untiled)) << threads;
   }
 }
 
 // The list check may only postpone a rebuild while no pair that could meet is missing from the list:
-// a cell with a tight skin (a rebuild every few steps, decided band by band from the grains' drifts)
-// follows a cell with a wide one (rarely rebuilt, its list holding every pair with a wide margin) bit
-// for bit, since pairs out of contact add nothing and the sums are exact. A missed contact would show.
+// a cell with a tight skin (a rebuild every few steps) follows a cell with a wide one (rarely rebuilt,
+// its list holding every pair with a wide margin) bit for bit, since pairs out of contact add nothing
+// and the sums are exact. A missed contact would show.
 // Both steps, 1 and 2 threads.
 TEST(ShearCell, ListCheckMissesNoContact) {
   for (int tile_grains : {0, 40}) {
