@@ -102,22 +102,6 @@ BENCHMARK(BM_SteadyShearThreads)
     ->UseRealTime()
     ->MinTime(2.0);
 
-// One Verlet-list rebuild (cell search, key sort, history carry, block grouping) of the steady 100x100
-// cell, on one thread: on 2 threads the other one waits for it (ShearCell::rebuild_list), so its cost
-// bounds the 2-thread gain. Reports the time per build and per grain.
-void BM_NeighborListBuild(benchmark::State& state) {
-  const ShearCell& cell = cached_steady_cell(1, default_skin_centi_d, 100);
-  NeighborList list(cell.parameters().skin, 1);
-  list.build(cell.particles(), cell.box());  // the history to carry is the list's own, as in a run
-  for (auto _ : state) list.build(cell.particles(), cell.box());
-  const double grains = static_cast<double>(cell.particles().size());
-  state.counters["ns_per_grain"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * grains,
-                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.counters["pairs_per_grain"] = static_cast<double>(list.pairs().size()) / grains;
-}
-BENCHMARK(BM_NeighborListBuild)->Unit(benchmark::kMicrosecond)->UseRealTime()->MinTime(1.0);
-
 // What sharing a step between 2 threads costs on this machine, whatever the work: an OpenMP barrier
 // inside one parallel region, and an empty parallel region (fork and join), per iteration.
 void BM_OpenMPBarrier(benchmark::State& state) {
@@ -176,6 +160,32 @@ std::unique_ptr<ShearCell> scaling_cell(int side, std::int64_t sheared_steps, in
   cell->run(sheared_steps);
   return cell;
 }
+
+// One Verlet-list rebuild (cell search, key sort, history carry, block grouping) on `threads` threads
+// (NeighborList::build_threads: from 2048 grains per thread the build is shared): of the steady
+// 100x100 cell, or (side > 100) of a side x side scaling cell, 4000 compression and 200 sheared steps.
+// Until the build was shared, one thread ran it while the other waited (ShearCell::rebuild_list), so
+// its cost bounded the 2-thread gain. Reports the time per build and per grain.
+void BM_NeighborListBuild(benchmark::State& state) {
+  const int side = static_cast<int>(state.range(1));
+  static std::map<int, std::unique_ptr<ShearCell>> large;
+  if (side > 100 && !large[side]) large[side] = scaling_cell(side, 200);
+  const ShearCell& cell = side > 100 ? *large[side] : cached_steady_cell(1, default_skin_centi_d, 100);
+  NeighborList list(cell.parameters().skin, static_cast<int>(state.range(0)));
+  list.build(cell.particles(), cell.box());  // the history to carry is the list's own, as in a run
+  for (auto _ : state) list.build(cell.particles(), cell.box());
+  const double grains = static_cast<double>(cell.particles().size());
+  state.counters["ns_per_grain"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * grains,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["pairs_per_grain"] = static_cast<double>(list.pairs().size()) / grains;
+}
+BENCHMARK(BM_NeighborListBuild)
+    ->ArgNames({"threads", "side"})
+    ->ArgsProduct({{1, 2}, {100, 400}})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
 
 // Scaling: the wall time per step and per grain-step of an N-grain scaling cell.
 void BM_CostPerStep(benchmark::State& state) {

@@ -1,9 +1,13 @@
 #include "dem/neighbor_list.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <stdexcept>
+
+#include "dem/counting_sort.hpp"
 
 namespace granmix::dem {
 
@@ -40,16 +44,25 @@ void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSear
                                 " d (a grain would meet two images of another); use more grains");
 
   // The pairs of the current list that carry history (also right after a checkpoint restore), by key;
-  // pairs out of contact hold zero stretch and need not be carried.
-  // (Sorted in O(pairs + grains), as the new keys are: after the grains were re-sorted in space the old
-  // keys are in no order, and std::sort of ~2 contacts per grain was 3% of a step at 10⁶ grains.)
-  old_contacts_.clear();
+  // pairs out of contact hold zero stretch and need not be carried. Sorted in O(pairs + grains), as the
+  // new keys are (after the grains were re-sorted in space the old keys are in no order, and std::sort
+  // of ~2 contacts per grain was 3% of a step at 10⁶ grains).
+  const int threads = build_threads(n);
+  unsorted_contacts_.clear();
   for (std::size_t k = 0; k < pairs_.size(); ++k)
     if (pairs_.tangential_stretch[k] != 0.0)
-      old_contacts_.emplace_back(pairs_.key(k), pairs_.tangential_stretch[k]);
-  sort_by_pair_key(old_contacts_, old_contacts_scratch_, first_start_, n,
-                   [](const std::pair<std::uint64_t, double>& contact) { return contact.first; });
-  keys_.clear();
+      unsorted_contacts_.emplace_back(pairs_.key(k), pairs_.tangential_stretch[k]);
+  old_contacts_.resize(unsorted_contacts_.size());
+  stable_counting_sort(
+      unsorted_contacts_.size(), n, threads, sort_counts_, first_start_,
+      [&](std::size_t k) { return static_cast<std::size_t>(unsorted_contacts_[k].first >> 32); },
+      [&](std::size_t k, std::uint32_t to) { old_contacts_[to] = unsorted_contacts_[k]; });
+  sort_each_first_grain(old_contacts_, first_start_, n, threads,
+                        [](const std::pair<std::uint64_t, double>& contact) { return contact.first; });
+  // The search's keys, thread t's in thread_keys_[t] (found[t] of them); each buffer only grows, as
+  // zero-filling a fresh one was a few per cent of a build.
+  thread_keys_.resize(static_cast<std::size_t>(threads));
+  std::vector<std::size_t> found(static_cast<std::size_t>(threads), 0);
   const auto image = box.with_inverses();
   const double margin = reach_ + skin_;
 
@@ -57,10 +70,13 @@ void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSear
   const int cells_y = static_cast<int>(box.length_y / list_range_);
   if (search == PairSearch::brute_force || cells_x < min_cells_x || cells_y < min_cells_y) {
     last_search_ = PairSearch::brute_force;
+    auto& keys = thread_keys_[0];
+    keys.clear();
     for (std::uint32_t a = 0; a < n; ++a)
       for (std::uint32_t b = a + 1; b < n; ++b)
         if (within_list_range(image, p.x[b] - p.x[a], p.y[b] - p.y[a], p.radius[a], p.radius[b], margin))
-          keys_.push_back(pair_key(a, b));
+          keys.push_back(pair_key(a, b));
+    found[0] = keys.size();
   } else {
     last_search_ = PairSearch::cell_list;
     const double width_x = box.length_x / cells_x;
@@ -69,55 +85,33 @@ void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSear
     // Counting sort of grains into cells, with copies of their coordinates in that order: the search's
     // inner loops then read memory in sequence instead of gathering through the member list.
     cell_of_.resize(n);
-    cell_start_.assign(cell_count + 1, 0);
+#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static)
     for (std::uint32_t i = 0; i < n; ++i) {
       const int cx = std::min(static_cast<int>(p.x[i] / width_x), cells_x - 1);
       const int cy = std::min(static_cast<int>(p.y[i] / width_y), cells_y - 1);
       cell_of_[i] = static_cast<std::uint32_t>(cy * cells_x + cx);
-      ++cell_start_[cell_of_[i] + 1];
     }
-    for (std::size_t c = 0; c < cell_count; ++c) cell_start_[c + 1] += cell_start_[c];
     cell_members_.resize(n);
     member_x_.resize(n);
     member_y_.resize(n);
     member_radius_.resize(n);
-    {
-      std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-      for (std::uint32_t i = 0; i < n; ++i) {
-        const std::uint32_t m = fill[cell_of_[i]]++;
-        cell_members_[m] = i;
-        member_x_[m] = p.x[i];
-        member_y_[m] = p.y[i];
-        member_radius_[m] = p.radius[i];
-      }
-    }
+    stable_counting_sort(
+        n, cell_count, threads, sort_counts_, cell_start_, [&](std::size_t i) { return cell_of_[i]; },
+        [&](std::size_t i, std::uint32_t m) {
+          cell_members_[m] = static_cast<std::uint32_t>(i);
+          member_x_[m] = p.x[i];
+          member_y_[m] = p.y[i];
+          member_radius_[m] = p.radius[i];
+        });
     auto cell_index = [&](int cx, int cy) {
       cx %= cells_x;
       if (cx < 0) cx += cells_x;
       return static_cast<std::size_t>(cy * cells_x + cx);
     };
-    keys_.resize(std::max(keys_.capacity(), 4 * n));  // room for the expected ~2.4 pairs per grain
-    std::size_t count = 0;
     const std::uint32_t* members = cell_members_.data();
     const double* mx = member_x_.data();
     const double* my = member_y_.data();
     const double* mr = member_radius_.data();
-    // Grain a against members [b_begin, b_end), without a branch: each candidate's key is written, and
-    // the count moves on only if the pair is within range (within_list_range, as the brute force).
-    auto test_members = [&](std::uint32_t a, std::uint32_t b_begin, std::uint32_t b_end) {
-      if (count + (b_end - b_begin) > keys_.size()) keys_.resize(2 * (keys_.size() + (b_end - b_begin)));
-      std::uint64_t* keys = keys_.data();
-      const double xa = mx[a], ya = my[a], ra = mr[a];
-      const std::uint32_t grain_a = members[a];
-      // A local count: the keys are 64-bit like it, so writing them through a pointer would make the
-      // compiler store and reload a captured count at every candidate.
-      std::size_t found = count;
-      for (std::uint32_t b = b_begin; b < b_end; ++b) {
-        keys[found] = pair_key(grain_a, members[b]);
-        found += within_list_range(image, mx[b] - xa, my[b] - ya, ra, mr[b], margin);
-      }
-      count = found;
-    };
     // Members of cells (cx + first, cy) .. (cx + last, cy), one range when they do not wrap in x (cells
     // of a row are consecutive in member order): a grain then runs one loop of ~5 candidates instead of
     // three of ~2, whose exits the branch predictor cannot foresee.
@@ -139,48 +133,107 @@ void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSear
     // Top-row cells see the bottom row through the boundary, displaced by +Δx: bottom cells from
     // floor(cx − 1 − Δx/w) on, four of them, cover every image within range.
     const double offset_in_cells = box.shear_offset / width_x;
-    for (int cy = 0; cy < cells_y; ++cy) {
-      for (int cx = 0; cx < cells_x; ++cx) {
-        const std::size_t c = cell_index(cx, cy);
-        // The cell's later members and the cell to its right; then the three cells above (or, from the
-        // top row, the four bottom-row cells its image faces).
-        MemberRange beside[2]{}, above[4]{};
-        const int beside_ranges = row_members(cx, cy, 0, 1, beside);
-        const int above_ranges =
-            cy + 1 < cells_y
-                ? row_members(cx, cy + 1, -1, 1, above)
-                : row_members(static_cast<int>(std::floor(cx - 1 - offset_in_cells)), 0, 0, 3, above);
-        for (auto a = cell_start_[c]; a < cell_start_[c + 1]; ++a) {
-          test_members(a, a + 1, beside[0].end);
-          for (int r = 1; r < beside_ranges; ++r) test_members(a, beside[r].begin, beside[r].end);
-          for (int r = 0; r < above_ranges; ++r) test_members(a, above[r].begin, above[r].end);
+    // Thread t searches the cell rows from row_split[t], rows split where the member count crosses
+    // t·n/B, into keys of its own, which the sort below reads in thread order.
+    std::vector<int> row_split(static_cast<std::size_t>(threads) + 1, cells_y);
+    for (int t = 0, cy = 0; t < threads; ++t) {
+      while (cy < cells_y && cell_start_[static_cast<std::size_t>(cy) * cells_x] < chunk_begin(n, threads, t))
+        ++cy;
+      row_split[static_cast<std::size_t>(t)] = t == 0 ? 0 : cy;
+    }
+    on_threads(threads, [&](int t) {
+      // Never shrunk: growing zero-fills (on one thread that was a few per cent of a build).
+      std::vector<std::uint64_t>& key_buffer = thread_keys_[static_cast<std::size_t>(t)];
+      const int row_begin = row_split[static_cast<std::size_t>(t)],
+                row_end = row_split[static_cast<std::size_t>(t) + 1];
+      const std::size_t my_grains = cell_start_[static_cast<std::size_t>(row_end) * cells_x] -
+                                    cell_start_[static_cast<std::size_t>(row_begin) * cells_x];
+      if (key_buffer.size() < 4 * my_grains) key_buffer.resize(4 * my_grains);  // ~2.4 pairs per grain
+      std::size_t count = 0;
+      // Grain a against members [b_begin, b_end), without a branch: each candidate's key is written, and
+      // the count moves on only if the pair is within range (within_list_range, as the brute force).
+      auto test_members = [&](std::uint32_t a, std::uint32_t b_begin, std::uint32_t b_end) {
+        if (count + (b_end - b_begin) > key_buffer.size())
+          key_buffer.resize(2 * (key_buffer.size() + (b_end - b_begin)));
+        std::uint64_t* keys = key_buffer.data();
+        const double xa = mx[a], ya = my[a], ra = mr[a];
+        const std::uint32_t grain_a = members[a];
+        // A local count: the keys are 64-bit like it, so writing them through a pointer would make the
+        // compiler store and reload a captured count at every candidate.
+        std::size_t found = count;
+        for (std::uint32_t b = b_begin; b < b_end; ++b) {
+          keys[found] = pair_key(grain_a, members[b]);
+          found += within_list_range(image, mx[b] - xa, my[b] - ya, ra, mr[b], margin);
+        }
+        count = found;
+      };
+      for (int cy = row_begin; cy < row_end; ++cy) {
+        for (int cx = 0; cx < cells_x; ++cx) {
+          const std::size_t c = cell_index(cx, cy);
+          // The cell's later members and the cell to its right; then the three cells above (or, from the
+          // top row, the four bottom-row cells its image faces).
+          MemberRange beside[2]{}, above[4]{};
+          const int beside_ranges = row_members(cx, cy, 0, 1, beside);
+          const int above_ranges =
+              cy + 1 < cells_y
+                  ? row_members(cx, cy + 1, -1, 1, above)
+                  : row_members(static_cast<int>(std::floor(cx - 1 - offset_in_cells)), 0, 0, 3, above);
+          for (auto a = cell_start_[c]; a < cell_start_[c + 1]; ++a) {
+            test_members(a, a + 1, beside[0].end);
+            for (int r = 1; r < beside_ranges; ++r) test_members(a, beside[r].begin, beside[r].end);
+            for (int r = 0; r < above_ranges; ++r) test_members(a, above[r].begin, above[r].end);
+          }
         }
       }
-    }
-    keys_.resize(count);
+      found[static_cast<std::size_t>(t)] = count;
+    });
   }
-  sort_keys_by_pair(n);
+  // The keys in (first, second) order, in O(pairs + grains): a stable counting sort of the threads' keys
+  // by first grain, then an insertion sort of each grain's few keys (~2.4 on average, a dozen at most)
+  // by the second. The same order as std::sort, which took ~1.5% of a step's time at 10⁴ grains.
+  std::size_t total = 0;
+  for (const std::size_t count : found) total += count;
+  keys_.resize(total);
+  std::vector<const std::uint64_t*> chunk_keys(static_cast<std::size_t>(threads));
+  for (int t = 0; t < threads; ++t)
+    chunk_keys[static_cast<std::size_t>(t)] = thread_keys_[static_cast<std::size_t>(t)].data();
+  const std::uint64_t* const* chunk = chunk_keys.data();
+  std::uint64_t* sorted = keys_.data();
+  stable_counting_sort_chunks(
+      threads, [&](int t) { return found[static_cast<std::size_t>(t)]; }, n, sort_counts_, first_start_,
+      [&](int t, std::size_t i) { return static_cast<std::size_t>(chunk[t][i] >> 32); },
+      [&](int t, std::size_t i, std::uint32_t to) { sorted[to] = chunk[t][i]; });
+  sort_each_first_grain(keys_, first_start_, n, threads, [](std::uint64_t key) { return key; });
 
-  // Carry history: both key lists are sorted, so one merge pass matches surviving pairs.
-  PairList fresh;
+  // Carry history: both key lists are sorted, so one merge pass (a chunk of the keys per thread, each
+  // starting where its first key falls in the old contacts) matches surviving pairs.
+  // Into the spare list's buffers (resized, not zeroed: every entry is written below).
+  PairList& fresh = spare_pairs_;
   fresh.first.resize(keys_.size());
   fresh.second.resize(keys_.size());
-  fresh.tangential_stretch.assign(keys_.size(), 0.0);
-  std::size_t old = 0;
-  for (std::size_t k = 0; k < keys_.size(); ++k) {
-    fresh.first[k] = static_cast<std::uint32_t>(keys_[k] >> 32);
-    fresh.second[k] = static_cast<std::uint32_t>(keys_[k] & 0xffffffffu);
-    while (old < old_contacts_.size() && old_contacts_[old].first < keys_[k]) ++old;
-    if (old < old_contacts_.size() && old_contacts_[old].first == keys_[k])
-      fresh.tangential_stretch[k] = old_contacts_[old].second;
-  }
-  pairs_ = std::move(fresh);
+  fresh.tangential_stretch.resize(keys_.size());
+  on_threads(threads, [&](int t) {
+    const std::size_t begin = chunk_begin(keys_.size(), threads, t),
+                      end = chunk_begin(keys_.size(), threads, t + 1);
+    std::size_t old = 0;
+    if (begin < end)
+      old =
+          static_cast<std::size_t>(std::lower_bound(old_contacts_.begin(), old_contacts_.end(), keys_[begin],
+                                                    [](const std::pair<std::uint64_t, double>& contact,
+                                                       std::uint64_t key) { return contact.first < key; }) -
+                                   old_contacts_.begin());
+    for (std::size_t k = begin; k < end; ++k) {
+      fresh.first[k] = static_cast<std::uint32_t>(keys_[k] >> 32);
+      fresh.second[k] = static_cast<std::uint32_t>(keys_[k] & 0xffffffffu);
+      while (old < old_contacts_.size() && old_contacts_[old].first < keys_[k]) ++old;
+      fresh.tangential_stretch[k] = old < old_contacts_.size() && old_contacts_[old].first == keys_[k]
+                                        ? old_contacts_[old].second
+                                        : 0.0;
+    }
+  });
+  std::swap(pairs_, fresh);
   group_by_blocks(n);
   ++builds_;
-}
-
-void NeighborList::sort_keys_by_pair(std::size_t grains) {
-  sort_by_pair_key(keys_, sorted_keys_, first_start_, grains, [](std::uint64_t key) { return key; });
 }
 
 void NeighborList::group_by_blocks(std::size_t grains) {
@@ -196,28 +249,28 @@ void NeighborList::group_by_blocks(std::size_t grains) {
   // Stable counting sort of the pairs by segment: block b when both grains are in it (and not far apart
   // in storage), else crossing.
   const std::size_t count = pairs_.size();
-  std::vector<std::uint32_t> segment(count);
-  std::vector<std::size_t> start(blocks + 2, 0);
+  segment_of_.resize(count);
+  const int threads = build_threads(grains);
+#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static)
   for (std::size_t k = 0; k < count; ++k) {
     const std::size_t a = block_of(pairs_.first[k]), b = block_of(pairs_.second[k]);
     const bool own = a == b && !far_in_storage(pairs_.first[k], pairs_.second[k], grains);
-    segment[k] = static_cast<std::uint32_t>(own ? a : blocks);
-    ++start[segment[k] + 1];
+    segment_of_[k] = static_cast<std::uint32_t>(own ? a : blocks);
   }
-  for (std::size_t g = 0; g + 1 < start.size(); ++g) start[g + 1] += start[g];
-  PairList grouped;
+  PairList& grouped = spare_pairs_;
   grouped.first.resize(count);
   grouped.second.resize(count);
   grouped.tangential_stretch.resize(count);
-  grouped.segment_start = start;
+  stable_counting_sort(
+      count, blocks + 1, threads, sort_counts_, segment_start_, [&](std::size_t k) { return segment_of_[k]; },
+      [&](std::size_t k, std::uint32_t to) {
+        grouped.first[to] = pairs_.first[k];
+        grouped.second[to] = pairs_.second[k];
+        grouped.tangential_stretch[to] = pairs_.tangential_stretch[k];
+      });
+  grouped.segment_start.assign(segment_start_.begin(), segment_start_.end());
   grouped.block_start = std::move(starts);
-  for (std::size_t k = 0; k < count; ++k) {
-    const std::size_t to = start[segment[k]]++;
-    grouped.first[to] = pairs_.first[k];
-    grouped.second[to] = pairs_.second[k];
-    grouped.tangential_stretch[to] = pairs_.tangential_stretch[k];
-  }
-  pairs_ = std::move(grouped);
+  std::swap(pairs_, grouped);
 }
 
 void NeighborList::restore(PairList pairs, double list_range, std::int64_t builds, std::size_t grains) {
@@ -228,6 +281,8 @@ void NeighborList::restore(PairList pairs, double list_range, std::int64_t build
 }
 
 void NeighborList::renumber(const std::vector<std::uint32_t>& new_slot_of_old) {
+  const int threads = build_threads(new_slot_of_old.size());
+#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static)
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
     const std::uint32_t a = new_slot_of_old[pairs_.first[k]], b = new_slot_of_old[pairs_.second[k]];
     pairs_.first[k] = std::min(a, b);

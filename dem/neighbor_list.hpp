@@ -90,37 +90,18 @@ void for_each_pair_in_key_order(const PairList& pairs, const F& f) {
       [&](int s, std::size_t c) { f(pairs.segment_begin(s) + c); });
 }
 
-// `items` in increasing key_of(item) (distinct pair keys, pair_key, of slots below `grains`), in
-// O(items + grains): a counting sort by the first grain, then an insertion sort of each grain's few items
-// (~2.4 pairs on average, a dozen at most) by the second. The same order as std::sort, which took ~1.5%
-// of a step's time at 10⁴ grains (O(P log P) once every ~300 steps) and, on 2 threads, ran while the
-// other thread waited. `scratch` and `first_start` are reused buffers.
-template <class T, class KeyOf>
-void sort_by_pair_key(std::vector<T>& items, std::vector<T>& scratch, std::vector<std::uint32_t>& first_start,
-                      std::size_t grains, const KeyOf& key_of) {
-  first_start.assign(grains + 1, 0);
-  for (const T& item : items) ++first_start[(key_of(item) >> 32) + 1];
-  for (std::size_t g = 0; g < grains; ++g) first_start[g + 1] += first_start[g];
-  scratch.resize(items.size());
-  for (const T& item : items) scratch[first_start[key_of(item) >> 32]++] = item;
-  // first_start[g] is now where grain g + 1's items begin: each run ends at the next one's start.
-  std::size_t begin = 0;
-  for (std::size_t g = 0; g < grains; ++g) {
-    const std::size_t end = first_start[g];
-    for (std::size_t k = begin + 1; k < end; ++k)
-      for (std::size_t j = k; j > begin && key_of(scratch[j - 1]) > key_of(scratch[j]); --j)
-        std::swap(scratch[j - 1], scratch[j]);
-    begin = end;
-  }
-  items.swap(scratch);
-}
-
 enum class PairSearch { cell_list, brute_force };
+
+// A list build is shared among the blocks' threads from this many grains per thread (build_threads):
+// the 10⁴-grain cell's build takes ~1.3 ms, ~13 parallel regions ~40 µs on 2 threads.
+inline constexpr std::size_t default_min_grains_per_build_thread = 2048;
 
 class NeighborList {
  public:
-  // `blocks`: grain blocks the pairs are grouped by (the number of threads; PairList). `reach`: how far
-  // beyond contact the law still acts [d] (interaction_reach; the list covers it on top of the skin).
+  // `blocks`: grain blocks the pairs are grouped by (the number of threads; PairList), and the threads
+  // a build runs on (from outside any parallel region; the list is the same for any count). `reach`:
+  // how far beyond contact the law still acts [d] (interaction_reach; the list covers it on top of the
+  // skin).
   explicit NeighborList(double skin, int blocks = 1, double reach = 0.0)
       : skin_(skin), reach_(reach), blocks_(blocks) {}
 
@@ -149,6 +130,17 @@ class NeighborList {
   // blocks).
   void restore(PairList pairs, double list_range, std::int64_t builds, std::size_t grains);
 
+  // The threads a build over `grains` grains runs on: the blocks, once each has at least
+  // min_grains_per_build_thread grains (below that a thread's share costs less than the parallel
+  // regions' forks and barriers, which, when the machine runs more threads than it has cores, can take
+  // a scheduler time slice each), else 1.
+  int build_threads(std::size_t grains) const {
+    return blocks_ > 1 && grains >= min_grains_per_build_thread_ * static_cast<std::size_t>(blocks_) ? blocks_
+                                                                                                     : 1;
+  }
+  // For tests: share the builds of small lists too (0: always).
+  void set_min_grains_per_build_thread(std::size_t grains) { min_grains_per_build_thread_ = grains; }
+
   // The grain blocks the next build (or restore) groups the pairs by: B + 1 ascending slots from 0 to
   // the grain count (ShearCell moves them to balance its threads). Ignored, for equal blocks, when they
   // do not fit the grains at that build.
@@ -156,20 +148,25 @@ class NeighborList {
 
  private:
   void group_by_blocks(std::size_t grains);
-  void sort_keys_by_pair(std::size_t grains);
 
   std::vector<std::size_t> block_starts_;
 
   double skin_;
   double reach_ = 0.0;
   int blocks_ = 1;
+  std::size_t min_grains_per_build_thread_ = default_min_grains_per_build_thread;
   double list_range_ = 0.0;
   std::int64_t builds_ = 0;
   PairSearch last_search_ = PairSearch::cell_list;
   PairList pairs_;
-  std::vector<std::uint64_t> keys_, sorted_keys_;
-  std::vector<std::uint32_t> first_start_;  // sort_keys_by_pair scratch: where each first grain's pairs begin
-  std::vector<std::pair<std::uint64_t, double>> old_contacts_, old_contacts_scratch_;
+  PairList spare_pairs_;             // the last list's buffers, reused by the next build and grouping
+  std::vector<std::uint64_t> keys_;  // the new list's keys, sorted
+  std::vector<std::vector<std::uint64_t>> thread_keys_;  // the cell search's keys, thread by thread
+  std::vector<std::uint32_t> first_start_;  // the sorts' scratch: where each first grain's pairs begin
+  std::vector<std::uint32_t> sort_counts_;  // stable_counting_sort's per-thread counters
+  std::vector<std::uint32_t> segment_of_,
+      segment_start_;  // group_by_blocks: each pair's segment, their starts
+  std::vector<std::pair<std::uint64_t, double>> unsorted_contacts_, old_contacts_;
   std::vector<std::uint32_t> cell_start_, cell_members_, cell_of_;
   std::vector<double> member_x_, member_y_, member_radius_;  // the cell members' coordinates, in member order
 };

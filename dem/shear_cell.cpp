@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <exception>
 #include <stdexcept>
 #include <string_view>
 #include <type_traits>
@@ -15,6 +14,7 @@
 #include "common/hdf5_file.hpp"
 #include "dem/body_force.hpp"
 #include "dem/breakdown.hpp"
+#include "dem/counting_sort.hpp"
 #include "dem/integrator.hpp"
 #include "dem/packing.hpp"
 
@@ -87,24 +87,25 @@ void ShearCell::reorder_grains() {
   const int cells_y = std::max(1, static_cast<int>(box_.length_y / range));
   const double per_x = cells_x / box_.length_x, per_y = cells_y / box_.length_y;
   const auto cell_count = static_cast<std::size_t>(cells_x) * static_cast<std::size_t>(cells_y);
+  const int threads = neighbor_list_.build_threads(n);  // the rebuild's threads
   cell_of_slot_.resize(n);
-  std::vector<std::uint32_t> start(cell_count + 1, 0);
+#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     const int cx = std::min(static_cast<int>(p.x[i] * per_x), cells_x - 1);
     const int cy = std::min(static_cast<int>(p.y[i] * per_y), cells_y - 1);
     cell_of_slot_[i] = static_cast<std::uint32_t>(cy * cells_x + cx);
-    ++start[cell_of_slot_[i] + 1];
   }
-  for (std::size_t c = 0; c < cell_count; ++c) start[c + 1] += start[c];
   auto& order = reorder_scratch_;  // order[new slot] = old slot
   order.resize(n);
   std::vector<std::uint32_t> new_slot_of_old(n);
-  for (std::uint32_t i = 0; i < n; ++i) {
-    const std::uint32_t slot = start[cell_of_slot_[i]]++;
-    order[slot] = i;
-    new_slot_of_old[i] = slot;
-  }
-  p.permute(order, permute_scratch_);
+  stable_counting_sort(
+      n, cell_count, threads, reorder_counts_, reorder_cell_start_,
+      [&](std::size_t i) { return cell_of_slot_[i]; },
+      [&](std::size_t i, std::uint32_t slot) {
+        order[slot] = static_cast<std::uint32_t>(i);
+        new_slot_of_old[i] = slot;
+      });
+  p.permute(order, permute_scratch_, threads);
   neighbor_list_.renumber(new_slot_of_old);
   builds_since_reorder_ = 0;
 }
@@ -245,11 +246,13 @@ void ShearCell::step_once(bool complete) {
   // One parallel region for the whole step (each fork and join costs a few µs, a tenth of a 10⁴-grain
   // step on 2 threads). Thread t runs, on grain blocks of its own: the first half kick and drift (pass
   // block t), then the list check (every thread decides alike from the blocks' drifts, so the ~99% of
-  // steps without a rebuild need no second wait) and, when due, the rebuild on one thread while the
-  // others wait (it may move the blocks, so they are read again after it), the forces of force block t
-  // (own_block_forces, then add_crossing_forces once every thread has evaluated its share of the
-  // crossing pairs), then the second half kick of that block. Each thread times its work in the pass and
-  // in the forces (thread_busy_), by which the next rebuild sizes each phase's blocks
+  // steps without a rebuild need no second wait), the forces of force block t (own_block_forces, then
+  // add_crossing_forces once every thread has evaluated its share of the crossing pairs), then the
+  // second half kick of that block. When a rebuild is due the region ends after the pass: the rebuild
+  // runs between two regions on all the threads (its sorts and its cell search are split among them,
+  // NeighborList::build; inside a region it would run on one while the others wait), and a second
+  // region computes the forces over the blocks it may have moved. Each thread times its work in the
+  // pass and in the forces (thread_busy_), by which the next rebuild sizes each phase's blocks
   // (balanced_block_starts). The sums are exact (to_force_quantum), so the result does not depend on
   // the blocks: any thread count gives the same trajectory bit for bit.
   const LeesEdwardsBox box = box_;
@@ -257,29 +260,21 @@ void ShearCell::step_once(bool complete) {
   const bool fused = kick_pending_;
   block_results_.resize(static_cast<std::size_t>(threads));
   contact_sums_of_.resize(2 * static_cast<std::size_t>(threads));
-  // Read before the region: the rebuild (inside it) changes them, while another thread may still decide.
   const double drift_before = max_drift_sq_;
   const double strain_since_build = strain_since_build_ + std::abs(shear_rate) * dt;
   const RebuildCriterion rebuild = rebuild_criterion(strain_since_build, box_.length_y);
   double max_drift_sq = drift_before;
-  bool rebuilt = false;
-  std::exception_ptr rebuild_error;
   // Only a team needs the timing (rebuild_list balances its blocks by it); one thread skips the clock.
   const bool timed = threads > 1;
-  auto team_step = [&](int t) {
-    auto since = timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
-    double pass_busy = 0.0, force_busy = 0.0;
-    const auto worked = [&](double& busy) {  // the time since the last mark was work (of one phase)
-      if (timed) busy += lap(since);
-    };
-    const auto waited = [&] {  // ... or waiting (and the rebuild, which is nobody's block)
-      if (timed) lap(since);
-    };
-    const PairList& pairs = neighbor_list_.pairs();
+  using Clock = std::chrono::steady_clock;
+  // The pass of pass block t; then, once every block's drift is known, whether the list must be rebuilt
+  // (the same answer on every thread).
+  auto team_pass = [&](int t) {
+    auto since = timed ? Clock::now() : Clock::time_point{};
     const HalfStep half_step{half_dt, dt, shear_rate, mid_height, scale};
     const auto tb = static_cast<std::size_t>(t);
     // The pass runs over its own blocks (pass_block_starts_): every force of the last step is complete
-    // (the last region's end), and the forces below wait for the whole pass (the barrier).
+    // (the last region's end), and the forces wait for the whole pass (the barrier).
     const std::size_t pass_begin = pass_block_starts_[tb], pass_end = pass_block_starts_[tb + 1];
     if (fused) {
       const auto first = complete_and_first_half_step(p, drift_x_.data(), drift_y_.data(), box, pass_begin,
@@ -290,34 +285,35 @@ void ShearCell::step_once(bool complete) {
       block_results_[tb].max_drift_sq =
           first_half_step(p, drift_x_.data(), drift_y_.data(), box, pass_begin, pass_end, half_step);
     }
-    worked(pass_busy);
+    if (timed) thread_busy_[tb].pass_seconds += lap(since);
 #pragma omp barrier
     double drift = drift_before;
     for (const auto& block : block_results_) drift = std::max(drift, block.max_drift_sq);
-    if (rebuild.due(drift)) {
-#pragma omp single
-      {
-        rebuilt = true;
-        try {
-          rebuild_list();
-        } catch (...) {
-          rebuild_error = std::current_exception();  // rethrown after the region (no throw across it)
-        }
-      }
-      if (rebuild_error) return;
-    }
     if (t == 0) max_drift_sq = drift;
-    waited();
+    return rebuild.due(drift);
+  };
+  // The forces of force block t and its second half kick (the blocks as the list has them now).
+  auto team_forces = [&](int t) {
+    auto since = timed ? Clock::now() : Clock::time_point{};
+    double force_busy = 0.0;
+    const auto worked = [&] {  // the time since the last mark was work
+      if (timed) force_busy += lap(since);
+    };
+    const auto waited = [&] {  // ... or waiting
+      if (timed) lap(since);
+    };
+    PairList& pairs = neighbor_list_.pairs();  // (the forces write the pairs' tangential stretch)
+    const auto tb = static_cast<std::size_t>(t);
     // Only a whole step's contacts can be read (between advance() calls): a fused one skips the record.
-    own_block_forces(law_, p, box_, neighbor_list_.pairs(), dt, pair_scratch_, t, contact_sums_of_, complete);
+    own_block_forces(law_, p, box_, pairs, dt, pair_scratch_, t, contact_sums_of_, complete);
     if (has_crossing_pairs(pairs)) {
-      worked(force_busy);
+      worked();
 #pragma omp barrier
       waited();
       add_crossing_forces(p, pairs, pair_scratch_, t);
     }
     if (body_force_per_mass_ != 0.0) {
-      worked(force_busy);
+      worked();
 #pragma omp barrier
 #pragma omp single
       add_body_force();
@@ -327,17 +323,20 @@ void ShearCell::step_once(bool complete) {
     if (complete)
       block_results_[tb].kinetic_virial_yy =
           second_half_kick(p, half_dt, pairs.block_begin(t), pairs.block_end(t));
-    worked(force_busy);
-    if (timed) {
-      thread_busy_[tb].pass_seconds += pass_busy;
-      thread_busy_[tb].force_seconds += force_busy;
-    }
+    worked();
+    if (timed) thread_busy_[tb].force_seconds += force_busy;
   };
+  bool due = false;
   if (threads <= 1) {
-    team_step(0);
+    due = team_pass(0);
   } else {
 #pragma omp parallel num_threads(threads)
-    team_step(omp_get_thread_num());
+    {
+      const int t = omp_get_thread_num();
+      const bool rebuild_now = team_pass(t);
+      if (!rebuild_now) team_forces(t);
+      if (t == 0) due = rebuild_now;
+    }
   }
   const auto sum = [&](double BlockResults::*member) {  // exact sums: any block order gives the same
     double total = 0.0;
@@ -346,9 +345,17 @@ void ShearCell::step_once(bool complete) {
   };
   // The last step, completed in the first pass.
   if (fused) kinetic_virial_yy_ = sum(&BlockResults::completed_kinetic_virial_yy);
-  kick_pending_ = false;  // (a failure below leaves this step half done, as it always did)
-  if (rebuild_error) std::rethrow_exception(rebuild_error);
-  if (!rebuilt) {  // rebuild_list() reset them
+  kick_pending_ = false;    // (a failure below leaves this step half done, as it always did)
+  if (due) rebuild_list();  // resets the drifts and the strain since the build
+  if (due || threads <= 1) {
+    if (threads <= 1) {
+      team_forces(0);
+    } else {
+#pragma omp parallel num_threads(threads)
+      team_forces(omp_get_thread_num());
+    }
+  }
+  if (!due) {
     max_drift_sq_ = max_drift_sq;
     strain_since_build_ = strain_since_build;
   }

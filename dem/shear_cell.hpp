@@ -206,7 +206,7 @@ class ShearCell {
   double length_y_at_build_ = 0.0;
   double max_drift_sq_ = 0.0;
   std::int64_t builds_since_reorder_ = 0;
-  std::vector<std::uint32_t> reorder_scratch_, cell_of_slot_;
+  std::vector<std::uint32_t> reorder_scratch_, cell_of_slot_, reorder_counts_, reorder_cell_start_;
   GrainArray permute_scratch_;
   // What each grain block's thread hands the others in a step, a cache line each (the other threads
   // read them after a barrier; in one line, the cores would trade it back and forth every step). Each

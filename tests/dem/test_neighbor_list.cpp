@@ -23,6 +23,18 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs_of(const NeighborList
   return out;
 }
 
+// A loose 24x20 packing, with cells enough for the cell search, and the block splits the grouping tests
+// use: equal blocks, and blocks as uneven as the thread balancing may make them (set_block_starts).
+Packing loose_24x20() {
+  ShearCellParameters params;
+  params.grains_x = 24;
+  params.grains_y = 20;
+  return random_loose_packing(params);
+}
+std::vector<std::vector<std::size_t>> test_block_starts(std::size_t n) {
+  return {equal_block_starts(n, 2), equal_block_starts(n, 3), {0, 40, n}, {0, 8, n - 64, n}};
+}
+
 }  // namespace
 
 TEST(NeighborList, CellListEqualsBruteForceForManyShearOffsets) {
@@ -96,20 +108,15 @@ TEST(NeighborList, RefusesCellSmallerThanTwoPairRanges) {
 // Grouped for B threads, the list holds the same pairs as ungrouped; segment b only pairs inside grain
 // block b, the last segment only pairs across blocks, each segment sorted.
 TEST(NeighborList, GroupsPairsByGrainBlock) {
-  ShearCellParameters params;
-  params.grains_x = 24;
-  params.grains_y = 20;
-  auto packing = random_loose_packing(params);
+  const ShearCellParameters params;
+  auto packing = loose_24x20();
   packing.box.shear_offset = 0.37 * packing.box.length_x;
   const std::size_t n = packing.particles.size();
   NeighborList single(params.skin);
   single.build(packing.particles, packing.box);
   auto all = pairs_of(single);  // in key order (one block still puts the far pairs last)
   std::sort(all.begin(), all.end());
-  // Equal blocks, and blocks as uneven as the thread balancing may make them (set_block_starts).
-  const std::vector<std::vector<std::size_t>> block_starts = {
-      equal_block_starts(n, 2), equal_block_starts(n, 3), {0, 40, n}, {0, 8, n - 64, n}};
-  for (const auto& starts : block_starts) {
+  for (const auto& starts : test_block_starts(n)) {
     const int blocks = static_cast<int>(starts.size()) - 1;
     NeighborList grouped(params.skin, blocks);
     grouped.set_block_starts(starts);
@@ -149,6 +156,53 @@ TEST(NeighborList, GroupsPairsByGrainBlock) {
     }
     EXPECT_GT(crossing, 0u);  // the blocks touch, and the sheared boundary joins the first and the last
   }
+}
+
+// A build shared among the blocks' threads (its sorts, cell search and history carry split among them)
+// gives the list of the serial build, grouped alike, history included, for any thread count, shear
+// offset and block split; and so does a permutation of the grains split among threads.
+TEST(NeighborList, SharedBuildGivesTheSerialList) {
+  const ShearCellParameters params;
+  auto packing = loose_24x20();
+  auto& p = packing.particles;
+  const std::size_t n = p.size();
+  for (double shift : {0.0, 0.37 * packing.box.length_x, packing.box.length_x - 1e-9}) {
+    packing.box.shear_offset = shift;
+    for (const auto& starts : test_block_starts(n)) {
+      const int blocks = static_cast<int>(starts.size()) - 1;
+      NeighborList serial(params.skin, blocks), shared(params.skin, blocks);
+      ASSERT_EQ(serial.build_threads(n), 1);  // a small list: serial by default
+      shared.set_min_grains_per_build_thread(0);
+      ASSERT_EQ(shared.build_threads(n), blocks);
+      for (auto* list : {&serial, &shared}) {
+        list->set_block_starts(starts);
+        list->build(p, packing.box);
+        // A history on every other pair, to be carried through the next build.
+        for (std::size_t k = 0; k < list->pairs().size(); k += 2)
+          list->pairs().tangential_stretch[k] = 1.0 + static_cast<double>(list->pairs().key(k) % 977);
+        list->build(p, packing.box);
+      }
+      EXPECT_EQ(shared.pairs().first, serial.pairs().first) << blocks << " blocks, offset " << shift;
+      EXPECT_EQ(shared.pairs().second, serial.pairs().second) << blocks << " blocks, offset " << shift;
+      EXPECT_EQ(shared.pairs().tangential_stretch, serial.pairs().tangential_stretch) << blocks;
+      EXPECT_EQ(shared.pairs().segment_start, serial.pairs().segment_start) << blocks;
+      EXPECT_GT(
+          std::count_if(shared.pairs().tangential_stretch.begin(), shared.pairs().tangential_stretch.end(),
+                        [](double stretch) { return stretch != 0.0; }),
+          0);
+    }
+  }
+  // The grains in reverse order, permuted on 1 and on 3 threads.
+  std::vector<std::uint32_t> order(n);
+  for (std::uint32_t k = 0; k < n; ++k) order[k] = static_cast<std::uint32_t>(n - 1 - k);
+  auto one = p, three = p;
+  GrainArray scratch;
+  one.permute(order, scratch, 1);
+  three.permute(order, scratch, 3);
+  EXPECT_EQ(three.x, one.x);
+  EXPECT_EQ(three.x_nonaffine, one.x_nonaffine);
+  EXPECT_EQ(three.id, one.id);
+  EXPECT_EQ(one.x[0], p.x[n - 1]);
 }
 
 // Grains moved to other slots keep their contact history: renumber() follows them, so a rebuild on

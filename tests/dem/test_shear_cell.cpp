@@ -185,6 +185,34 @@ TEST(ShearCell, ThreadCountsGiveIdenticalTrajectories) {
   }
 }
 
+// From default_min_grains_per_build_thread grains per thread the list rebuild and the grains' re-sorting
+// are shared among the threads (between the step's two parallel regions): a 64x64 cell on 2 threads
+// must still follow the 1-thread trajectory bit for bit, with the same list, through the compression's
+// many rebuilds and some shear.
+TEST(ShearCell, SharedRebuildGivesTheSerialTrajectory) {
+  auto params = small_cell(64);
+  params.reorder_interval = 1;  // (the default) re-sorted at every build: the shared permutation runs too
+  ShearCell one(params);
+  params.threads = 2;
+  ShearCell two(params);
+  ASSERT_EQ(two.neighbor_list().build_threads(two.particles().size()), 2);
+  compress_and_shear(one);
+  compress_and_shear(two);
+  ASSERT_GT(two.neighbor_list().builds(), 10);
+  EXPECT_EQ(one.neighbor_list().builds(), two.neighbor_list().builds());
+  EXPECT_EQ(one.particles().id, two.particles().id);  // the same re-sorting
+  EXPECT_EQ(one.particles().x_unwrapped, two.particles().x_unwrapped);
+  EXPECT_EQ(one.particles().omega, two.particles().omega);
+  std::vector<std::tuple<std::uint32_t, std::uint32_t, double>> listed_one, listed_two;
+  for (auto [cell, listed] : {std::pair{&one, &listed_one}, std::pair{&two, &listed_two}}) {
+    const auto& pairs = cell->neighbor_list().pairs();
+    for_each_pair_in_key_order(pairs, [&](std::size_t k) {
+      listed->emplace_back(pairs.first[k], pairs.second[k], pairs.tangential_stretch[k]);
+    });
+  }
+  EXPECT_EQ(listed_one, listed_two);
+}
+
 // advance(n) fuses each step's second half kick into the next step's first pass; one step at a time it
 // runs them apart. Both must give the same trajectory bit for bit (the same arithmetic per grain, and the
 // barostat reads the same one-step-older kinetic virial either way), through compression, list
