@@ -2,29 +2,54 @@
 // The list rebuild's sorts, shared among the cell's threads: a stable counting sort whose result does not
 // depend on how many threads ran it. On 2 threads the rebuild ran on one thread while the other waited
 // (6.6–7.6% of a 10⁴-grain cell's wall time, docs/dem-validation.md); these let both work on it.
-// Include only where OpenMP is wanted: each call opens its own parallel region (never call from inside
-// one: nested regions run on one thread, correct but serial).
+// Include only where OpenMP is wanted. Each call opens its own parallel region and needs the team it asks
+// for: call from outside any region (a region nested in another gets one thread, and then the chunks of
+// the others would never be sorted; on_threads stops the program rather than let that happen).
 #include <omp.h>
 
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
 #include <utility>
 #include <vector>
 
 namespace granmix::dem {
 
 // body(t) for t = 0 .. threads − 1 on a team of `threads` (one parallel region), or body(0) on the calling
-// thread for one: inside a region, even of one thread, the compiler reaches every shared variable
-// through a pointer, which made the one-thread build ~10% slower.
+// thread for one outside any region: inside a region, even of one thread, the compiler reaches every
+// shared variable through a pointer, which made the one-thread build ~10% slower. (Inside an enclosing
+// region one thread still gets a region of its own, so that the barriers in `body` bind to it.) An
+// exception thrown by body is rethrown after the region (the first one, by thread) when body has no
+// barrier after the throw; one that passed a barrier would leave the other threads waiting there, so
+// bodies with barriers must not throw.
 template <class Body>
 void on_threads(int threads, const Body& body) {
-  if (threads <= 1) {
+  if (threads <= 1 && !omp_in_parallel()) {
     body(0);
     return;
   }
+  std::vector<std::exception_ptr> failed(static_cast<std::size_t>(threads));
 #pragma omp parallel num_threads(threads)
-  body(omp_get_thread_num());
+  {
+    if (omp_get_num_threads() != threads) {
+      // Internal error: OMP_DYNAMIC, OMP_THREAD_LIMIT or a nested call gave a smaller team.
+#pragma omp single
+      std::fprintf(stderr, "granmix: internal error: an OpenMP team of %d threads where %d were asked\n",
+                   omp_get_num_threads(), threads);
+      std::abort();
+    }
+    const int t = omp_get_thread_num();
+    try {
+      body(t);
+    } catch (...) {
+      failed[static_cast<std::size_t>(t)] = std::current_exception();
+    }
+  }
+  for (const auto& failure : failed)
+    if (failure) std::rethrow_exception(failure);
 }
 
 // The first and one past the last item of chunk `t` of `threads` contiguous chunks of `count` items.

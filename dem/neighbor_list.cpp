@@ -1,10 +1,9 @@
 #include "dem/neighbor_list.hpp"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "dem/counting_sort.hpp"
@@ -160,12 +159,12 @@ void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSear
         const std::uint32_t grain_a = members[a];
         // A local count: the keys are 64-bit like it, so writing them through a pointer would make the
         // compiler store and reload a captured count at every candidate.
-        std::size_t found = count;
+        std::size_t listed = count;
         for (std::uint32_t b = b_begin; b < b_end; ++b) {
-          keys[found] = pair_key(grain_a, members[b]);
-          found += within_list_range(image, mx[b] - xa, my[b] - ya, ra, mr[b], margin);
+          keys[listed] = pair_key(grain_a, members[b]);
+          listed += within_list_range(image, mx[b] - xa, my[b] - ya, ra, mr[b], margin);
         }
-        count = found;
+        count = listed;
       };
       for (int cy = row_begin; cy < row_end; ++cy) {
         for (int cx = 0; cx < cells_x; ++cx) {
@@ -193,6 +192,8 @@ void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSear
   // by the second. The same order as std::sort, which took ~1.5% of a step's time at 10⁴ grains.
   std::size_t total = 0;
   for (const std::size_t count : found) total += count;
+  if (total > std::numeric_limits<std::uint32_t>::max())  // the sorts count in 32 bits
+    throw std::length_error("pair list of " + std::to_string(total) + " pairs: more than 2^32 - 1");
   keys_.resize(total);
   std::vector<const std::uint64_t*> chunk_keys(static_cast<std::size_t>(threads));
   for (int t = 0; t < threads; ++t)
@@ -231,6 +232,8 @@ void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSear
                                         : 0.0;
     }
   });
+  fresh.segment_start.clear();  // (until group_by_blocks: no stale groups of the spare's last list)
+  fresh.block_start.clear();
   std::swap(pairs_, fresh);
   group_by_blocks(n);
   ++builds_;

@@ -130,10 +130,10 @@ class NeighborList {
   // blocks).
   void restore(PairList pairs, double list_range, std::int64_t builds, std::size_t grains);
 
-  // The threads a build over `grains` grains runs on: the blocks, once each has at least
-  // min_grains_per_build_thread grains (below that a thread's share costs less than the parallel
-  // regions' forks and barriers, which, when the machine runs more threads than it has cores, can take
-  // a scheduler time slice each), else 1.
+  // The threads a build over `grains` grains runs on: the blocks, once they have at least
+  // min_grains_per_build_thread grains per block on average (below that a thread's share costs less than the
+  // parallel regions' forks and barriers, which, when the machine runs more threads than it has cores, can
+  // take a scheduler time slice each), else 1.
   int build_threads(std::size_t grains) const {
     return blocks_ > 1 && grains >= min_grains_per_build_thread_ * static_cast<std::size_t>(blocks_) ? blocks_
                                                                                                      : 1;
@@ -159,7 +159,7 @@ class NeighborList {
   std::int64_t builds_ = 0;
   PairSearch last_search_ = PairSearch::cell_list;
   PairList pairs_;
-  PairList spare_pairs_;             // the last list's buffers, reused by the next build and grouping
+  PairList spare_pairs_;             // buffers the next build and grouping write into (then swapped in)
   std::vector<std::uint64_t> keys_;  // the new list's keys, sorted
   std::vector<std::vector<std::uint64_t>> thread_keys_;  // the cell search's keys, thread by thread
   std::vector<std::uint32_t> first_start_;  // the sorts' scratch: where each first grain's pairs begin

@@ -285,6 +285,7 @@ void ShearCell::step_once(bool complete) {
       block_results_[tb].max_drift_sq =
           first_half_step(p, drift_x_.data(), drift_y_.data(), box, pass_begin, pass_end, half_step);
     }
+    // (Before the barrier, so that a rebuild due now balances the pass blocks this pass ran on too.)
     if (timed) thread_busy_[tb].pass_seconds += lap(since);
 #pragma omp barrier
     double drift = drift_before;

@@ -186,6 +186,7 @@ TEST(NeighborList, SharedBuildGivesTheSerialList) {
       EXPECT_EQ(shared.pairs().second, serial.pairs().second) << blocks << " blocks, offset " << shift;
       EXPECT_EQ(shared.pairs().tangential_stretch, serial.pairs().tangential_stretch) << blocks;
       EXPECT_EQ(shared.pairs().segment_start, serial.pairs().segment_start) << blocks;
+      EXPECT_EQ(shared.pairs().block_start, serial.pairs().block_start) << blocks;
       EXPECT_GT(
           std::count_if(shared.pairs().tangential_stretch.begin(), shared.pairs().tangential_stretch.end(),
                         [](double stretch) { return stretch != 0.0; }),

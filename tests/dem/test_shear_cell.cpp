@@ -2,6 +2,7 @@
 // checkpoint restarts, and the steady sheared state of a small cell.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <numeric>
@@ -195,22 +196,34 @@ TEST(ShearCell, SharedRebuildGivesTheSerialTrajectory) {
   ShearCell one(params);
   params.threads = 2;
   ShearCell two(params);
+  params.tile_grains = 512;  // and the tiled step (it rebuilds outside its region, and at other steps:
+                             // its check runs before the drift, from a prediction)
+  ShearCell tiled(params);
   ASSERT_EQ(two.neighbor_list().build_threads(two.particles().size()), 2);
+  // The listed pairs with their history, by grain id, sorted.
+  const auto listed = [](const ShearCell& cell) {
+    std::vector<std::tuple<std::int64_t, std::int64_t, double>> by_id;
+    const auto& pairs = cell.neighbor_list().pairs();
+    const auto& id = cell.particles().id;
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const auto a = id[pairs.first[k]], b = id[pairs.second[k]];
+      by_id.emplace_back(std::min(a, b), std::max(a, b), pairs.tangential_stretch[k]);
+    }
+    std::sort(by_id.begin(), by_id.end());
+    return by_id;
+  };
   compress_and_shear(one);
   compress_and_shear(two);
+  compress_and_shear(tiled);
   ASSERT_GT(two.neighbor_list().builds(), 10);
   EXPECT_EQ(one.neighbor_list().builds(), two.neighbor_list().builds());
   EXPECT_EQ(one.particles().id, two.particles().id);  // the same re-sorting
   EXPECT_EQ(one.particles().x_unwrapped, two.particles().x_unwrapped);
   EXPECT_EQ(one.particles().omega, two.particles().omega);
-  std::vector<std::tuple<std::uint32_t, std::uint32_t, double>> listed_one, listed_two;
-  for (auto [cell, listed] : {std::pair{&one, &listed_one}, std::pair{&two, &listed_two}}) {
-    const auto& pairs = cell->neighbor_list().pairs();
-    for_each_pair_in_key_order(pairs, [&](std::size_t k) {
-      listed->emplace_back(pairs.first[k], pairs.second[k], pairs.tangential_stretch[k]);
-    });
-  }
-  EXPECT_EQ(listed_one, listed_two);
+  EXPECT_EQ(listed(one), listed(two));
+  ASSERT_GT(tiled.neighbor_list().builds(), 10);
+  EXPECT_EQ(largest_difference_by_id(one, tiled, &Particles::x_unwrapped), 0.0);
+  EXPECT_EQ(largest_difference_by_id(one, tiled, &Particles::omega), 0.0);
 }
 
 // advance(n) fuses each step's second half kick into the next step's first pass; one step at a time it
