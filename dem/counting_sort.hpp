@@ -57,6 +57,15 @@ inline std::size_t chunk_begin(std::size_t count, int threads, int t) {
   return count * static_cast<std::size_t>(t) / static_cast<std::size_t>(threads);
 }
 
+// f(k) for k = 0 .. count − 1, thread t (on_threads) taking chunk t of the items.
+template <class F>
+void for_each_on_threads(std::size_t count, int threads, const F& f) {
+  on_threads(threads, [&](int t) {
+    const std::size_t end = chunk_begin(count, threads, t + 1);
+    for (std::size_t k = chunk_begin(count, threads, t); k < end; ++k) f(k);
+  });
+}
+
 // Stable counting sort of items in `threads` chunks (chunk t: items 0 .. chunk_items(t) − 1, in that
 // order, chunk after chunk) by bucket_of(t, i) ∈ [0, buckets): place(t, i, to) is called once for each
 // item with its position in the sorted order, and bucket_start (buckets + 1 entries) ends holding where
@@ -130,13 +139,12 @@ void stable_counting_sort(std::size_t count, std::size_t buckets, int threads,
 template <class T, class KeyOf>
 void sort_each_first_grain(std::vector<T>& items, const std::vector<std::uint32_t>& first_start,
                            std::size_t grains, int threads, const KeyOf& key_of) {
-#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static)
-  for (std::size_t g = 0; g < grains; ++g) {
+  for_each_on_threads(grains, threads, [&](std::size_t g) {
     const std::size_t begin = first_start[g], end = first_start[g + 1];
     for (std::size_t k = begin + 1; k < end; ++k)
       for (std::size_t j = k; j > begin && key_of(items[j - 1]) > key_of(items[j]); --j)
         std::swap(items[j - 1], items[j]);
-  }
+  });
 }
 
 }  // namespace granmix::dem

@@ -84,12 +84,11 @@ void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSear
     // Counting sort of grains into cells, with copies of their coordinates in that order: the search's
     // inner loops then read memory in sequence instead of gathering through the member list.
     cell_of_.resize(n);
-#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static)
-    for (std::uint32_t i = 0; i < n; ++i) {
+    for_each_on_threads(n, threads, [&](std::size_t i) {
       const int cx = std::min(static_cast<int>(p.x[i] / width_x), cells_x - 1);
       const int cy = std::min(static_cast<int>(p.y[i] / width_y), cells_y - 1);
       cell_of_[i] = static_cast<std::uint32_t>(cy * cells_x + cx);
-    }
+    });
     cell_members_.resize(n);
     member_x_.resize(n);
     member_y_.resize(n);
@@ -254,12 +253,11 @@ void NeighborList::group_by_blocks(std::size_t grains) {
   const std::size_t count = pairs_.size();
   segment_of_.resize(count);
   const int threads = build_threads(grains);
-#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static)
-  for (std::size_t k = 0; k < count; ++k) {
+  for_each_on_threads(count, threads, [&](std::size_t k) {
     const std::size_t a = block_of(pairs_.first[k]), b = block_of(pairs_.second[k]);
     const bool own = a == b && !far_in_storage(pairs_.first[k], pairs_.second[k], grains);
     segment_of_[k] = static_cast<std::uint32_t>(own ? a : blocks);
-  }
+  });
   PairList& grouped = spare_pairs_;
   grouped.first.resize(count);
   grouped.second.resize(count);
@@ -285,12 +283,11 @@ void NeighborList::restore(PairList pairs, double list_range, std::int64_t build
 
 void NeighborList::renumber(const std::vector<std::uint32_t>& new_slot_of_old) {
   const int threads = build_threads(new_slot_of_old.size());
-#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static)
-  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+  for_each_on_threads(pairs_.size(), threads, [&](std::size_t k) {
     const std::uint32_t a = new_slot_of_old[pairs_.first[k]], b = new_slot_of_old[pairs_.second[k]];
     pairs_.first[k] = std::min(a, b);
     pairs_.second[k] = std::max(a, b);
-  }
+  });
 }
 
 }  // namespace granmix::dem

@@ -89,12 +89,11 @@ void ShearCell::reorder_grains() {
   const auto cell_count = static_cast<std::size_t>(cells_x) * static_cast<std::size_t>(cells_y);
   const int threads = neighbor_list_.build_threads(n);  // the rebuild's threads
   cell_of_slot_.resize(n);
-#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
+  for_each_on_threads(n, threads, [&](std::size_t i) {
     const int cx = std::min(static_cast<int>(p.x[i] * per_x), cells_x - 1);
     const int cy = std::min(static_cast<int>(p.y[i] * per_y), cells_y - 1);
     cell_of_slot_[i] = static_cast<std::uint32_t>(cy * cells_x + cx);
-  }
+  });
   auto& order = reorder_scratch_;  // order[new slot] = old slot
   order.resize(n);
   std::vector<std::uint32_t> new_slot_of_old(n);
