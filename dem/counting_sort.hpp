@@ -1,10 +1,11 @@
 #pragma once
-// The list rebuild's sorts, shared among the cell's threads: a stable counting sort whose result does not
-// depend on how many threads ran it. On 2 threads the rebuild ran on one thread while the other waited
-// (6.6–7.6% of a 10⁴-grain cell's wall time, docs/dem-validation.md); these let both work on it.
-// Include only where OpenMP is wanted. Each call opens its own parallel region and needs the team it asks
-// for: call from outside any region (a region nested in another gets one thread, and then the chunks of
-// the others would never be sorted; on_threads stops the program rather than let that happen).
+// Work shared among the cell's threads: on_threads, which runs a team (the step's regions too), and the
+// list rebuild's sorts, a stable counting sort whose result does not depend on how many threads ran it. On 2
+// threads the rebuild ran on one thread while the other waited (6.6–7.6% of a 10⁴-grain cell's wall time,
+// docs/dem-validation.md); these let both work on it. Include only where OpenMP is wanted. Each call opens
+// its own parallel region and needs the team it asks for: call from outside any region (a region nested in
+// another gets one thread, and then the chunks of the others would never be sorted; on_threads stops the
+// program rather than let that happen).
 #include <omp.h>
 
 #include <algorithm>

@@ -1,7 +1,6 @@
 #include "dem/shear_cell.hpp"
 
 #include <fmt/core.h>
-#include <omp.h>
 
 #include <algorithm>
 #include <chrono>
@@ -327,17 +326,11 @@ void ShearCell::step_once(bool complete) {
     if (timed) thread_busy_[tb].force_seconds += force_busy;
   };
   bool due = false;
-  if (threads <= 1) {
-    due = team_pass(0);
-  } else {
-#pragma omp parallel num_threads(threads)
-    {
-      const int t = omp_get_thread_num();
-      const bool rebuild_now = team_pass(t);
-      if (!rebuild_now) team_forces(t);
-      if (t == 0) due = rebuild_now;
-    }
-  }
+  on_threads(threads, [&](int t) {
+    const bool rebuild_now = team_pass(t);
+    if (!rebuild_now) team_forces(t);
+    if (t == 0) due = rebuild_now;
+  });
   const auto sum = [&](double BlockResults::*member) {  // exact sums: any block order gives the same
     double total = 0.0;
     for (const auto& block : block_results_) total += block.*member;
@@ -345,17 +338,11 @@ void ShearCell::step_once(bool complete) {
   };
   // The last step, completed in the first pass.
   if (fused) kinetic_virial_yy_ = sum(&BlockResults::completed_kinetic_virial_yy);
-  kick_pending_ = false;    // (a failure below leaves this step half done, as it always did)
-  if (due) rebuild_list();  // resets the drifts and the strain since the build
-  if (due || threads <= 1) {
-    if (threads <= 1) {
-      team_forces(0);
-    } else {
-#pragma omp parallel num_threads(threads)
-      team_forces(omp_get_thread_num());
-    }
-  }
-  if (!due) {
+  kick_pending_ = false;  // (a failure below leaves this step half done, as it always did)
+  if (due) {
+    rebuild_list();  // resets the drifts and the strain since the build
+    on_threads(threads, team_forces);
+  } else {
     max_drift_sq_ = max_drift_sq;
     strain_since_build_ = strain_since_build;
   }
@@ -491,12 +478,7 @@ void ShearCell::tiled_step(bool complete) {
     contact_sums_of_[static_cast<std::size_t>(threads) + tb] = crossing_sums;
     if (timed) thread_busy_[tb].force_seconds += busy + lap(since);
   };
-  if (threads <= 1) {
-    team_step(0);
-  } else {
-#pragma omp parallel num_threads(threads)
-    team_step(omp_get_thread_num());
-  }
+  on_threads(threads, team_step);
 
   double max_drift_sq = 0.0, kinetic_virial_yy = 0.0;
   predicted_move_sq_ = 0.0;
