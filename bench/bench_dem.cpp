@@ -1,7 +1,8 @@
 // DEM speed (issues 2, 14): particle-steps per second of the sheared 100x100 cell at I = 0.1 (steady
 // state, 1 and 2 threads), 1 against 2 threads for cell sides 40, 100, 200, cost per step against N
-// from 10^3 to 10^6 (same preparation for each N, so the contact density is comparable) and, paired in
-// one process, against the 10^4-grain cell's (BM_CostRatioTo10k), the tiled step against the untiled
+// from 10^3 to 10^6 (same preparation for each N: the same contact density, not the same state) and, paired
+// in one process, against the 10^4-grain cell's in the same steady state (BM_CostRatioTo10k: the steady
+// 100x100 cell and its replicas), the tiled step against the untiled
 // one on one cell (BM_TiledToUntiled), one Verlet-list
 // rebuild, and what an OpenMP barrier and fork/join cost on the machine. Run: build/bench/bench_dem
 // --benchmark_repetitions=3
@@ -14,6 +15,8 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <random>
+#include <stdexcept>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -77,6 +80,74 @@ void run_steady(benchmark::State& state, ShearCell& cell, std::int64_t steps_per
 }
 
 const auto default_skin_centi_d = static_cast<std::int64_t>(std::lround(100 * ShearCellParameters{}.skin));
+
+// A steady sheared cell of k x k copies of a steady cell, for costs per grain at 10⁵-10⁶ grains in the
+// state the 10⁴-grain cell is in. Preparing such a cell from a loose packing takes hundreds of strains'
+// worth of transient (a cell sheared 1000 steps after 4000 of compression, the scaling cells below, is
+// still compacting, and at 10⁶ grains carries 60x the fluctuation energy of the 10⁴-grain one and
+// rebuilds its list every ~30 steps instead of ~170). Copy (a, b) sits on the small cell's Lees–Edwards
+// image lattice, at (x + a L_x + b Δx, y + b L_y) with v_x + (b − (k − 1)/2) γ̇ L_y, so the large cell's
+// own images (offset k Δx, the same γ̇) continue it; each grain's velocity then gets Gaussian noise of
+// replica_velocity_noise times the fluctuation speed (a fixed seed), so the copies decorrelate
+// (otherwise every copy would move alike and its largest drift be the small cell's), and the cell runs
+// replica_settle_steps before it is timed. The 10⁶-grain replica of the steady 100x100 cell keeps its
+// φ (0.7823 → 0.781), σ_yy (1.00 ± 0.01 P), σ_xy and fluctuation energy (0.0134 → 0.0140) and rebuilds
+// every 170-250 steps like the 10⁴-grain cell (a throwaway check, 2026-12-21; docs/dem-validation.md).
+constexpr double replica_velocity_noise = 0.2;
+constexpr std::int64_t replica_settle_steps = 2000;
+std::unique_ptr<ShearCell> replicated_cell(const ShearCell& cell, int copies) {
+  const Particles& p = cell.particles();
+  const LeesEdwardsBox& box = cell.box();
+  const std::size_t n = p.size();
+  const auto k = static_cast<std::size_t>(copies);
+  Particles big;
+  big.resize(n * k * k);
+  LeesEdwardsBox big_box = box;
+  big_box.length_x = copies * box.length_x;
+  big_box.length_y = copies * box.length_y;
+  big_box.shear_offset = std::fmod(copies * box.shear_offset, big_box.length_x);
+  // Fluctuation speed [d/t_i] from the kinetic energy per grain relative to the streaming flow.
+  double mass = 0.0;
+  for (std::size_t i = 0; i < n; ++i) mass += 1.0 / p.inv_mass[i];
+  const double fluctuation_speed =
+      std::sqrt(2.0 * cell.measure().kinetic_energy * static_cast<double>(n) / mass);
+  std::mt19937_64 random(20261221);
+  std::normal_distribution<double> gauss(0.0, replica_velocity_noise * fluctuation_speed);
+  std::size_t slot = 0;
+  for (int b = 0; b < copies; ++b)
+    for (int a = 0; a < copies; ++a)
+      for (std::size_t i = 0; i < n; ++i, ++slot) {
+        big.x[slot] = std::fmod(p.x[i] + a * box.length_x + b * box.shear_offset, big_box.length_x);
+        big.y[slot] = p.y[i] + b * box.length_y;
+        big.vx[slot] = p.vx[i] + (b - 0.5 * (copies - 1)) * box.shear_rate * box.length_y + gauss(random);
+        big.vy[slot] = p.vy[i] + gauss(random);
+        big.omega[slot] = p.omega[i];
+        big.radius[slot] = p.radius[i];
+        big.inv_mass[slot] = p.inv_mass[i];
+        big.inv_inertia[slot] = p.inv_inertia[i];
+      }
+  ShearCellParameters params = cell.parameters();
+  params.grains_x *= copies;
+  params.grains_y *= copies;
+  auto replica = std::make_unique<ShearCell>(params, std::move(big), big_box);
+  replica->run(replica_settle_steps);
+  return replica;
+}
+
+// The steady cell of about `grains` grains: the steady 100x100 cell (10⁴ grains) or its k x k replica
+// (k² 10⁴ grains; `grains` must be one of those).
+constexpr int replica_side = 100;
+ShearCell& steady_cell_of(std::int64_t grains) {
+  static std::map<std::int64_t, std::unique_ptr<ShearCell>> replicas;
+  const auto copies = static_cast<int>(std::lround(std::sqrt(static_cast<double>(grains)) / replica_side));
+  if (copies < 1 || std::int64_t{copies} * copies * replica_side * replica_side != grains)
+    throw std::invalid_argument("steady_cell_of: grains must be k² × 10⁴");
+  ShearCell& steady = cached_steady_cell(1, default_skin_centi_d, replica_side);
+  if (copies == 1) return steady;
+  auto& replica = replicas[grains];
+  if (!replica) replica = replicated_cell(steady, copies);
+  return *replica;
+}
 
 // Arguments: threads, Verlet skin in hundredths of d (the default skin is ShearCellParameters{}.skin).
 void BM_SteadyShear100x100(benchmark::State& state) {
@@ -148,7 +219,8 @@ BENCHMARK(BM_SteadyShear100x100)
     ->MinTime(5.0);
 
 // The scaling cells: a side x side cell compressed for a fixed 4000 steps (fast barostat, the same
-// preparation for every N, so the contact density is comparable), then sheared for `sheared_steps`.
+// preparation for every N, so the contact density is comparable), then sheared for `sheared_steps`;
+// still compacting, and the larger the cell the further from steady shear (steady_cell_of).
 std::unique_ptr<ShearCell> scaling_cell(int side, std::int64_t sheared_steps, int threads = 1) {
   ShearCellParameters params;
   params.grains_x = params.grains_y = side;
@@ -217,15 +289,10 @@ BENCHMARK(BM_CostPerStep)
 // The cost per grain-step of an N-grain cell against the 10⁴-grain cell (issue 14: no loss at 10⁵-10⁶),
 // paired in one process so the host's minute-to-minute noise (±25% on shared machines) cancels: each
 // iteration runs the 10⁴-grain cell, the N-grain cell and the 10⁴-grain cell again for about the same
-// grain-steps, and the ratio is the N-grain cost over the mean of the two around it. Both are scaling
-// cells, sheared for 1000 steps first and kept across calls. Reports the median ratio over the
-// iterations and each cell's median cost.
-ShearCell& cost_cell(int side) {
-  static std::map<int, std::unique_ptr<ShearCell>> cells;
-  auto& cell = cells[side];
-  if (!cell) cell = scaling_cell(side, 1000);
-  return *cell;
-}
+// grain-steps, and the ratio is the N-grain cost over the mean of the two around it. The cells are the
+// steady 100x100 cell and its replicas (steady_cell_of: the same local state, so the ratio is the
+// engine's and not the state's), kept across calls. Reports the median ratio over the iterations, each
+// cell's median cost, and the steps per list rebuild of each over the timed windows.
 double ns_per_grain_step(ShearCell& cell, std::int64_t steps) {
   const auto start = std::chrono::steady_clock::now();
   cell.run(steps);
@@ -238,30 +305,41 @@ double median(std::vector<double> values) {
   return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 void BM_CostRatioTo10k(benchmark::State& state) {
-  constexpr int reference_side = 100;
   constexpr std::int64_t reference_steps = 3000;  // per window; two windows per iteration
-  const auto side = static_cast<int>(std::lround(std::sqrt(static_cast<double>(state.range(0)))));
-  ShearCell& reference = cost_cell(reference_side);
-  ShearCell& cell = cost_cell(side);
+  ShearCell& reference = steady_cell_of(replica_side * replica_side);
+  ShearCell& cell = steady_cell_of(state.range(0));
+  const auto grains = static_cast<std::int64_t>(cell.particles().size());
   // About the two reference windows' grain-steps, and at least ~one list rebuild's worth of steps.
-  const std::int64_t steps = std::max<std::int64_t>(
-      100, 2 * reference_steps * reference_side * reference_side / (std::int64_t{side} * side));
+  const std::int64_t steps =
+      std::max<std::int64_t>(200, 2 * reference_steps * replica_side * replica_side / grains);
   std::vector<double> ratios, reference_costs, costs;
+  std::int64_t steps_run = 0, reference_steps_run = 0, builds = 0, reference_builds = 0;
+  const auto timed = [](ShearCell& c, std::int64_t n, std::int64_t& steps_total, std::int64_t& builds_total) {
+    const auto builds_before = c.neighbor_list().builds();
+    const double cost = ns_per_grain_step(c, n);
+    steps_total += n;
+    builds_total += c.neighbor_list().builds() - builds_before;
+    return cost;
+  };
   for (auto _ : state) {
-    const double before = ns_per_grain_step(reference, reference_steps);
-    const double cost = ns_per_grain_step(cell, steps);
-    const double after = ns_per_grain_step(reference, reference_steps);
+    const double before = timed(reference, reference_steps, reference_steps_run, reference_builds);
+    const double cost = timed(cell, steps, steps_run, builds);
+    const double after = timed(reference, reference_steps, reference_steps_run, reference_builds);
     ratios.push_back(cost / (0.5 * (before + after)));
     reference_costs.push_back(0.5 * (before + after));
     costs.push_back(cost);
   }
-  state.counters["grains"] = static_cast<double>(cell.particles().size());
+  state.counters["grains"] = static_cast<double>(grains);
   state.counters["cost_ratio_to_10k"] = median(ratios);
   state.counters["ns_per_grain_step"] = median(costs);
   state.counters["ns_per_grain_step_10k"] = median(reference_costs);
+  state.counters["steps_per_build"] =
+      static_cast<double>(steps_run) / static_cast<double>(std::max<std::int64_t>(1, builds));
+  state.counters["steps_per_build_10k"] = static_cast<double>(reference_steps_run) /
+                                          static_cast<double>(std::max<std::int64_t>(1, reference_builds));
 }
 BENCHMARK(BM_CostRatioTo10k)
-    ->Arg(100000)
+    ->Arg(90000)
     ->Arg(1000000)
     ->Unit(benchmark::kSecond)
     ->UseRealTime()
