@@ -48,7 +48,9 @@ struct alignas(64) ContactSums {
 // thread resizes its own buffers for every chunk, and two threads' vector headers in one line would make
 // the cores trade it.
 struct alignas(64) TouchingPairs {
-  std::vector<std::uint8_t> flags;
+  // 32-bit like the pair slots: with 8-bit flags GCC vectorised the search 32 pairs at a time, spilling
+  // the gathered indices to the stack, and the search ran 1.6x as long on AVX2 (docs/dem-validation.md).
+  std::vector<std::uint32_t> flags;
   std::vector<std::uint32_t> indices;
   std::vector<double> force_x, force_y;             // on the second grain [Pd²]
   std::vector<double> torque_first, torque_second;  // [Pd³]
@@ -105,7 +107,7 @@ inline void find_touching_pairs(const Particles& p, const LeesEdwardsBox& box, P
   const double* radius = p.radius.data();
   double* stretch = pairs.tangential_stretch.data();
   touching.flags.resize(end - begin);
-  std::uint8_t* flags = touching.flags.data();
+  std::uint32_t* flags = touching.flags.data();
 #pragma omp simd
   for (std::size_t k = begin; k < end; ++k) {
     const std::uint32_t i = first[k], j = second[k];
