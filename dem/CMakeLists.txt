@@ -3,6 +3,7 @@ granmix_add_library(dem
   parameters.cpp
   packing.cpp
   grain_storage.cpp
+  particles.cpp
   neighbor_list.cpp
   shear_cell.cpp
   integrator.cpp

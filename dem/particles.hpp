@@ -49,23 +49,7 @@ struct Particles {
   // Moves grains to new storage slots: slot k receives the grain that was in slot order[k] (`order`
   // is a permutation of 0..n−1). Ids travel with the grains. `scratch` is reused between calls. The
   // slots are split among `threads` (from outside any parallel region).
-  void permute(const std::vector<std::uint32_t>& order, GrainArray& scratch, int threads = 1) {
-    const std::size_t n = size();
-    scratch.resize(n);
-    std::vector<std::int64_t> moved_ids(n);
-#pragma omp parallel num_threads(threads) if (threads > 1)
-    {
-      for_each_array([&](GrainArray& v) {
-#pragma omp for schedule(static)
-        for (std::size_t k = 0; k < n; ++k) scratch[k] = v[order[k]];
-#pragma omp single
-        v.swap(scratch);
-      });
-#pragma omp for schedule(static)
-      for (std::size_t k = 0; k < n; ++k) moved_ids[k] = id[order[k]];
-    }
-    id.swap(moved_ids);
-  }
+  void permute(const std::vector<std::uint32_t>& order, GrainArray& scratch, int threads = 1);
 };
 
 // A per-slot array rearranged into id order (element id holds the value of grain id), into `by_id`.
