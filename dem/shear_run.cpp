@@ -207,9 +207,13 @@ RunProgress ShearRun::progress() const {
 }
 
 bool ShearRun::advance(const Callbacks& callbacks, const std::atomic<bool>* stop, std::int64_t max_steps) {
-  const auto started = std::chrono::steady_clock::now();
+  // The wall time so far goes into wall_seconds_ before each checkpoint too, so a run killed after one
+  // and resumed counts the time it had run (not only the last process's).
+  auto accounted_until = std::chrono::steady_clock::now();
   auto account_wall = [&] {
-    wall_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    const auto now = std::chrono::steady_clock::now();
+    wall_seconds_ += std::chrono::duration<double>(now - accounted_until).count();
+    accounted_until = now;
   };
   const auto& params = cell_.parameters();
   const std::int64_t total_steps =
@@ -246,7 +250,10 @@ bool ShearRun::advance(const Callbacks& callbacks, const std::atomic<bool>* stop
       steps_in_this_process_ += chunk;
       take_samples();
       if (cell_.steps() % sanity_check_every_steps == 0) cell_.check_sanity();
-      if (callbacks.checkpoint && cell_.steps() % checkpoint_every_steps_ == 0) callbacks.checkpoint();
+      if (callbacks.checkpoint && cell_.steps() % checkpoint_every_steps_ == 0) {
+        account_wall();
+        callbacks.checkpoint();
+      }
       if (callbacks.progress && cell_.steps() % progress_every == 0) callbacks.progress(progress());
     }
   } catch (...) {

@@ -389,6 +389,30 @@ TEST(PairForces, BlocksAndThreadsDoNotChangeTheForces) {
   }
 }
 
+// A run's wall time is its cost (the studies report it per case): a run killed after a checkpoint and
+// resumed from it must count the time before the checkpoint, so each checkpoint carries the wall time up
+// to itself, not the time at the start of the advance() call that wrote it.
+TEST(ShearRun, CheckpointCarriesTheWallTimeUpToIt) {
+  const auto path = std::filesystem::temp_directory_path() / "granmix_test_wall_checkpoint.h5";
+  auto params = small_cell(16);
+  params.transient_strain = 0.5;
+  params.measure_strain = 0.5;
+  params.checkpoint_strain = 0.25;
+  ShearRun run(params);
+  double wall_at_checkpoint = -1.0;
+  const ShearRun::Callbacks callbacks{{}, [&] {
+                                        if (wall_at_checkpoint >= 0.0) return;  // the first one
+                                        wall_at_checkpoint = run.wall_seconds();
+                                        run.save_checkpoint(path);
+                                      }};
+  ASSERT_TRUE(run.advance(callbacks));  // one call: the whole run, preparation included
+  EXPECT_GT(wall_at_checkpoint, 0.0);   // the preparation alone is thousands of steps
+  EXPECT_LT(wall_at_checkpoint, run.wall_seconds());
+  const ShearRun resumed(params, path);
+  EXPECT_EQ(resumed.wall_seconds(), wall_at_checkpoint);
+  std::filesystem::remove(path);
+}
+
 // A checkpoint taken mid-run and restored into a fresh cell continues bit for bit.
 TEST(ShearCell, CheckpointRestartIsBitIdentical) {
   const auto path = std::filesystem::temp_directory_path() / "granmix_test_checkpoint.h5";
