@@ -3,7 +3,8 @@
 // from 10^3 to 10^6 (same preparation for each N: the same contact density, not the same state) and, paired
 // in one process, against the 10^4-grain cell's in the same steady state (BM_CostRatioTo10k: the steady
 // 100x100 cell and its replicas), the tiled step against the untiled
-// one on one cell (BM_TiledToUntiled), one Verlet-list
+// one on one cell (BM_TiledToUntiled), a Verlet skin against the default one on one cell
+// (BM_SkinToDefault), one Verlet-list
 // rebuild, and what an OpenMP barrier and fork/join cost on the machine. Run: build/bench/bench_dem
 // --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
@@ -212,7 +213,7 @@ BENCHMARK(BM_SteadyShear100x100)
     ->Args({1, default_skin_centi_d})
     ->Args({2, default_skin_centi_d})
     ->Args({1, 10})
-    ->Args({1, 15})
+    ->Args({1, 20})
     ->Args({1, 30})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
@@ -376,6 +377,55 @@ BENCHMARK(BM_TiledToUntiled)
     ->Unit(benchmark::kSecond)
     ->UseRealTime()
     ->Iterations(7);
+
+// A Verlet skin against the default one on one steady cell (issue 14: the skin tuned for the time step),
+// switched between windows (set_skin: the same trajectory with any skin, so both windows run the same
+// state; each switch rebuilds the list, outside the timed window): each iteration runs the default skin,
+// skin s and the default again, and the ratio is the cost with s over the mean of the two around it.
+// Arguments: skin in hundredths of d, grains (the steady 100x100 cell or a replica, steady_cell_of),
+// threads (2: the 10⁴-grain cell prepared on 2 threads). Reports the median ratio (below 1: s is faster)
+// and the steps per list build with each skin.
+void BM_SkinToDefault(benchmark::State& state) {
+  const double skin = static_cast<double>(state.range(0)) / 100.0;
+  const double default_skin = ShearCellParameters{}.skin;
+  const auto threads = static_cast<int>(state.range(2));
+  ShearCell& cell = threads == 1 ? steady_cell_of(state.range(1))
+                                 : cached_steady_cell(threads, default_skin_centi_d, replica_side);
+  const auto grains = static_cast<std::int64_t>(cell.particles().size());
+  // About 3×10⁷ grain-steps a window at 10⁴ grains (~13 list builds at the default skin), 4×10⁸ at 10⁶.
+  const std::int64_t steps = grains > 100'000 ? 400 : 3000;
+  std::int64_t builds_default = 0, builds_skin = 0, steps_default = 0, steps_skin = 0;
+  const auto cost = [&](double s, std::int64_t& builds, std::int64_t& steps_run) {
+    cell.set_skin(s);
+    cell.run(10);  // the switch's rebuild and cache state are not timed
+    const auto builds_before = cell.neighbor_list().builds();
+    const double ns = ns_per_grain_step(cell, steps);
+    builds += cell.neighbor_list().builds() - builds_before;
+    steps_run += steps;
+    return ns;
+  };
+  std::vector<double> ratios;
+  for (auto _ : state) {
+    const double before = cost(default_skin, builds_default, steps_default);
+    const double with_skin = cost(skin, builds_skin, steps_skin);
+    const double after = cost(default_skin, builds_default, steps_default);
+    ratios.push_back(with_skin / (0.5 * (before + after)));
+  }
+  cell.set_skin(default_skin);  // the cached cell as the other benchmarks expect it
+  state.counters["grains"] = static_cast<double>(grains);
+  state.counters["skin_to_default"] = median(ratios);
+  state.counters["steps_per_build"] =
+      static_cast<double>(steps_skin) / static_cast<double>(std::max<std::int64_t>(1, builds_skin));
+  state.counters["steps_per_build_default"] =
+      static_cast<double>(steps_default) / static_cast<double>(std::max<std::int64_t>(1, builds_default));
+}
+BENCHMARK(BM_SkinToDefault)
+    ->ArgsProduct({{5, 10, 20, 30, 40}, {10000}, {1, 2}})
+    ->ArgsProduct({{10, 20}, {1000000}, {1}})
+    ->ArgNames({"skin_centi_d", "grains", "threads"})
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(5);
 
 }  // namespace
 

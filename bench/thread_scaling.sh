@@ -19,8 +19,10 @@ cores=$(nproc)
 (( cores >= 2 )) || { echo "thread_scaling: needs 2 cores, this machine has $cores" >&2; exit 2; }
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
+# The default skin's benchmark (registered first for each thread count).
+default_skin=$("$bench" --benchmark_list_tests | grep -m1 -o 'SteadyShear100x100/threads:1/skin_centi_d:[0-9]*' | sed 's/.*://')
 rate() {  # rate THREADS CPU_LIST
-  taskset -c "$2" "$bench" --benchmark_filter="SteadyShear100x100/threads:$1/skin_centi_d:20/" \
+  taskset -c "$2" "$bench" --benchmark_filter="SteadyShear100x100/threads:$1/skin_centi_d:$default_skin/" \
     --benchmark_min_time=2 2>&1 |
     grep -o 'particle_steps_per_second=[0-9.]*M' | tail -1 | tr -dc '0-9.' | awk '{printf "%.4g", $1*1e6}'
 }

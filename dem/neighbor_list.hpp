@@ -116,6 +116,8 @@ class NeighborList {
   const PairList& pairs() const { return pairs_; }
   PairList& pairs() { return pairs_; }
   double skin() const { return skin_; }
+  // The skin of the next build (the current list keeps the range it was built with).
+  void set_skin(double skin) { skin_ = skin; }
   // Largest centre distance kept in the list, 2 R_max + reach + skin [d].
   double list_range() const { return list_range_; }
   std::int64_t builds() const { return builds_; }

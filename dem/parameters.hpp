@@ -32,7 +32,7 @@ struct ShearCellParameters {
   double adhesion_range = 0.0;
   // Numerics.
   double steps_per_contact_time = 25;  // dt = t_c(0.8d pair)/n; see docs/dem-validation.md (time-step study)
-  double skin = 0.2;                   // Verlet skin [d]
+  double skin = 0.15;                  // Verlet skin [d] (the fastest of bench_dem's BM_SkinToDefault)
   int reorder_interval = 1;            // grains re-sorted along space every this many list builds (0: never)
   // Grains per tile of the tiled step (shear_cell.hpp: drift, forces and kicks a tile at a time, in
   // cache); 0: the untiled step (one pass over all grains, then all pairs), which a body force also uses;

@@ -73,7 +73,7 @@ ShearCell::RebuildCriterion ShearCell::rebuild_criterion(double strain_since_bui
   // can come into contact. Rebuild before the sum can exceed the skin.
   const double affine =
       (strain_since_build + std::abs(length_y / length_y_at_build_ - 1.0)) * neighbor_list_.list_range();
-  return {affine, neighbor_list_.skin()};
+  return {affine, neighbor_list_.skin(), skin_changed_};
 }
 
 void ShearCell::reorder_grains() {
@@ -123,6 +123,7 @@ void ShearCell::rebuild_list() {
     pass_block_starts_ = {0, particles_.size()};
   }
   neighbor_list_.build(particles_, box_);
+  skin_changed_ = false;
   plan_tiles_for_list();
   std::fill(drift_x_.begin(), drift_x_.end(), 0.0);
   std::fill(drift_y_.begin(), drift_y_.end(), 0.0);
@@ -216,6 +217,15 @@ void ShearCell::set_tile_grains(int tile_grains) {
   params_ = params;
   prediction_valid_ = false;
   plan_tiles_for_list();
+}
+
+void ShearCell::set_skin(double skin) {
+  auto params = params_;
+  params.skin = skin;
+  params.validate();
+  params_ = params;
+  neighbor_list_.set_skin(skin);
+  skin_changed_ = true;
 }
 
 double ShearCell::barostat_scale() const {

@@ -93,6 +93,11 @@ class ShearCell {
   // Switches between the tiled and the untiled step (ShearCellParameters::tile_grains) between advance()
   // calls; the trajectory is the same either way (benchmarks compare the two on one cell).
   void set_tile_grains(int tile_grains);
+  // Changes the Verlet skin (ShearCellParameters::skin) between advance() calls; the list is rebuilt
+  // with it before the next force evaluation. The trajectory does not depend on the skin (the list
+  // always holds every touching pair, and the force sums are exact in any order), so benchmarks compare
+  // skins on one cell.
+  void set_skin(double skin);
 
   CellMeasures measure() const;
   StressTensor stress() const;
@@ -168,7 +173,8 @@ class ShearCell {
   struct RebuildCriterion {
     double affine = 0.0;  // the affine change of a listed pair's separation since the build [d]
     double skin = 0.0;    // [d]
-    bool due(double max_drift_sq) const { return 2.0 * std::sqrt(max_drift_sq) + affine > skin; }
+    bool forced = false;  // the list was built for another skin (set_skin)
+    bool due(double max_drift_sq) const { return forced || 2.0 * std::sqrt(max_drift_sq) + affine > skin; }
   };
   // With the cell height `length_y` [d] at the check.
   RebuildCriterion rebuild_criterion(double strain_since_build, double length_y) const;
@@ -193,6 +199,7 @@ class ShearCell {
   // The tiled step's prediction of the next drift (kick_and_predict), valid until the state is changed
   // from outside a step: the largest squared move it will give a grain [d²].
   bool prediction_valid_ = false;
+  bool skin_changed_ = false;  // set_skin: rebuild at the next check
   double predicted_move_sq_ = 0.0;
   TilePlan tile_plan_;
   bool barostat_on_ = true;

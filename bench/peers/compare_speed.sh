@@ -61,11 +61,14 @@ for r in $(seq 1 "$rounds"); do
     --out "$work/granmix-r$r" --force --quiet >"$work/granmix-r$r.log"
   end=$(date +%s.%N)
   steps=$(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['performance']['steps'])" "$work/granmix-r$r/summary.json")
+  # The run's own (default) skin, which the engine benchmark below runs too.
+  skin=$(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['inputs']['parameters']['skin'])" "$work/granmix-r$r/summary.json")
+  skin_centi=$(awk -v s="$skin" 'BEGIN {printf "%d", s * 100 + 0.5}')
   rate=$(awk -v s="$steps" -v n=$grains -v a="$start" -v b="$end" 'BEGIN {printf "%.4g", s*n/(b-a)}')
   whole_rates="$whole_rates $rate"
   echo "granmix whole run ($steps steps, process wall time): $rate"
   for t in 1 2; do
-    rate=$("$bench" --benchmark_filter="SteadyShear100x100/threads:$t/skin_centi_d:20/" --benchmark_min_time=3 2>&1 |
+    rate=$("$bench" --benchmark_filter="SteadyShear100x100/threads:$t/skin_centi_d:$skin_centi/" --benchmark_min_time=3 2>&1 |
       grep -o 'particle_steps_per_second=[0-9.]*M' | tail -1 | tr -dc '0-9.' | awk '{printf "%.4g", $1*1e6}')
     if [[ $t == 1 ]]; then engine1="$engine1 $rate"; else engine2="$engine2 $rate"; fi
     echo "granmix engine, $t thread(s): $rate"
@@ -79,7 +82,7 @@ ratio() { awk -v a="$1" -v b="$2" 'BEGIN {printf "%.2f", a/b}'; }
   echo "| code | settings | particle-steps/s, median of $rounds | ratio to LAMMPS |"
   echo "|---|---|---|---|"
   echo "| LAMMPS ($lammps_version) | skin $best_skin d (fastest of the sweep), t_c/25, 1 rank, 1 thread, timed loop only | $lm | 1 |"
-  echo "| granmix \`shear\`, whole run | skin 0.2 d, t_c/25, 1 thread, preparation + 1 + 4 strains, every observer and file | $wm | $(ratio "$wm" "$lm") |"
+  echo "| granmix \`shear\`, whole run | skin $skin d (its default), t_c/25, 1 thread, preparation + 1 + 4 strains, every observer and file | $wm | $(ratio "$wm" "$lm") |"
   echo "| granmix engine (bench_dem) | 1 thread | $e1 | $(ratio "$e1" "$lm") |"
   echo "| granmix engine (bench_dem) | 2 threads ($(ratio "$e2" "$e1")x one) | $e2 | $(ratio "$e2" "$lm") |"
   echo

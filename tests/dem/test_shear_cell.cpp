@@ -324,6 +324,35 @@ TEST(ShearCell, ListCheckMissesNoContact) {
   }
 }
 
+// set_skin (benchmarks compare skins on one cell) rebuilds the list for the new skin before the next
+// force evaluation: a cell whose skin is switched between 0.5 d and 0.03 d every 250 steps follows a cell
+// that keeps the default skin bit for bit, tiled and untiled. Without that rebuild a list built for
+// 0.03 d would be checked against 0.5 d and miss the contacts that form meanwhile.
+TEST(ShearCell, SetSkinRebuildsForTheNewSkin) {
+  for (int tile_grains : {0, 40}) {
+    auto params = small_cell(20);
+    params.tile_grains = tile_grains;
+    ShearCell fixed(params), switched(params);
+    for (ShearCell* cell : {&fixed, &switched}) {
+      cell->advance(3000);
+      cell->start_shearing();
+    }
+    fixed.advance(2000);
+    const auto builds_before = switched.neighbor_list().builds();
+    for (int window = 0; window < 8; ++window) {
+      switched.set_skin(window % 2 ? 0.03 : 0.5);
+      switched.advance(250);
+    }
+    EXPECT_GE(switched.neighbor_list().builds() - builds_before, 8);  // at least the 8 switches
+    EXPECT_EQ(switched.parameters().skin, 0.03);
+    EXPECT_EQ(largest_difference_by_id(fixed, switched, &Particles::x_unwrapped), 0.0) << tile_grains;
+    EXPECT_EQ(largest_difference_by_id(fixed, switched, &Particles::omega), 0.0) << tile_grains;
+    EXPECT_EQ(fixed.box().length_y, switched.box().length_y) << tile_grains;
+    EXPECT_THROW(switched.set_skin(0.0), std::invalid_argument);
+    EXPECT_EQ(switched.parameters().skin, 0.03);  // a rejected skin changes nothing
+  }
+}
+
 // ShearRun advances the cell in chunks that end at the next sample, check, checkpoint or report, so how
 // a run is driven (callbacks present or not, a caller's step limit, as a resumable batch uses it) moves
 // the chunks' ends; none of it may change the run. The same short run, in one call and in calls of 37
