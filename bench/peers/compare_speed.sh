@@ -86,7 +86,8 @@ ratio() { awk -v a="$1" -v b="$2" 'BEGIN {printf "%.2f", a/b}'; }
   echo "| granmix engine (bench_dem) | 1 thread | $e1 | $(ratio "$e1" "$lm") |"
   echo "| granmix engine (bench_dem) | 2 threads ($(ratio "$e2" "$e1")x one) | $e2 | $(ratio "$e2" "$lm") |"
   echo
-  echo "The fastest LAMMPS rate of the sweep, $best_rate, would give the whole granmix run $(ratio "$wm" "$best_rate")x (the conservative ratio)."
+  top=$(echo "$best_rate $lammps_rates" | tr ' ' '\n' | grep . | sort -g | tail -1)
+  echo "Against the highest LAMMPS rate of this run (sweep and rounds), $top, the whole granmix run is $(ratio "$wm" "$top")x (the conservative ratio)."
   echo "LAMMPS skin sweep (10000 steps each):$(for s in 0.2 0.3 0.4 0.5 0.6 0.8 1.0; do printf ' %s d: %s;' $s "${sweep[$s]}"; done)"
   echo "Per round: LAMMPS$lammps_rates; granmix whole run$whole_rates; engine 1 thread$engine1; engine 2 threads$engine2."
 } | tee "$work/speed.md"
