@@ -22,4 +22,18 @@ inline double to_virial_quantum(double x) {
   return (x + shift) - shift;
 }
 
+// A term x of order 1 split into its part on the virial grid (2^-30) and the remainder on a 2^-60 grid:
+// summed apart, the two parts give Σx exactly in any order while Σ high stays below 2^23 (8.4e6) and
+// Σ low below 2^-7 (each |low| ≤ 2^-31, so ~10^7 terms of one sign), i.e. to ~1e-18 per term, not to the
+// virial quantum. For cell-wide means that must not depend on the storage order of the grains (the
+// body force's mass-weighted mean, ShearCell).
+struct SplitTerm {
+  double high, low;
+};
+inline SplitTerm split_for_exact_sum(double x) {
+  constexpr double fine_shift = 1.5 * 0x1p-8;  // 2^(52−60)
+  const double high = to_virial_quantum(x);
+  return {high, ((x - high) + fine_shift) - fine_shift};  // x − high is exact (|x − high| ≤ 2^-31)
+}
+
 }  // namespace granmix::dem

@@ -146,14 +146,20 @@ void ShearCell::add_body_force() {
   const double* inv_mass = p.inv_mass.data();
   double* sine = body_sine_.data();
   const double wavenumber = 2.0 * std::numbers::pi / box_.length_y;
-  double mass_sine = 0.0, mass = 0.0;
-#pragma omp simd reduction(+ : mass_sine, mass)
+  // Exact sums (split_for_exact_sum): the mean, and so the trajectory, does not depend on the order the
+  // grains are stored in (which follows the list's cells, and so the skin).
+  double mass_sine_high = 0.0, mass_sine_low = 0.0, mass_high = 0.0, mass_low = 0.0;
+#pragma omp simd reduction(+ : mass_sine_high, mass_sine_low, mass_high, mass_low)
   for (std::size_t i = 0; i < n; ++i) {
     sine[i] = periodic_sine(wavenumber * y[i]);
-    mass_sine += sine[i] / inv_mass[i];
-    mass += 1.0 / inv_mass[i];
+    const auto mass_sine = split_for_exact_sum(sine[i] / inv_mass[i]);
+    const auto mass = split_for_exact_sum(1.0 / inv_mass[i]);
+    mass_sine_high += mass_sine.high;
+    mass_sine_low += mass_sine.low;
+    mass_high += mass.high;
+    mass_low += mass.low;
   }
-  mean_body_sine_ = mass_sine / mass;
+  mean_body_sine_ = (mass_sine_high + mass_sine_low) / (mass_high + mass_low);
   const double g = body_force_per_mass_, mean = mean_body_sine_;
   double* fx = p.fx.data();
 #pragma omp simd

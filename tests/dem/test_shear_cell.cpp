@@ -324,6 +324,28 @@ TEST(ShearCell, ListCheckMissesNoContact) {
   }
 }
 
+// The same with a body force (the modulated cell, whose step is never tiled): its mass-weighted mean is
+// an exact sum, so the trajectory does not depend on the order the grains are stored in, which follows
+// the list's cells and so the skin (a plain sum in storage order made the 0.03 d and 0.5 d cells differ
+// from the first re-sort on).
+TEST(ShearCell, ModulatedCellDoesNotDependOnTheSkin) {
+  auto params = small_cell(20);
+  params.modulation = 0.07;
+  params.skin = 0.03;
+  auto wide = params;
+  wide.skin = 0.5;
+  ShearCell tight_cell(params), wide_cell(wide);
+  for (ShearCell* cell : {&tight_cell, &wide_cell}) {
+    cell->advance(3000);
+    cell->start_shearing();
+    cell->advance(2000);
+  }
+  EXPECT_GT(tight_cell.neighbor_list().builds(), 4 * wide_cell.neighbor_list().builds());
+  EXPECT_EQ(largest_difference_by_id(tight_cell, wide_cell, &Particles::x_unwrapped), 0.0);
+  EXPECT_EQ(largest_difference_by_id(tight_cell, wide_cell, &Particles::omega), 0.0);
+  EXPECT_EQ(tight_cell.box().length_y, wide_cell.box().length_y);
+}
+
 // set_skin (benchmarks compare skins on one cell) rebuilds the list for the new skin before the next
 // force evaluation: a cell whose skin is switched between 0.5 d and 0.03 d every 250 steps follows a cell
 // that keeps the default skin bit for bit, tiled and untiled. Without that rebuild a list built for
