@@ -305,6 +305,21 @@ double median(std::vector<double> values) {
   const std::size_t n = values.size();
   return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
+// One paired measurement: a reference window, the variant's, the reference again (the costs the two
+// callables return), and the variant's cost over the mean of the two around it, so that the host's
+// drift between windows cancels.
+struct SandwichedCost {
+  double ratio, reference, variant;
+};
+template <class Reference, class Variant>
+SandwichedCost sandwiched(const Reference& reference, const Variant& variant) {
+  const double before = reference();
+  const double cost = variant();
+  const double after = reference();
+  const double around = 0.5 * (before + after);
+  return {cost / around, around, cost};
+}
+
 void BM_CostRatioTo10k(benchmark::State& state) {
   constexpr std::int64_t reference_steps = 3000;  // per window; two windows per iteration
   ShearCell& reference = steady_cell_of(replica_side * replica_side);
@@ -323,12 +338,12 @@ void BM_CostRatioTo10k(benchmark::State& state) {
     return cost;
   };
   for (auto _ : state) {
-    const double before = timed(reference, reference_steps, reference_steps_run, reference_builds);
-    const double cost = timed(cell, steps, steps_run, builds);
-    const double after = timed(reference, reference_steps, reference_steps_run, reference_builds);
-    ratios.push_back(cost / (0.5 * (before + after)));
-    reference_costs.push_back(0.5 * (before + after));
-    costs.push_back(cost);
+    const auto measured =
+        sandwiched([&] { return timed(reference, reference_steps, reference_steps_run, reference_builds); },
+                   [&] { return timed(cell, steps, steps_run, builds); });
+    ratios.push_back(measured.ratio);
+    reference_costs.push_back(measured.reference);
+    costs.push_back(measured.variant);
   }
   state.counters["grains"] = static_cast<double>(grains);
   state.counters["cost_ratio_to_10k"] = median(ratios);
@@ -362,12 +377,9 @@ void BM_TiledToUntiled(benchmark::State& state) {
     return ns_per_grain_step(*cell, steps);
   };
   std::vector<double> ratios;
-  for (auto _ : state) {
-    const double before = cost(0);
-    const double tiled = cost(static_cast<int>(auto_tile_grains));
-    const double after = cost(0);
-    ratios.push_back(tiled / (0.5 * (before + after)));
-  }
+  for (auto _ : state)
+    ratios.push_back(
+        sandwiched([&] { return cost(0); }, [&] { return cost(static_cast<int>(auto_tile_grains)); }).ratio);
   state.counters["grains"] = static_cast<double>(cell->particles().size());
   state.counters["tiled_to_untiled"] = median(ratios);
 }
@@ -405,12 +417,10 @@ void BM_SkinToDefault(benchmark::State& state) {
     return ns;
   };
   std::vector<double> ratios;
-  for (auto _ : state) {
-    const double before = cost(default_skin, builds_default, steps_default);
-    const double with_skin = cost(skin, builds_skin, steps_skin);
-    const double after = cost(default_skin, builds_default, steps_default);
-    ratios.push_back(with_skin / (0.5 * (before + after)));
-  }
+  for (auto _ : state)
+    ratios.push_back(sandwiched([&] { return cost(default_skin, builds_default, steps_default); },
+                                [&] { return cost(skin, builds_skin, steps_skin); })
+                         .ratio);
   cell.set_skin(default_skin);  // the cached cell as the other benchmarks expect it
   state.counters["grains"] = static_cast<double>(grains);
   state.counters["skin_to_default"] = median(ratios);

@@ -235,6 +235,7 @@ void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSear
   fresh.block_start.clear();
   std::swap(pairs_, fresh);
   group_by_blocks(n);
+  built_skin_ = skin_;
   ++builds_;
 }
 
@@ -277,6 +278,7 @@ void NeighborList::group_by_blocks(std::size_t grains) {
 void NeighborList::restore(PairList pairs, double list_range, std::int64_t builds, std::size_t grains) {
   pairs_ = std::move(pairs);
   list_range_ = list_range;
+  built_skin_ = skin_;
   builds_ = builds;
   group_by_blocks(grains);
 }

@@ -118,6 +118,9 @@ class NeighborList {
   double skin() const { return skin_; }
   // The skin of the next build (the current list keeps the range it was built with).
   void set_skin(double skin) { skin_ = skin; }
+  // Whether the current list was built (or restored) with the current skin: a list built for another
+  // skin must be rebuilt before it is checked against this one.
+  bool built_for_skin() const { return built_skin_ == skin_; }
   // Largest centre distance kept in the list, 2 R_max + reach + skin [d].
   double list_range() const { return list_range_; }
   std::int64_t builds() const { return builds_; }
@@ -154,6 +157,7 @@ class NeighborList {
   std::vector<std::size_t> block_starts_;
 
   double skin_;
+  double built_skin_ = skin_;  // the skin of the current list's build (or restore)
   double reach_ = 0.0;
   int blocks_ = 1;
   std::size_t min_grains_per_build_thread_ = default_min_grains_per_build_thread;

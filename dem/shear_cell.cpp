@@ -73,7 +73,7 @@ ShearCell::RebuildCriterion ShearCell::rebuild_criterion(double strain_since_bui
   // can come into contact. Rebuild before the sum can exceed the skin.
   const double affine =
       (strain_since_build + std::abs(length_y / length_y_at_build_ - 1.0)) * neighbor_list_.list_range();
-  return {affine, neighbor_list_.skin(), skin_changed_};
+  return {affine, neighbor_list_.skin(), !neighbor_list_.built_for_skin()};
 }
 
 void ShearCell::reorder_grains() {
@@ -123,7 +123,6 @@ void ShearCell::rebuild_list() {
     pass_block_starts_ = {0, particles_.size()};
   }
   neighbor_list_.build(particles_, box_);
-  skin_changed_ = false;
   plan_tiles_for_list();
   std::fill(drift_x_.begin(), drift_x_.end(), 0.0);
   std::fill(drift_y_.begin(), drift_y_.end(), 0.0);
@@ -230,8 +229,7 @@ void ShearCell::set_skin(double skin) {
   params.skin = skin;
   params.validate();
   params_ = params;
-  neighbor_list_.set_skin(skin);
-  skin_changed_ = true;
+  neighbor_list_.set_skin(skin);  // the list, built for the old skin, is rebuilt at the next check
 }
 
 double ShearCell::barostat_scale() const {

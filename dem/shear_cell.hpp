@@ -199,7 +199,6 @@ class ShearCell {
   // The tiled step's prediction of the next drift (kick_and_predict), valid until the state is changed
   // from outside a step: the largest squared move it will give a grain [d²].
   bool prediction_valid_ = false;
-  bool skin_changed_ = false;  // set_skin: rebuild at the next check
   double predicted_move_sq_ = 0.0;
   TilePlan tile_plan_;
   bool barostat_on_ = true;

@@ -60,9 +60,8 @@ for r in $(seq 1 "$rounds"); do
   "$granmix" shear -I $inertial -C 0 --grains ${nx}x${ny} --transient-strain 1 --strain 4 --seed $r \
     --out "$work/granmix-r$r" --force --quiet >"$work/granmix-r$r.log"
   end=$(date +%s.%N)
-  steps=$(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['performance']['steps'])" "$work/granmix-r$r/summary.json")
-  # The run's own (default) skin, which the engine benchmark below runs too.
-  skin=$(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['inputs']['parameters']['skin'])" "$work/granmix-r$r/summary.json")
+  # Its steps, and its own (default) skin, which the engine benchmark below runs too.
+  read -r steps skin < <(/usr/bin/python3 -c "import json,sys; s = json.load(open(sys.argv[1])); print(s['performance']['steps'], s['inputs']['parameters']['skin'])" "$work/granmix-r$r/summary.json")
   skin_centi=$(awk -v s="$skin" 'BEGIN {printf "%d", s * 100 + 0.5}')
   rate=$(awk -v s="$steps" -v n=$grains -v a="$start" -v b="$end" 'BEGIN {printf "%.4g", s*n/(b-a)}')
   whole_rates="$whole_rates $rate"

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <numeric>
+#include <string>
 #include <tuple>
 
 #include "common/hdf5_file.hpp"
@@ -294,32 +295,38 @@ TEST(ShearCell, TiledStepGivesTheUntiledTrajectory) {
   }
 }
 
+namespace {
+
+// A cell with skin 0.03 d (a rebuild every few steps) and one with 0.5 d (rarely rebuilt, its list holding
+// every pair with a wide margin), both from `params`, compressed 3000 steps and sheared 2000: they must
+// follow each other bit for bit, since pairs out of contact add nothing and the sums are exact.
+void expect_tight_and_wide_skins_agree(ShearCellParameters params, const std::string& label) {
+  params.skin = 0.03;
+  auto wide = params;
+  wide.skin = 0.5;
+  ShearCell tight_cell(params), wide_cell(wide);
+  for (ShearCell* cell : {&tight_cell, &wide_cell}) {
+    cell->advance(3000);
+    cell->start_shearing();
+    cell->advance(2000);
+  }
+  EXPECT_GT(tight_cell.neighbor_list().builds(), 4 * wide_cell.neighbor_list().builds()) << label;
+  EXPECT_EQ(largest_difference_by_id(tight_cell, wide_cell, &Particles::x_unwrapped), 0.0) << label;
+  EXPECT_EQ(largest_difference_by_id(tight_cell, wide_cell, &Particles::omega), 0.0) << label;
+  EXPECT_EQ(tight_cell.box().length_y, wide_cell.box().length_y) << label;
+}
+
+}  // namespace
+
 // The list check may only postpone a rebuild while no pair that could meet is missing from the list:
-// a cell with a tight skin (a rebuild every few steps) follows a cell with a wide one (rarely rebuilt,
-// its list holding every pair with a wide margin) bit for bit, since pairs out of contact add nothing
-// and the sums are exact. A missed contact would show.
-// Both steps, 1 and 2 threads.
+// the tight and the wide skin agree (a missed contact would show). Both steps, 1 and 2 threads.
 TEST(ShearCell, ListCheckMissesNoContact) {
   for (int tile_grains : {0, 40}) {
     for (int threads : {1, 2}) {
       auto params = small_cell(20);
       params.threads = threads;
       params.tile_grains = tile_grains;
-      params.skin = 0.03;
-      auto wide = params;
-      wide.skin = 0.5;
-      ShearCell tight_cell(params), wide_cell(wide);
-      for (ShearCell* cell : {&tight_cell, &wide_cell}) {
-        cell->advance(3000);
-        cell->start_shearing();
-        cell->advance(2000);
-      }
-      EXPECT_GT(tight_cell.neighbor_list().builds(), 4 * wide_cell.neighbor_list().builds());
-      EXPECT_EQ(largest_difference_by_id(tight_cell, wide_cell, &Particles::x_unwrapped), 0.0)
-          << tile_grains << " " << threads;
-      EXPECT_EQ(largest_difference_by_id(tight_cell, wide_cell, &Particles::omega), 0.0)
-          << tile_grains << " " << threads;
-      EXPECT_EQ(tight_cell.box().length_y, wide_cell.box().length_y) << tile_grains << " " << threads;
+      expect_tight_and_wide_skins_agree(params, std::to_string(tile_grains) + " " + std::to_string(threads));
     }
   }
 }
@@ -331,19 +338,7 @@ TEST(ShearCell, ListCheckMissesNoContact) {
 TEST(ShearCell, ModulatedCellDoesNotDependOnTheSkin) {
   auto params = small_cell(20);
   params.modulation = 0.07;
-  params.skin = 0.03;
-  auto wide = params;
-  wide.skin = 0.5;
-  ShearCell tight_cell(params), wide_cell(wide);
-  for (ShearCell* cell : {&tight_cell, &wide_cell}) {
-    cell->advance(3000);
-    cell->start_shearing();
-    cell->advance(2000);
-  }
-  EXPECT_GT(tight_cell.neighbor_list().builds(), 4 * wide_cell.neighbor_list().builds());
-  EXPECT_EQ(largest_difference_by_id(tight_cell, wide_cell, &Particles::x_unwrapped), 0.0);
-  EXPECT_EQ(largest_difference_by_id(tight_cell, wide_cell, &Particles::omega), 0.0);
-  EXPECT_EQ(tight_cell.box().length_y, wide_cell.box().length_y);
+  expect_tight_and_wide_skins_agree(params, "modulated");
 }
 
 // set_skin (benchmarks compare skins on one cell) rebuilds the list for the new skin before the next
