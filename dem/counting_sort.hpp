@@ -9,15 +9,34 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <thread>
 #include <utility>
 #include <vector>
 
 namespace granmix::dem {
+
+// Waits until `flag` holds `generation` (acquire: what its writer did before its release store is then
+// visible): a point-to-point wait between two threads of a team, where a barrier would also make the
+// writer wait. Spins, pausing, as a barrier would; then yields, so that a team with more threads than
+// the machine has cores (the unit suite runs two tests at once) lets the writer run.
+inline void wait_for_generation(const std::atomic<std::uint64_t>& flag, std::uint64_t generation) {
+  constexpr int spins_before_yield = 256;  // a few µs of pauses: a step's usual imbalance
+  for (int spin = 0; flag.load(std::memory_order_acquire) != generation; ++spin) {
+    if (spin < spins_before_yield) {
+#if defined(__x86_64__) || defined(__i386__)
+      __builtin_ia32_pause();
+#endif
+    } else {
+      std::this_thread::yield();
+    }
+  }
+}
 
 // body(t) for t = 0 .. threads − 1 on a team of `threads` (one parallel region), or body(0) on the calling
 // thread for one outside any region: inside a region, even of one thread, the compiler reaches every

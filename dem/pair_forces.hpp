@@ -63,6 +63,15 @@ struct alignas(64) TouchingPairs {
   std::vector<double> stretch;  // [d]
 };
 
+// Where the pair loop reads each listed pair's tangential stretch and writes its new value: the list's
+// own array for both (in place), or the list's as the input and a second array as the output, which
+// becomes the list's only when the evaluation is kept (PairLoopScratch::keep_stretch), so that an
+// evaluation made before it is known to be needed can be thrown away (ShearCell::step_once).
+struct StretchBuffers {
+  const double* in;
+  double* out;
+};
+
 // Per-thread pair scratch, reused across steps: one TouchingPairs per grain block (thread), and one per
 // thread for its share of the pairs that cross blocks. After a force evaluation it holds every contact's
 // pair and force (indices, force_x, force_y; a block's entry keeps no torques or overlaps, which stay in
@@ -83,9 +92,28 @@ class PairLoopScratch {
   // Thread t's buffers for one chunk of its block's pairs (contact_forces_of_block).
   TouchingPairs& chunk(int t) { return chunks_[static_cast<std::size_t>(t)]; }
 
+  // The stretch buffers of the evaluations that follow: in place (the default), or, after
+  // write_stretch_aside(pairs), into a second array until keep_stretch(pairs) makes it the list's (an
+  // evaluation that is not kept leaves the list's stretch as it was). Called outside parallel regions.
+  void write_stretch_aside(const PairList& pairs) {
+    next_stretch_.resize(pairs.tangential_stretch.size());
+    aside_ = true;
+  }
+  void keep_stretch(PairList& pairs) {
+    if (aside_) pairs.tangential_stretch.swap(next_stretch_);
+    aside_ = false;
+  }
+  void drop_stretch() { aside_ = false; }
+  StretchBuffers stretch(PairList& pairs) {
+    double* list = pairs.tangential_stretch.data();
+    return {list, aside_ ? next_stretch_.data() : list};
+  }
+
  private:
   std::vector<TouchingPairs> touching_;
   std::vector<TouchingPairs> chunks_;  // one per thread
+  std::vector<double> next_stretch_;
+  bool aside_ = false;
 };
 
 namespace detail {
@@ -97,15 +125,17 @@ inline constexpr std::size_t pair_chunk = 512;
 // Pass 1, geometry only: flags the pairs of [begin, end) whose discs overlap, or are apart by less
 // than `reach` (the law's interaction range beyond contact, 0 for the paper's law), and forgets the
 // history of those that do not. Branch-free, so the compiler vectorises it (gathers of x, y, R).
-inline void find_touching_pairs(const Particles& p, const LeesEdwardsBox& box, PairList& pairs,
-                                std::size_t begin, std::size_t end, TouchingPairs& touching, double reach) {
+inline void find_touching_pairs(const Particles& p, const LeesEdwardsBox& box, const PairList& pairs,
+                                StretchBuffers stretch, std::size_t begin, std::size_t end,
+                                TouchingPairs& touching, double reach) {
   const auto image = box.with_inverses();
   const std::uint32_t* first = pairs.first.data();
   const std::uint32_t* second = pairs.second.data();
   const double* x = p.x.data();
   const double* y = p.y.data();
   const double* radius = p.radius.data();
-  double* stretch = pairs.tangential_stretch.data();
+  const double* stretch_in = stretch.in;
+  double* stretch_out = stretch.out;
   touching.flags.resize(end - begin);
   std::uint32_t* flags = touching.flags.data();
 #pragma omp simd
@@ -116,7 +146,7 @@ inline void find_touching_pairs(const Particles& p, const LeesEdwardsBox& box, P
     const bool touches =
         separation.dx * separation.dx + separation.dy * separation.dy < radius_sum * radius_sum;
     flags[k - begin] = touches;
-    stretch[k] = touches ? stretch[k] : 0.0;  // contact (if any) is broken: history is forgotten
+    stretch_out[k] = touches ? stretch_in[k] : 0.0;  // contact (if any) is broken: history is forgotten
   }
   touching.indices.resize(end - begin);
   std::uint32_t* indices = touching.indices.data();
@@ -132,9 +162,10 @@ inline void find_touching_pairs(const Particles& p, const LeesEdwardsBox& box, P
 // function and each pair's history is its own), into `touching`; their virial, count and largest
 // overlap into `result`. Nothing is written onto the grains yet (scatter_pairs).
 template <class Law>
-void evaluate_pairs(const Law& law, const Particles& p, const LeesEdwardsBox& box, PairList& pairs, double dt,
-                    std::size_t begin, std::size_t end, TouchingPairs& touching, ContactSums& result) {
-  find_touching_pairs(p, box, pairs, begin, end, touching, interaction_reach(law));
+void evaluate_pairs(const Law& law, const Particles& p, const LeesEdwardsBox& box, const PairList& pairs,
+                    StretchBuffers stretch, double dt, std::size_t begin, std::size_t end,
+                    TouchingPairs& touching, ContactSums& result) {
+  find_touching_pairs(p, box, pairs, stretch, begin, end, touching, interaction_reach(law));
   const std::size_t count = touching.indices.size();
   for (auto* v : {&touching.force_x, &touching.force_y, &touching.torque_first, &touching.torque_second,
                   &touching.overlap, &touching.stretch})
@@ -146,7 +177,6 @@ void evaluate_pairs(const Law& law, const Particles& p, const LeesEdwardsBox& bo
   const std::uint32_t* indices = touching.indices.data();
   const std::uint32_t* first = pairs.first.data();
   const std::uint32_t* second = pairs.second.data();
-  double* stretch = pairs.tangential_stretch.data();
   const double *x = p.x.data(), *y = p.y.data(), *vx = p.vx.data(), *vy = p.vy.data();
   const double *omega = p.omega.data(), *radius = p.radius.data(), *inv_mass = p.inv_mass.data();
   double* out_fx = touching.force_x.data();
@@ -161,7 +191,7 @@ void evaluate_pairs(const Law& law, const Particles& p, const LeesEdwardsBox& bo
     const std::uint32_t k = indices[c];
     first_slot[c] = first[k];
     second_slot[c] = second[k];
-    pair_stretch[c] = stretch[k];
+    pair_stretch[c] = stretch.in[k];
   }
   double virial_xx = 0.0, virial_xy = 0.0, virial_yx = 0.0, virial_yy = 0.0, max_overlap = 0.0;
 #pragma omp simd reduction(+ : virial_xx, virial_xy, virial_yx, virial_yy) reduction(max : max_overlap)
@@ -199,7 +229,7 @@ void evaluate_pairs(const Law& law, const Particles& p, const LeesEdwardsBox& bo
     virial_yx += to_virial_quantum(separation.dy * fx);
     virial_yy += to_virial_quantum(separation.dy * fy);
   }
-  for (std::size_t c = 0; c < count; ++c) stretch[indices[c]] = pair_stretch[c];
+  for (std::size_t c = 0; c < count; ++c) stretch.out[indices[c]] = pair_stretch[c];
   // Sums accumulate in locals (registers), not in `result`: the threads' results sit side by side in
   // memory, and updating them per contact would make the cores fight over one cache line.
   ContactSums sums;
@@ -282,8 +312,9 @@ void own_pair_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, Pa
                      bool record_contacts) {
   auto& block = scratch.touching(t);
   auto& chunk_pairs = scratch.chunk(t);
+  const StretchBuffers stretch = scratch.stretch(pairs);
   for (std::size_t chunk = begin; chunk < end; chunk += detail::pair_chunk) {
-    detail::evaluate_pairs(law, p, box, pairs, dt, chunk, std::min(chunk + detail::pair_chunk, end),
+    detail::evaluate_pairs(law, p, box, pairs, stretch, dt, chunk, std::min(chunk + detail::pair_chunk, end),
                            chunk_pairs, sums);
     detail::scatter_pairs(chunk_pairs, detail::onto_all, p.fx.data(), p.fy.data(), p.torque.data());
     if (!record_contacts) continue;
@@ -303,7 +334,8 @@ void crossing_share_forces(const Law& law, Particles& p, const LeesEdwardsBox& b
   const std::size_t crossing_begin = pairs.segment_begin(blocks), crossing_end = pairs.segment_end(blocks);
   const std::size_t crossing = crossing_end - crossing_begin;
   const auto share = [&](int s) { return crossing_begin + crossing * static_cast<std::size_t>(s) / threads; };
-  detail::evaluate_pairs(law, p, box, pairs, dt, share(t), share(t + 1), scratch.crossing(t), sums);
+  detail::evaluate_pairs(law, p, box, pairs, scratch.stretch(pairs), dt, share(t), share(t + 1),
+                         scratch.crossing(t), sums);
 }
 
 // Thread t's part of a force evaluation on a team of T = scratch.threads() threads, in two halves with
@@ -336,13 +368,18 @@ inline bool has_crossing_pairs(const PairList& pairs) {
   return pairs.segment_end(pairs.blocks()) > pairs.segment_begin(pairs.blocks());
 }
 
-// The second half of thread t's part (own_block_forces): once every share of the crossing pairs is
-// evaluated, adds them onto the grains of block t.
-inline void add_crossing_forces(Particles& p, const PairList& pairs, const PairLoopScratch& scratch, int t) {
-  const std::size_t first_grain = pairs.block_begin(t), last_grain = pairs.block_end(t);
-  const auto onto_block = [&](std::uint32_t slot) { return slot >= first_grain && slot < last_grain; };
+// Once every share of the crossing pairs is evaluated, adds them onto grains [first_grain, last_grain)
+// (any range: the sums are exact, so when and by whom a grain's crossing forces are added never changes
+// them; each grain must be in one thread's range only).
+inline void add_crossing_forces(Particles& p, const PairLoopScratch& scratch, std::size_t first_grain,
+                                std::size_t last_grain) {
+  const auto onto_range = [&](std::uint32_t slot) { return slot >= first_grain && slot < last_grain; };
   for (int s = 0; s < scratch.threads(); ++s)
-    detail::scatter_pairs(scratch.crossing(s), onto_block, p.fx.data(), p.fy.data(), p.torque.data());
+    detail::scatter_pairs(scratch.crossing(s), onto_range, p.fx.data(), p.fy.data(), p.torque.data());
+}
+// The second half of thread t's part (own_block_forces): the crossing forces onto the grains of block t.
+inline void add_crossing_forces(Particles& p, const PairList& pairs, const PairLoopScratch& scratch, int t) {
+  add_crossing_forces(p, scratch, pairs.block_begin(t), pairs.block_end(t));
 }
 
 // Thread t's whole part of a force evaluation: call it from every thread of the team (inside a parallel

@@ -111,16 +111,10 @@ void ShearCell::reorder_grains() {
 void ShearCell::rebuild_list() {
   if (params_.reorder_interval > 0 && ++builds_since_reorder_ >= params_.reorder_interval) reorder_grains();
   if (params_.threads > 1) {
-    std::vector<double> pass_busy, force_busy;
-    for (auto& thread : thread_busy_) {
-      pass_busy.push_back(std::exchange(thread.pass_seconds, 0.0));
-      force_busy.push_back(std::exchange(thread.force_seconds, 0.0));
-    }
+    std::vector<double> busy;
+    for (auto& thread : thread_busy_) busy.push_back(std::exchange(thread.seconds, 0.0));
     neighbor_list_.set_block_starts(
-        balanced_block_starts(neighbor_list_.pairs().block_start, force_busy, particles_.size()));
-    pass_block_starts_ = balanced_block_starts(pass_block_starts_, pass_busy, particles_.size());
-  } else {
-    pass_block_starts_ = {0, particles_.size()};
+        balanced_block_starts(neighbor_list_.pairs().block_start, busy, particles_.size()));
   }
   neighbor_list_.build(particles_, box_);
   plan_tiles_for_list();
@@ -198,6 +192,8 @@ void ShearCell::complete_pending_kick() {
   // A failure inside a tiled advance() leaves the velocities half a kick ahead of the positions (the
   // forces that gave it are spent): the failed state as it is, for its diagnosis.
   velocities_ahead_ = false;
+  if (crossing_pending_) add_crossing_forces(particles_, pair_scratch_, 0, particles_.size());
+  crossing_pending_ = false;
   if (!kick_pending_) return;
   kinetic_virial_yy_ = second_half_kick(particles_, 0.5 * derived_.time_step, 0, particles_.size());
   kick_pending_ = false;
@@ -255,23 +251,39 @@ void ShearCell::step_once(bool complete) {
   box_.advance_offset(dt);
   box_.length_y *= scale;
 
-  // One parallel region for the whole step (each fork and join costs a few µs, a tenth of a 10⁴-grain
-  // step on 2 threads). Thread t runs, on grain blocks of its own: the first half kick and drift (pass
-  // block t), then the list check (every thread decides alike from the blocks' drifts, so the ~99% of
-  // steps without a rebuild need no second wait), the forces of force block t (own_block_forces, then
-  // add_crossing_forces once every thread has evaluated its share of the crossing pairs), then the
-  // second half kick of that block. When a rebuild is due the region ends after the pass: the rebuild
-  // runs between two regions on all the threads (its sorts and its cell search are split among them,
-  // NeighborList::build; inside a region it would run on one while the others wait), and a second
-  // region computes the forces over the blocks it may have moved. Each thread times its work in the
-  // pass and in the forces (thread_busy_), by which the next rebuild sizes each phase's blocks
-  // (balanced_block_starts). The sums are exact (to_force_quantum), so the result does not depend on
-  // the blocks: any thread count gives the same trajectory bit for bit.
+  // One parallel region for the whole step (each fork and join costs ~2-3 µs, and a barrier ~1 µs, on a
+  // ~75 µs 10⁴-grain step on 2 threads of this project's machine, docs/dem-validation.md). Thread t owns
+  // grain block t (the pair list's blocks) for the whole step: it adds the last step's crossing forces
+  // onto its grains if that step left them (defer_crossing), gives them the first half kick and drift
+  // (the pass), and publishes its largest drift; then it evaluates the pairs inside its block, which
+  // need no other thread's grains, before it knows whether the list is still valid: only then does it
+  // wait for the other threads' drifts (by the time it has done its pairs they have long been
+  // published, so the wait for the others' pass costs nothing), and when a rebuild is due it throws the
+  // evaluation away (the pairs' new stretch was written aside, PairLoopScratch::write_stretch_aside).
+  // Otherwise it evaluates its share of the pairs that cross blocks, and for a complete step (the last
+  // of advance()) adds every share onto its grains after a barrier and gives them the second half kick.
+  // A rebuild runs between two regions on all the threads (its sorts and its cell search are split
+  // among them, NeighborList::build; inside a region it would run on one while the others wait), and a
+  // second region computes the forces over the blocks it may have moved. Each thread times its work
+  // (thread_busy_), by which the next rebuild sizes the blocks (balanced_block_starts). The sums are
+  // exact (to_force_quantum), so the result does not depend on the blocks: any thread count gives the
+  // same trajectory bit for bit.
   const LeesEdwardsBox box = box_;
   const int threads = params_.threads;
   const bool fused = kick_pending_;
+  const bool crossing_pending = crossing_pending_;
+  // A step that leaves its second half kick to the next one (not `complete`) leaves it the crossing
+  // pairs' forces too: the next pass adds them onto its grains just before it kicks them, and the region
+  // boundary between the two (every share is evaluated by then) replaces the barrier that adding them in
+  // this step needs. Not with a body force, which is added onto the complete contact forces.
+  const bool defer_crossing = !complete && body_force_per_mass_ == 0.0;
+  // On one thread the list is checked right after the pass (nothing to wait for), and the pairs are
+  // evaluated in place.
+  const bool evaluate_before_check = threads > 1;
   block_results_.resize(static_cast<std::size_t>(threads));
   contact_sums_of_.resize(2 * static_cast<std::size_t>(threads));
+  pass_arrival_.resize(static_cast<std::size_t>(threads));
+  const std::uint64_t generation = ++pass_generation_;
   const double drift_before = max_drift_sq_;
   const double strain_since_build = strain_since_build_ + std::abs(shear_rate) * dt;
   const RebuildCriterion rebuild = rebuild_criterion(strain_since_build, box_.length_y);
@@ -279,70 +291,97 @@ void ShearCell::step_once(bool complete) {
   // Only a team needs the timing (rebuild_list balances its blocks by it); one thread skips the clock.
   const bool timed = threads > 1;
   using Clock = std::chrono::steady_clock;
-  // The pass of pass block t; then, once every block's drift is known, whether the list must be rebuilt
-  // (the same answer on every thread).
-  auto team_pass = [&](int t) {
-    auto since = timed ? Clock::now() : Clock::time_point{};
+  struct ThreadClock {  // a thread's time at work, between its waits [s]
+    bool timed;
+    Clock::time_point since = timed ? Clock::now() : Clock::time_point{};
+    double busy = 0.0;
+    void worked() {
+      if (timed) busy += lap(since);
+    }
+    void waited() {
+      if (timed) lap(since);
+    }
+  };
+  // Thread t's pass over block t, whose largest drift it then publishes.
+  auto pass_of_block = [&](int t) {
     const HalfStep half_step{half_dt, dt, shear_rate, mid_height, scale};
     const auto tb = static_cast<std::size_t>(t);
-    // The pass runs over its own blocks (pass_block_starts_): every force of the last step is complete
-    // (the last region's end), and the forces wait for the whole pass (the barrier).
-    const std::size_t pass_begin = pass_block_starts_[tb], pass_end = pass_block_starts_[tb + 1];
+    const PairList& pairs = neighbor_list_.pairs();
+    const std::size_t begin = pairs.block_begin(t), end = pairs.block_end(t);
+    if (crossing_pending) add_crossing_forces(p, pair_scratch_, begin, end);
     if (fused) {
-      const auto first = complete_and_first_half_step(p, drift_x_.data(), drift_y_.data(), box, pass_begin,
-                                                      pass_end, half_step);
+      const auto first =
+          complete_and_first_half_step(p, drift_x_.data(), drift_y_.data(), box, begin, end, half_step);
       block_results_[tb].max_drift_sq = first.max_drift_sq;
       block_results_[tb].completed_kinetic_virial_yy = first.kinetic_virial_yy;
     } else {
       block_results_[tb].max_drift_sq =
-          first_half_step(p, drift_x_.data(), drift_y_.data(), box, pass_begin, pass_end, half_step);
+          first_half_step(p, drift_x_.data(), drift_y_.data(), box, begin, end, half_step);
     }
-    // (Before the barrier, so that a rebuild due now balances the pass blocks this pass ran on too.)
-    if (timed) thread_busy_[tb].pass_seconds += lap(since);
-#pragma omp barrier
+    pass_arrival_[tb].generation.store(generation, std::memory_order_release);
+  };
+  // Once every block's drift is published: whether the list must be rebuilt (the same on every thread).
+  auto rebuild_due = [&](int t) {
+    for (const auto& arrival : pass_arrival_) wait_for_generation(arrival.generation, generation);
     double drift = drift_before;
     for (const auto& block : block_results_) drift = std::max(drift, block.max_drift_sq);
     if (t == 0) max_drift_sq = drift;
     return rebuild.due(drift);
   };
-  // The forces of force block t and its second half kick (the blocks as the list has them now).
-  auto team_forces = [&](int t) {
-    auto since = timed ? Clock::now() : Clock::time_point{};
-    double force_busy = 0.0;
-    const auto worked = [&] {  // the time since the last mark was work
-      if (timed) force_busy += lap(since);
-    };
-    const auto waited = [&] {  // ... or waiting
-      if (timed) lap(since);
-    };
+  // Thread t's pairs inside its block, onto its grains (zeroed first).
+  auto own_forces = [&](int t) {
     PairList& pairs = neighbor_list_.pairs();  // (the forces write the pairs' tangential stretch)
-    const auto tb = static_cast<std::size_t>(t);
+    zero_forces(p, pairs.block_begin(t), pairs.block_end(t));
+    clear_recorded_contacts(pair_scratch_, t);
+    ContactSums own_sums;
     // Only a whole step's contacts can be read (between advance() calls): a fused one skips the record.
-    own_block_forces(law_, p, box_, pairs, dt, pair_scratch_, t, contact_sums_of_, complete);
-    if (has_crossing_pairs(pairs)) {
-      worked();
+    own_pair_forces(law_, p, box, pairs, dt, pair_scratch_, t, pairs.segment_begin(t), pairs.segment_end(t),
+                    own_sums, complete);
+    contact_sums_of_[static_cast<std::size_t>(t)] = own_sums;
+  };
+  // The rest of thread t's force evaluation: its share of the crossing pairs and, unless they are left
+  // to the next pass, every share's forces onto its grains, then the body force and, for a complete
+  // step, the second half kick.
+  auto rest_of_forces = [&](int t, ThreadClock& clock) {
+    PairList& pairs = neighbor_list_.pairs();
+    const auto tb = static_cast<std::size_t>(t);
+    ContactSums crossing_sums;
+    crossing_share_forces(law_, p, box, pairs, dt, pair_scratch_, t, crossing_sums);
+    contact_sums_of_[static_cast<std::size_t>(threads) + tb] = crossing_sums;
+    if (has_crossing_pairs(pairs) && !defer_crossing) {
+      clock.worked();
 #pragma omp barrier
-      waited();
+      clock.waited();
       add_crossing_forces(p, pairs, pair_scratch_, t);
     }
     if (body_force_per_mass_ != 0.0) {
-      worked();
+      clock.worked();
 #pragma omp barrier
 #pragma omp single
       add_body_force();
-      waited();
+      clock.waited();
     }
     // Over the force block, whose forces this thread has just completed (no wait needed).
     if (complete)
       block_results_[tb].kinetic_virial_yy =
           second_half_kick(p, half_dt, pairs.block_begin(t), pairs.block_end(t));
-    worked();
-    if (timed) thread_busy_[tb].force_seconds += force_busy;
+    clock.worked();
   };
+  if (evaluate_before_check) pair_scratch_.write_stretch_aside(neighbor_list_.pairs());
   bool due = false;
   on_threads(threads, [&](int t) {
-    const bool rebuild_now = team_pass(t);
-    if (!rebuild_now) team_forces(t);
+    ThreadClock clock{timed};
+    pass_of_block(t);
+    clock.worked();
+    bool rebuild_now = !evaluate_before_check && rebuild_due(t);
+    if (!rebuild_now) {
+      own_forces(t);
+      clock.worked();
+      rebuild_now = evaluate_before_check && rebuild_due(t);
+      clock.waited();
+      if (!rebuild_now) rest_of_forces(t, clock);
+    }
+    if (timed) thread_busy_[static_cast<std::size_t>(t)].seconds += clock.busy;
     if (t == 0) due = rebuild_now;
   });
   const auto sum = [&](double BlockResults::*member) {  // exact sums: any block order gives the same
@@ -353,10 +392,18 @@ void ShearCell::step_once(bool complete) {
   // The last step, completed in the first pass.
   if (fused) kinetic_virial_yy_ = sum(&BlockResults::completed_kinetic_virial_yy);
   kick_pending_ = false;  // (a failure below leaves this step half done, as it always did)
+  crossing_pending_ = false;
   if (due) {
-    rebuild_list();  // resets the drifts and the strain since the build
-    on_threads(threads, team_forces);
+    pair_scratch_.drop_stretch();  // the evaluation before the check is thrown away
+    rebuild_list();                // resets the drifts and the strain since the build
+    on_threads(threads, [&](int t) {
+      ThreadClock clock{timed};
+      own_forces(t);
+      rest_of_forces(t, clock);
+      if (timed) thread_busy_[static_cast<std::size_t>(t)].seconds += clock.busy;
+    });
   } else {
+    pair_scratch_.keep_stretch(neighbor_list_.pairs());
     max_drift_sq_ = max_drift_sq;
     strain_since_build_ = strain_since_build;
   }
@@ -364,6 +411,7 @@ void ShearCell::step_once(bool complete) {
   barostat_kinetic_virial_yy_ = kinetic_virial_yy_;  // what the next step's barostat reads
   if (complete) kinetic_virial_yy_ = sum(&BlockResults::kinetic_virial_yy);
   kick_pending_ = !complete;
+  crossing_pending_ = defer_crossing && has_crossing_pairs(neighbor_list_.pairs());
   time_ += dt;
   ++steps_;
   if (shearing()) strain_ += shear_rate * dt;
@@ -490,7 +538,7 @@ void ShearCell::tiled_step(bool complete) {
     block_results_[tb].next_max_move_sq = kicked.next_max_move_sq;
     contact_sums_of_[tb] = own_sums;
     contact_sums_of_[static_cast<std::size_t>(threads) + tb] = crossing_sums;
-    if (timed) thread_busy_[tb].force_seconds += busy + lap(since);
+    if (timed) thread_busy_[tb].seconds += busy + lap(since);
   };
   on_threads(threads, team_step);
 
@@ -797,6 +845,7 @@ void ShearCell::load(const common::Hdf5File& file, const std::string& group) {
   });
   if (!has_barostat_kinetic) barostat_kinetic_virial_yy_ = kinetic_virial_yy_;
   kick_pending_ = false;
+  crossing_pending_ = false;
   velocities_ahead_ = false;
   prediction_valid_ = false;
   const double list_range = file.read_double_attribute(group, "list_range");
@@ -821,7 +870,6 @@ void ShearCell::load(const common::Hdf5File& file, const std::string& group) {
   if (!(std::abs(box_.shear_offset) <= box_.length_x) || !(box_.length_y > 0.0))
     refuse("cell offset or height");
   neighbor_list_.restore(std::move(pairs), list_range, file.read_int64_attribute(group, "list_builds"), n);
-  pass_block_starts_ = equal_block_starts(n, params_.threads);  // the restored list's blocks are equal too
   body_force_per_mass_ = dem::body_force_per_mass(params_.modulation, box_.length_x, grain_area_);
   plan_tiles_for_list();
   body_sine_.assign(n, 0.0);

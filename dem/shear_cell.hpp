@@ -19,6 +19,7 @@
 // the largest move the next drift will make (kick_and_predict), and a list that the largest drift so
 // far plus that move could outgrow is rebuilt first. The sums are exact, so the trajectory is bit for bit
 // that of the untiled step (tests/dem/test_shear_cell.cpp).
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -194,6 +195,7 @@ class ShearCell {
   double kinetic_virial_yy_ = 0.0;           // Σ m v_y² after the last step [Pd³]
   double barostat_kinetic_virial_yy_ = 0.0;  // ... after the step before: the next step's barostat reads it
   bool kick_pending_ = false;                // inside advance(): the last step awaits its second half kick
+  bool crossing_pending_ = false;  // ... and its crossing pairs' forces (added by the next pass, step_once)
   // Inside advance(), tiled step: the velocities are half a step ahead (both half kicks given).
   bool velocities_ahead_ = false;
   // The tiled step's prediction of the next drift (kick_and_predict), valid until the state is changed
@@ -225,21 +227,28 @@ class ShearCell {
   };
   std::vector<BlockResults> block_results_;
   std::vector<ContactSums> contact_sums_of_;  // per thread part of the force evaluation, scratch of step()
-  // Each thread's time at work in step() since the last rebuild, in the half-step pass and in the
-  // force evaluation [s]. A cache line each: the threads add to them every step.
+  // Each thread's time at work in step() since the last rebuild (its pass, forces and kicks, not its
+  // waits) [s]. A cache line each: the threads add to them every step.
   struct alignas(64) ThreadBusy {
-    double pass_seconds = 0.0;
-    double force_seconds = 0.0;
+    double seconds = 0.0;
   };
   std::vector<ThreadBusy> thread_busy_;
-  // The grain blocks of the half-step pass (B + 1 slots), apart from the force blocks (the pair list's
-  // block_start): each phase is balanced on its own time, since a core's speed differs between the
-  // streaming pass and the pair loop (docs/dem-validation.md, 2026-12-21), and one split for both left
-  // a thread waiting at each of the two barriers between them.
-  std::vector<std::size_t> pass_block_starts_;
-  double body_force_per_mass_ = 0.0;  // G [d/t_i²]
-  double mean_body_sine_ = 0.0;       // s̄ of the last force evaluation
-  std::vector<double> body_sine_;     // sin(2πy/L_y) per slot, scratch
+  // Step generation whose pass each block's thread has finished (step_once: a thread waits for the
+  // others' pass only after its own pairs, so this is a flag, not a barrier). A cache line each.
+  struct alignas(64) PassArrival {
+    std::atomic<std::uint64_t> generation{0};
+    PassArrival() = default;
+    PassArrival(const PassArrival& other) : generation(other.generation.load()) {}
+    PassArrival& operator=(const PassArrival& other) {
+      generation.store(other.generation.load());
+      return *this;
+    }
+  };
+  std::vector<PassArrival> pass_arrival_;
+  std::uint64_t pass_generation_ = 0;  // never reset (a restored step count may repeat)
+  double body_force_per_mass_ = 0.0;   // G [d/t_i²]
+  double mean_body_sine_ = 0.0;        // s̄ of the last force evaluation
+  std::vector<double> body_sine_;      // sin(2πy/L_y) per slot, scratch
 };
 
 }  // namespace granmix::dem

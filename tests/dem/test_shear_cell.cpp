@@ -435,6 +435,50 @@ TEST(PairForces, BlocksAndThreadsDoNotChangeTheForces) {
   }
 }
 
+// On a team, ShearCell::step_once evaluates a block's own pairs before it knows whether the list is still
+// valid, and throws the evaluation away when a rebuild is due: the pairs' new tangential stretch is
+// written aside, and only a kept evaluation changes the list's. Kept, it must be the in-place
+// evaluation bit for bit; dropped, the list must hold the stretch from before it (else a rebuild step
+// would carry a history one step ahead, and its contacts would slide differently).
+TEST(PairForces, StretchWrittenAsideIsKeptOrDropped) {
+  auto params = small_cell(24);
+  ShearCell compressed(params);
+  compressed.run(static_cast<std::int64_t>(params.preparation_time / compressed.time_step()));
+  const auto law = make_contact_law(params);
+  const int threads = 2;
+  Particles p = compressed.particles();
+  NeighborList list(params.skin, threads, interaction_reach(law));
+  list.build(p, compressed.box());
+  PairLoopScratch scratch;
+  scratch.resize(threads);
+  const auto evaluate = [&] {
+    compute_contact_forces(law, p, compressed.box(), list.pairs(), compressed.time_step(), scratch);
+    return std::vector<GrainArray>{p.fx, p.fy, p.torque};
+  };
+  evaluate();  // a history: the stretch of the contacts' first step
+  const std::vector<double> before = list.pairs().tangential_stretch;
+  ASSERT_GT(std::count_if(before.begin(), before.end(), [](double s) { return s != 0.0; }), 100)
+      << "too few contacts with a history for the test to mean anything";
+  const auto in_place_forces = evaluate();
+  const std::vector<double> in_place = list.pairs().tangential_stretch;
+  ASSERT_NE(in_place, before);
+  list.pairs().tangential_stretch = before;
+
+  scratch.write_stretch_aside(list.pairs());
+  EXPECT_EQ(evaluate(), in_place_forces);
+  EXPECT_EQ(list.pairs().tangential_stretch, before) << "an evaluation written aside changed the list";
+  scratch.drop_stretch();
+  EXPECT_EQ(list.pairs().tangential_stretch, before) << "a dropped evaluation changed the list";
+  EXPECT_EQ(evaluate(), in_place_forces);  // in place again: as if the dropped one never ran
+  EXPECT_EQ(list.pairs().tangential_stretch, in_place);
+
+  list.pairs().tangential_stretch = before;
+  scratch.write_stretch_aside(list.pairs());
+  evaluate();
+  scratch.keep_stretch(list.pairs());
+  EXPECT_EQ(list.pairs().tangential_stretch, in_place) << "a kept evaluation differs from the in-place one";
+}
+
 // A run's wall time is its cost (the studies report it per case): a run killed after a checkpoint and
 // resumed from it must count the time before the checkpoint, so each checkpoint carries the wall time up
 // to itself, not the time at the start of the advance() call that wrote it.
