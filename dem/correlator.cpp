@@ -11,7 +11,8 @@ namespace granmix::dem {
 MultipleTauCorrelator::MultipleTauCorrelator(std::size_t channels, int points_per_level, int levels,
                                              CorrelationKind kind, int blocks)
     : channels_(channels), points_(points_per_level), levels_(levels), kind_(kind), blocks_(blocks) {
-  if (points_ < 4 || points_ % 2 != 0) throw std::invalid_argument("correlator: points_per_level must be even and >= 4");
+  if (points_ < 4 || points_ % 2 != 0)
+    throw std::invalid_argument("correlator: points_per_level must be even and >= 4");
   if (levels_ < 1 || levels_ > 60) throw std::invalid_argument("correlator: levels must be in [1, 60]");
   if (blocks_ < 1) throw std::invalid_argument("correlator: blocks must be >= 1");
   const auto lv = static_cast<std::size_t>(levels_), p = static_cast<std::size_t>(points_);
@@ -25,7 +26,8 @@ MultipleTauCorrelator::MultipleTauCorrelator(std::size_t channels, int points_pe
 }
 
 void MultipleTauCorrelator::add(std::span<const double> values, int block) {
-  if (values.size() != channels_) throw std::invalid_argument("correlator: sample has the wrong number of channels");
+  if (values.size() != channels_)
+    throw std::invalid_argument("correlator: sample has the wrong number of channels");
   if (block < 0 || block >= blocks_) throw std::invalid_argument("correlator: block out of range");
   ++samples_;
   push(0, values.data(), block);
@@ -40,7 +42,8 @@ void MultipleTauCorrelator::push(int level, const double* values, int block) {
   if (filled_[l] < points_) ++filled_[l];
 
   double* block_sums = sums_.data() + static_cast<std::size_t>(block) * static_cast<std::size_t>(levels_) * p;
-  double* block_counts = counts_.data() + static_cast<std::size_t>(block) * static_cast<std::size_t>(levels_) * p;
+  double* block_counts =
+      counts_.data() + static_cast<std::size_t>(block) * static_cast<std::size_t>(levels_) * p;
   for (int j = level == 0 ? 0 : points_ / 2; j < filled_[l]; ++j) {
     const auto slot = static_cast<std::size_t>((head_[l] - j + points_) % points_);
     const double* older = level_buffer + slot * channels_;
@@ -79,7 +82,8 @@ std::vector<double> MultipleTauCorrelator::lags() const {
       if (!valid_lag(level, j)) continue;
       double count = 0.0;
       for (int b = 0; b < blocks_; ++b)
-        count += counts_[static_cast<std::size_t>(b) * static_cast<std::size_t>(levels_ * points_) + lag_index(level, j)];
+        count += counts_[static_cast<std::size_t>(b) * static_cast<std::size_t>(levels_ * points_) +
+                         lag_index(level, j)];
       if (count > 0.0) out.push_back(std::ldexp(static_cast<double>(j), level));
     }
   return out;
@@ -108,16 +112,20 @@ std::vector<double> MultipleTauCorrelator::block_mean(int block) const {
     for (int j = 0; j < points_; ++j) {
       if (!valid_lag(level, j)) continue;
       double total = 0.0;
-      for (int b = 0; b < blocks_; ++b) total += counts_[static_cast<std::size_t>(b) * stride + lag_index(level, j)];
+      for (int b = 0; b < blocks_; ++b)
+        total += counts_[static_cast<std::size_t>(b) * stride + lag_index(level, j)];
       if (total <= 0.0) continue;
       const double count = counts_[static_cast<std::size_t>(block) * stride + lag_index(level, j)];
-      out.push_back(count > 0.0 ? sums_[static_cast<std::size_t>(block) * stride + lag_index(level, j)] / count
-                                : std::numeric_limits<double>::quiet_NaN());
+      out.push_back(count > 0.0
+                        ? sums_[static_cast<std::size_t>(block) * stride + lag_index(level, j)] / count
+                        : std::numeric_limits<double>::quiet_NaN());
     }
   return out;
 }
 
-double MultipleTauCorrelator::max_lag() const { return std::ldexp(static_cast<double>(points_ - 1), levels_ - 1); }
+double MultipleTauCorrelator::max_lag() const {
+  return std::ldexp(static_cast<double>(points_ - 1), levels_ - 1);
+}
 
 void MultipleTauCorrelator::save(common::Hdf5File& file, const std::string& group) const {
   file.write(group + "/buffer", buffer_);
@@ -128,7 +136,7 @@ void MultipleTauCorrelator::save(common::Hdf5File& file, const std::string& grou
   file.write(group + "/sums", sums_);
   file.write(group + "/counts", counts_);
   const std::vector<std::int64_t> shape{static_cast<std::int64_t>(channels_), points_, levels_,
-                                        static_cast<std::int64_t>(kind_), blocks_, samples_};
+                                        static_cast<std::int64_t>(kind_),     blocks_, samples_};
   file.write(group + "/shape", shape);
 }
 
@@ -141,10 +149,13 @@ void MultipleTauCorrelator::load(const common::Hdf5File& file, const std::string
   auto read_sized = [&](const char* name, auto& target) {
     using T = typename std::remove_reference_t<decltype(target)>::value_type;
     std::vector<T> values;
-    if constexpr (std::is_same_v<T, double>) values = file.read_doubles(group + "/" + name);
-    else values = file.read_int64(group + "/" + name);
+    if constexpr (std::is_same_v<T, double>)
+      values = file.read_doubles(group + "/" + name);
+    else
+      values = file.read_int64(group + "/" + name);
     if (values.size() != target.size())
-      throw std::runtime_error("checkpoint " + file.path().string() + ": " + group + "/" + name + " has the wrong size");
+      throw std::runtime_error("checkpoint " + file.path().string() + ": " + group + "/" + name +
+                               " has the wrong size");
     target = std::move(values);
   };
   read_sized("buffer", buffer_);

@@ -24,7 +24,8 @@ enum class CorrelationKind { product = 0, squared_difference = 1 };
 class MultipleTauCorrelator {
  public:
   // points_per_level p must be even and ≥ 4; levels ≥ 1; blocks ≥ 1.
-  MultipleTauCorrelator(std::size_t channels, int points_per_level, int levels, CorrelationKind kind, int blocks);
+  MultipleTauCorrelator(std::size_t channels, int points_per_level, int levels, CorrelationKind kind,
+                        int blocks);
 
   // One sample of every channel; `block` in [0, blocks) says which error block it belongs to.
   void add(std::span<const double> values, int block);
@@ -45,7 +46,9 @@ class MultipleTauCorrelator {
 
  private:
   void push(int level, const double* values, int block);
-  std::size_t lag_index(int level, int j) const { return static_cast<std::size_t>(level) * points_ + static_cast<std::size_t>(j); }
+  std::size_t lag_index(int level, int j) const {
+    return static_cast<std::size_t>(level) * points_ + static_cast<std::size_t>(j);
+  }
   bool valid_lag(int level, int j) const { return level == 0 || j >= points_ / 2; }
 
   std::size_t channels_;
@@ -54,11 +57,11 @@ class MultipleTauCorrelator {
   CorrelationKind kind_;
   int blocks_;
   std::int64_t samples_ = 0;
-  std::vector<double> buffer_;       // [level][slot][channel]
-  std::vector<double> accumulator_;  // [level][channel], pair sums for the next level
+  std::vector<double> buffer_;                             // [level][slot][channel]
+  std::vector<double> accumulator_;                        // [level][channel], pair sums for the next level
   std::vector<std::int64_t> head_, filled_, accumulated_;  // per level
-  std::vector<double> sums_;         // [block][level][j]
-  std::vector<double> counts_;       // [block][level][j]
+  std::vector<double> sums_;                               // [block][level][j]
+  std::vector<double> counts_;                             // [block][level][j]
 };
 
 }  // namespace granmix::dem

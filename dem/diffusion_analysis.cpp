@@ -5,9 +5,11 @@
 
 namespace granmix::dem {
 
-CorrelationIntegral integrate_to_first_zero(std::span<const double> lags, std::span<const double> correlation) {
+CorrelationIntegral integrate_to_first_zero(std::span<const double> lags,
+                                            std::span<const double> correlation) {
   if (lags.size() != correlation.size() || lags.empty())
-    throw std::invalid_argument("integrate_to_first_zero: lags and correlation must be non-empty and of equal length");
+    throw std::invalid_argument(
+        "integrate_to_first_zero: lags and correlation must be non-empty and of equal length");
   CorrelationIntegral result;
   result.cutoff = lags.front();
   for (std::size_t k = 1; k < lags.size(); ++k) {

@@ -10,11 +10,12 @@ namespace granmix::dem {
 // multiple-tau lags, integrated up to the first zero crossing of C (linearly interpolated); if C never
 // crosses zero, up to the last lag (and `reached_zero` is false). Eq 5.
 struct CorrelationIntegral {
-  double integral = 0.0;     // [time unit of `lags`]
-  double cutoff = 0.0;       // lag where integration stopped
+  double integral = 0.0;  // [time unit of `lags`]
+  double cutoff = 0.0;    // lag where integration stopped
   bool reached_zero = false;
 };
-CorrelationIntegral integrate_to_first_zero(std::span<const double> lags, std::span<const double> correlation);
+CorrelationIntegral integrate_to_first_zero(std::span<const double> lags,
+                                            std::span<const double> correlation);
 
 // Least-squares line Δ(τ) = 2Dτ + c through the points with window_start ≤ τ ≤ window_end; returns D
 // (eq 6, the Einstein relation's long-time slope). Throws if fewer than 2 points fall in the window.

@@ -38,8 +38,9 @@ DiffusionSettings default_diffusion_settings(const ShearCellParameters& params) 
   const double reach_samples = std::max(reach / interval, static_cast<double>(s.points_per_level));
   s.levels = 1 + static_cast<int>(std::ceil(std::log2(reach_samples / (s.points_per_level - 1))));
   s.levels = std::max(s.levels, 1);
-  s.expected_samples = std::max<std::int64_t>(
-      1, std::llround(params.measure_strain / derived.strain_per_step / static_cast<double>(s.sample_every_steps)));
+  s.expected_samples =
+      std::max<std::int64_t>(1, std::llround(params.measure_strain / derived.strain_per_step /
+                                             static_cast<double>(s.sample_every_steps)));
   return s;
 }
 
@@ -91,8 +92,8 @@ void DiffusionObserver::sample(const ShearCell& cell) {
   for (std::size_t k = 0; k < n; ++k) {
     const auto id = static_cast<std::size_t>(p.id[k]);
     const double u = p.vx[k] - cell.box().streaming_velocity(p.y[k]);
-    y_unwrapped[id] = p.y_unwrapped[k];
-    x_nonaffine[id] = p.x_nonaffine[k];
+    y_unwrapped[id] = cell.unwrapped_y(k);
+    x_nonaffine[id] = cell.nonaffine_x(k);
     vy[id] = p.vy[k];
     ux[id] = u;
     sum_ux += u;
@@ -149,8 +150,9 @@ DiffusionSummary DiffusionObserver::summary() const {
   const int blocks = settings_.error_blocks;
   auto block_means = [&](int b, int component) {
     const double count = velocity_counts_[static_cast<std::size_t>(b)];
-    return count > 0 ? velocity_sums_[4 * static_cast<std::size_t>(b) + static_cast<std::size_t>(component)] / count
-                     : std::nan("");
+    return count > 0
+               ? velocity_sums_[4 * static_cast<std::size_t>(b) + static_cast<std::size_t>(component)] / count
+               : std::nan("");
   };
   auto overall_mean = [&](int component) {
     double sum = 0, count = 0;
@@ -173,9 +175,10 @@ DiffusionSummary DiffusionObserver::summary() const {
     out.fit_window_start = 0.5 * out.fit_window_end;
   }
 
-  auto fill = [&](DirectionalDiffusion& d, const MultipleTauCorrelator& msd, const MultipleTauCorrelator& vacf,
-                  int component) {
-    DirectionInputs in{vacf_lag_time, msd.mean(), vacf.mean(), overall_mean(component), overall_mean(component + 1)};
+  auto fill = [&](DirectionalDiffusion& d, const MultipleTauCorrelator& msd,
+                  const MultipleTauCorrelator& vacf, int component) {
+    DirectionInputs in{vacf_lag_time, msd.mean(), vacf.mean(), overall_mean(component),
+                       overall_mean(component + 1)};
     CorrelationIntegral psi;
     velocity_statistics(in, d.delta_v, d.vacf, psi);
     d.lag_time = lag_time;
@@ -263,7 +266,8 @@ void DiffusionObserver::write_results(common::Hdf5File& file) const {
   file.write("vacf/value_x", s.x.vacf);
   file.set_attribute("msd", "fit_window_start", s.fit_window_start);
   file.set_attribute("msd", "fit_window_end", s.fit_window_end);
-  file.set_attribute("msd", "units", std::string("lag in t_i, value in d^2 (y: unwrapped; x: relative to the mean flow)"));
+  file.set_attribute("msd", "units",
+                     std::string("lag in t_i, value in d^2 (y: unwrapped; x: relative to the mean flow)"));
   file.set_attribute("vacf", "psi", s.y.psi);
   file.set_attribute("vacf", "psi_cutoff", s.y.psi_cutoff);
   file.set_attribute("vacf", "units", std::string("lag in t_i, value normalised: C(0) = 1"));

@@ -27,11 +27,11 @@ DiffusionSettings default_diffusion_settings(const ShearCellParameters& params);
 
 // Results for one direction.
 struct DirectionalDiffusion {
-  std::vector<double> lag_time;   // [t_i]
-  std::vector<double> msd;        // ⟨Δ²⟩ [d²]
-  std::vector<double> vacf;       // normalised velocity autocorrelation C(τ), C(0) = 1
-  double delta_v = 0, delta_v_err = 0;            // δv [d/t_i]
-  double psi = 0, psi_err = 0, psi_cutoff = 0;    // Ψ and where its integral stopped [t_i]
+  std::vector<double> lag_time;                 // [t_i]
+  std::vector<double> msd;                      // ⟨Δ²⟩ [d²]
+  std::vector<double> vacf;                     // normalised velocity autocorrelation C(τ), C(0) = 1
+  double delta_v = 0, delta_v_err = 0;          // δv [d/t_i]
+  double psi = 0, psi_err = 0, psi_cutoff = 0;  // Ψ and where its integral stopped [t_i]
   bool psi_reached_zero = false;
   double D_einstein = 0, D_einstein_err = 0;      // [d²/t_i]
   double D_green_kubo = 0, D_green_kubo_err = 0;  // δv²Ψ [d²/t_i]

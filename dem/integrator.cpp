@@ -28,6 +28,11 @@ inline Move nonaffine_move(double vx, double vy, double y, double dt, double she
   return {(vx - shear_rate * (y + 0.5 * dy - mid_height)) * dt, dy};
 }
 
+// Grains per run of the drift whose wraps are looked at together: the offsets of a run's grains are
+// updated only when one of them crossed a boundary (a few grains in 10⁴ per step), and the run's
+// unwrapped moves wait in L1 (2 x 2 KB) until then.
+constexpr std::size_t wrap_run = 256;
+
 // The drift of one step, r += v dt (remapped by the barostat, wrapped through the box), for grains
 // [begin, end), after `Kicks` half kicks v += F/m dt/2, ω += τ/I dt/2 with the current forces: 1 for a
 // step that starts from a whole step, 2 when the last step's second half kick is fused into this pass,
@@ -35,6 +40,8 @@ inline Move nonaffine_move(double vx, double vy, double y, double dt, double she
 // state streams from memory once; each grain's arithmetic is exactly that of the separate kicks and
 // drift (no contraction in this file), so how the kicks are grouped never changes a trajectory.
 // Branch-free (the wrap uses selects) and written on plain pointers, so the compiler vectorises it.
+// The unwrap offsets (particles.hpp) take, for a grain that crossed a boundary, its unwrapped move
+// minus its wrapped position: exactly 0 for the others, so a run with a crossing adds it to all.
 template <int Kicks>
 FirstHalfResult half_step_pass(Particles& p, double* drift_x, double* drift_y, const LeesEdwardsBox& box,
                                std::size_t begin, std::size_t end, const HalfStep& c) {
@@ -43,9 +50,8 @@ FirstHalfResult half_step_pass(Particles& p, double* drift_x, double* drift_y, c
   double* vx = p.vx.data();
   double* vy = p.vy.data();
   double* omega = p.omega.data();
-  double* x_unwrapped = p.x_unwrapped.data();
-  double* y_unwrapped = p.y_unwrapped.data();
-  double* x_nonaffine = p.x_nonaffine.data();
+  double* x_unwrap_offset = p.x_unwrap_offset.data();
+  double* y_unwrap_offset = p.y_unwrap_offset.data();
   const double* fx = p.fx.data();
   const double* fy = p.fy.data();
   const double* torque = p.torque.data();
@@ -56,35 +62,46 @@ FirstHalfResult half_step_pass(Particles& p, double* drift_x, double* drift_y, c
   const LeesEdwardsBox cell_box = box;
   double max_drift = 0.0;
   double virial = 0.0;
-#pragma omp simd reduction(max : max_drift) reduction(+ : virial)
-  for (std::size_t i = begin; i < end; ++i) {
-    double grain_vx = vx[i], grain_vy = vy[i];
-    if constexpr (Kicks > 0) {
-      double grain_omega = omega[i];
-      if constexpr (Kicks == 2) {
+  alignas(64) double pre_wrap_x[wrap_run], pre_wrap_y[wrap_run];  // the run's moved positions, unwrapped
+  for (std::size_t run = begin; run < end; run += wrap_run) {
+    const std::size_t run_end = std::min(end, run + wrap_run);
+    int crossed = 0;
+#pragma omp simd reduction(max : max_drift) reduction(+ : virial) reduction(| : crossed)
+    for (std::size_t i = run; i < run_end; ++i) {
+      double grain_vx = vx[i], grain_vy = vy[i];
+      if constexpr (Kicks > 0) {
+        double grain_omega = omega[i];
+        if constexpr (Kicks == 2) {
+          half_kick(grain_vx, grain_vy, grain_omega, fx[i], fy[i], torque[i], inv_mass[i], inv_inertia[i],
+                    half_dt);
+          virial += to_virial_quantum(grain_vy * grain_vy / inv_mass[i]);  // exact: any blocks, any order
+        }
         half_kick(grain_vx, grain_vy, grain_omega, fx[i], fy[i], torque[i], inv_mass[i], inv_inertia[i],
                   half_dt);
-        virial += to_virial_quantum(grain_vy * grain_vy / inv_mass[i]);  // exact: any blocks, any order
+        vy[i] = grain_vy;
+        omega[i] = grain_omega;
       }
-      half_kick(grain_vx, grain_vy, grain_omega, fx[i], fy[i], torque[i], inv_mass[i], inv_inertia[i],
-                half_dt);
-      vy[i] = grain_vy;
-      omega[i] = grain_omega;
+      const double dx = grain_vx * dt;
+      const auto [nonaffine_dx, dy] = nonaffine_move(grain_vx, grain_vy, y[i], dt, shear_rate, mid_height);
+      const double y_moved = y[i] + dy;
+      const double remap_dy = remap * y_moved;
+      drift_x[i] += nonaffine_dx;
+      drift_y[i] += dy;
+      max_drift = std::max(max_drift, drift_x[i] * drift_x[i] + drift_y[i] * drift_y[i]);
+      const double moved_x = x[i] + dx, moved_y = y_moved + remap_dy;
+      pre_wrap_x[i - run] = moved_x;
+      pre_wrap_y[i - run] = moved_y;
+      const auto wrapped = cell_box.wrapped(moved_x, moved_y, grain_vx);
+      crossed |= static_cast<int>(wrapped.x != moved_x) | static_cast<int>(wrapped.y != moved_y);
+      x[i] = wrapped.x;
+      y[i] = wrapped.y;
+      vx[i] = wrapped.vx;
     }
-    const double dx = grain_vx * dt;
-    const auto [nonaffine_dx, dy] = nonaffine_move(grain_vx, grain_vy, y[i], dt, shear_rate, mid_height);
-    const double y_moved = y[i] + dy;
-    const double remap_dy = remap * y_moved;
-    x_unwrapped[i] += dx;
-    y_unwrapped[i] += dy + remap_dy;
-    x_nonaffine[i] += nonaffine_dx;
-    drift_x[i] += nonaffine_dx;
-    drift_y[i] += dy;
-    max_drift = std::max(max_drift, drift_x[i] * drift_x[i] + drift_y[i] * drift_y[i]);
-    const auto wrapped = cell_box.wrapped(x[i] + dx, y_moved + remap_dy, grain_vx);
-    x[i] = wrapped.x;
-    y[i] = wrapped.y;
-    vx[i] = wrapped.vx;
+    if (crossed)
+      for (std::size_t i = run; i < run_end; ++i) {
+        x_unwrap_offset[i] += pre_wrap_x[i - run] - x[i];
+        y_unwrap_offset[i] += pre_wrap_y[i - run] - y[i];
+      }
   }
   return {max_drift, virial};
 }

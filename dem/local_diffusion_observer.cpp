@@ -86,7 +86,9 @@ void LocalDiffusionObserver::start(const ShearCell& cell) {
 
 void LocalDiffusionObserver::sample(const ShearCell& cell) {
   const auto& p = cell.particles();
-  to_id_order(p, p.y_unwrapped, scratch_y_);
+  scratch_y_.resize(p.size());
+  for (std::size_t k = 0; k < p.size(); ++k)
+    scratch_y_[static_cast<std::size_t>(p.id[k])] = cell.unwrapped_y(k);
   // Displacements since every stored origin a lag ago, binned by that origin's height.
   for (std::size_t l = 0; l < settings_.lags.size(); ++l) {
     const auto lag = static_cast<std::int64_t>(settings_.lags[l]);

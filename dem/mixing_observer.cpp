@@ -92,7 +92,7 @@ void MixingObserver::colour(const ShearCell& cell) {
       if (position < 0.5 * height) red |= static_cast<std::uint8_t>(1u << phase);
     }
     red_[id] = red;
-    start_y_unwrapped_[id] = p.y_unwrapped[k];
+    start_y_unwrapped_[id] = cell.unwrapped_y(k);
     for (int s = 0; s < settings_.stripes; ++s) {
       const double offset = periodic_offset(p.y[k] - stripe_centre(s) * height, height);
       if (std::abs(offset) < 0.5 * settings_.stripe_width * height) {
@@ -164,7 +164,7 @@ void MixingObserver::sample(const ShearCell& cell) {
       red_count[phase * bins + b] += (red_[id] >> phase) & 1u;
     if (stripe_[id] >= 0) {
       const auto s = static_cast<std::size_t>(stripe_[id]);
-      const double dy = p.y_unwrapped[k] - start_y_unwrapped_[id];
+      const double dy = cell.unwrapped_y(k) - start_y_unwrapped_[id];
       const double z = start_offset_[id] + dy;  // height about the stripe's centre, unwrapped
       stripe_count[s * bins + b] += 1.0;
       stripe_n[s] += 1.0;

@@ -73,8 +73,9 @@ Packing random_loose_packing(const ShearCellParameters& params) {
       }
     }
     if (!placed)
-      throw std::runtime_error("random packing: could not place grain " + std::to_string(i) + " at packing fraction " +
-                               std::to_string(params.initial_packing_fraction) + "; lower initial_packing_fraction");
+      throw std::runtime_error("random packing: could not place grain " + std::to_string(i) +
+                               " at packing fraction " + std::to_string(params.initial_packing_fraction) +
+                               "; lower initial_packing_fraction");
   }
 
   // Number grains in row-major order of the placement cells, so memory order follows space.

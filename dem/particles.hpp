@@ -25,10 +25,13 @@ struct Particles {
   GrainArray inv_mass;        // [1/(ρd³)]
   GrainArray inv_inertia;     // [1/(ρd⁵)]
   GrainArray fx, fy, torque;  // contact force [Pd²] and torque [Pd³]
-  // Continuous trajectories for diffusion measurements: the lab-frame displacement integrated step
-  // by step (never wrapped, so crossing the Lees–Edwards boundary takes the shift automatically),
-  // and the x displacement relative to the mean streaming flow.
-  GrainArray x_unwrapped, y_unwrapped, x_nonaffine;
+  // Continuous trajectories for diffusion measurements. The lab-frame displacement since the start,
+  // never wrapped, is x + x_unwrap_offset (and y + y_unwrap_offset): the offsets start at −x, −y and
+  // change only in a step where a grain crosses a boundary, by what the wrap took off it (L_x, the
+  // Lees–Edwards shift, L_y), so the drift does not stream them (integrator.cpp). The x displacement
+  // relative to the mean streaming flow is x_nonaffine up to the last list build, plus the cell's drift
+  // since (ShearCell::nonaffine_x, which folds it in at each build). Read them through ShearCell.
+  GrainArray x_unwrap_offset, y_unwrap_offset, x_nonaffine;
 
   std::size_t size() const { return id.size(); }
 
@@ -36,7 +39,7 @@ struct Particles {
   template <typename F>
   void for_each_array(F&& f) {
     for (auto* v : {&x, &y, &vx, &vy, &omega, &radius, &inv_mass, &inv_inertia, &fx, &fy, &torque,
-                    &x_unwrapped, &y_unwrapped, &x_nonaffine})
+                    &x_unwrap_offset, &y_unwrap_offset, &x_nonaffine})
       f(*v);
   }
 

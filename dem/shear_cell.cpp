@@ -49,6 +49,11 @@ ShearCell::ShearCell(const ShearCellParameters& params, Particles particles, Lee
   thread_busy_.resize(static_cast<std::size_t>(params_.threads));
   drift_x_.assign(particles_.size(), 0.0);
   drift_y_.assign(particles_.size(), 0.0);
+  // Displacements count from here (particles.hpp): offsets −x, −y, as if x_unwrapped had started at 0.
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    particles_.x_unwrap_offset[i] = -particles_.x[i];
+    particles_.y_unwrap_offset[i] = -particles_.y[i];
+  }
   rebuild_list();
   compute_forces();
 }
@@ -109,6 +114,9 @@ void ShearCell::reorder_grains() {
 }
 
 void ShearCell::rebuild_list() {
+  // The drift since the last build goes into the non-affine displacement before it is reset (and
+  // before the grains move to new slots, which the drift arrays do not follow).
+  for (std::size_t i = 0; i < particles_.size(); ++i) particles_.x_nonaffine[i] += drift_x_[i];
   if (params_.reorder_interval > 0 && ++builds_since_reorder_ >= params_.reorder_interval) reorder_grains();
   if (params_.threads > 1) {
     std::vector<double> busy;
@@ -157,6 +165,20 @@ void ShearCell::add_body_force() {
   double* fx = p.fx.data();
 #pragma omp simd
   for (std::size_t i = 0; i < n; ++i) fx[i] += g * (sine[i] - mean) / inv_mass[i];
+}
+
+std::vector<double> ShearCell::unwrapped_x_by_id() const {
+  std::vector<double> by_id(particles_.size());
+  for (std::size_t k = 0; k < particles_.size(); ++k)
+    by_id[static_cast<std::size_t>(particles_.id[k])] = unwrapped_x(k);
+  return by_id;
+}
+
+std::vector<double> ShearCell::unwrapped_y_by_id() const {
+  std::vector<double> by_id(particles_.size());
+  for (std::size_t k = 0; k < particles_.size(); ++k)
+    by_id[static_cast<std::size_t>(particles_.id[k])] = unwrapped_y(k);
+  return by_id;
 }
 
 double ShearCell::body_force_x(std::size_t slot) const {
@@ -346,9 +368,10 @@ void ShearCell::step_once(bool complete) {
     PairList& pairs = neighbor_list_.pairs();
     const auto tb = static_cast<std::size_t>(t);
     ContactSums crossing_sums;
-    crossing_share_forces(law_, p, box, pairs, dt, pair_scratch_, t, crossing_sums);
+    const bool crossing = has_crossing_pairs(pairs);  // (none on one thread)
+    if (crossing) crossing_share_forces(law_, p, box, pairs, dt, pair_scratch_, t, crossing_sums);
     contact_sums_of_[static_cast<std::size_t>(threads) + tb] = crossing_sums;
-    if (has_crossing_pairs(pairs) && !defer_crossing) {
+    if (crossing && !defer_crossing) {
       clock.worked();
 #pragma omp barrier
       clock.waited();
@@ -652,9 +675,9 @@ void ShearCell::for_each_grain_array(Cell& cell, F&& f) {
   f("fx", p.fx);
   f("fy", p.fy);
   f("torque", p.torque);
-  f("x_unwrapped", p.x_unwrapped);
-  f("y_unwrapped", p.y_unwrapped);
-  f("x_nonaffine", p.x_nonaffine);
+  f("x_unwrap_offset", p.x_unwrap_offset);
+  f("y_unwrap_offset", p.y_unwrap_offset);
+  f("x_nonaffine", p.x_nonaffine);  // up to the last list build; drift_x holds the rest
   f("drift_x", cell.drift_x_);
   f("drift_y", cell.drift_y_);
 }
@@ -804,7 +827,22 @@ void ShearCell::load(const common::Hdf5File& file, const std::string& group) {
   }
   p.resize(n);
   p.id = ids;
-  for_each_grain_array(*this, [&](const char* name, GrainArray& v) { get(name, v, n); });
+  // Checkpoints from before the unwrap offsets (2026-12-22) hold the integrated displacements
+  // x_unwrapped, y_unwrapped: the offsets are those minus the positions.
+  const bool integrated_unwrapped =
+      !file.exists(group + "/x_unwrap_offset") && file.exists(group + "/x_unwrapped");
+  for_each_grain_array(*this, [&](const char* name, GrainArray& v) {
+    const std::string_view array = name;
+    if (integrated_unwrapped && (array == "x_unwrap_offset" || array == "y_unwrap_offset"))
+      get(array == "x_unwrap_offset" ? "x_unwrapped" : "y_unwrapped", v, n);
+    else
+      get(name, v, n);
+  });
+  if (integrated_unwrapped)
+    for (std::size_t i = 0; i < n; ++i) {
+      p.x_unwrap_offset[i] -= p.x[i];
+      p.y_unwrap_offset[i] -= p.y[i];
+    }
   for (std::size_t i = 0; i < n; ++i) {
     p.inv_mass[i] = 1.0 / disc_mass(p.radius[i]);
     p.inv_inertia[i] = 1.0 / disc_inertia(p.radius[i]);

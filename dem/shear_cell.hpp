@@ -104,6 +104,15 @@ class ShearCell {
   StressTensor stress() const;
 
   const Particles& particles() const { return particles_; }
+  // A grain's continuous trajectory, by storage slot [d]: its lab-frame displacement since the start,
+  // never wrapped (so crossing the Lees–Edwards boundary takes the shift automatically), and its x
+  // displacement relative to the mean streaming flow (particles.hpp).
+  double unwrapped_x(std::size_t slot) const { return particles_.x[slot] + particles_.x_unwrap_offset[slot]; }
+  double unwrapped_y(std::size_t slot) const { return particles_.y[slot] + particles_.y_unwrap_offset[slot]; }
+  double nonaffine_x(std::size_t slot) const { return particles_.x_nonaffine[slot] + drift_x_[slot]; }
+  // The same for every grain, in id order (element id is grain id's).
+  std::vector<double> unwrapped_x_by_id() const;
+  std::vector<double> unwrapped_y_by_id() const;
   // Writable grains (tests, restarts): the next step recomputes what it predicted from them.
   Particles& particles() {
     prediction_valid_ = false;

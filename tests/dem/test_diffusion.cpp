@@ -53,7 +53,8 @@ TEST(Correlator, BallisticMsdIsQuadratic) {
   const auto values = msd.mean();
   ASSERT_GT(lags.size(), 40u);
   for (std::size_t k = 1; k < lags.size(); ++k)
-    EXPECT_NEAR(values[k], mean_v2 * lags[k] * lags[k], tolerance_relative * mean_v2 * lags[k] * lags[k]) << lags[k];
+    EXPECT_NEAR(values[k], mean_v2 * lags[k] * lags[k], tolerance_relative * mean_v2 * lags[k] * lags[k])
+        << lags[k];
 }
 
 // Ornstein–Uhlenbeck velocity with correlation time τ_c (in samples): C(τ) = exp(−τ/τ_c), so its
@@ -103,7 +104,8 @@ TEST(LeesEdwards, UnwrappingAcrossTheShearedBoundary) {
   ShearCellParameters params;
   params.grains_x = params.grains_y = 4;
   const double length = 8.0, shear_rate = 0.2, speed = 3.0, y0 = 6.0, x0 = 1.0;
-  ShearCell cell(params, make_particles({{x0, y0, 0.0, speed, 0.0, 0.5}}), make_box(length, length, shear_rate));
+  ShearCell cell(params, make_particles({{x0, y0, 0.0, speed, 0.0, 0.5}}),
+                 make_box(length, length, shear_rate));
   cell.set_barostat(false);
   auto modulo = [&](double x) { return x - std::floor(x / length) * length; };
   double total_shift = 0.0;  // Σ Δx taken at the crossings
@@ -120,14 +122,13 @@ TEST(LeesEdwards, UnwrappingAcrossTheShearedBoundary) {
     }
     last_y = p.y[0];
     // Wrapped x = unwrapped lab x minus the shifts taken, modulo L_x.
-    const double expected = modulo(x0 + p.x_unwrapped[0] - total_shift);
+    const double expected = modulo(x0 + cell.unwrapped_x(0) - total_shift);
     const double difference = std::abs(p.x[0] - expected);
     EXPECT_LT(std::min(difference, length - difference), 1e-7) << "step " << s;
   }
-  const auto& p = cell.particles();
   const double t = cell.time();
   ASSERT_GE(crossings, 10);
-  EXPECT_NEAR(p.y_unwrapped[0], speed * t, tolerance * speed * t);
+  EXPECT_NEAR(cell.unwrapped_y(0), speed * t, tolerance * speed * t);
   const double nonaffine_expected = -shear_rate * ((y0 - 0.5 * length) * t + 0.5 * speed * t * t);
-  EXPECT_NEAR(p.x_nonaffine[0], nonaffine_expected, 1e-6 * std::abs(nonaffine_expected));
+  EXPECT_NEAR(cell.nonaffine_x(0), nonaffine_expected, 1e-6 * std::abs(nonaffine_expected));
 }

@@ -157,9 +157,9 @@ TEST(ShearCell, SpatialReorderingChangesOnlyTheStorageOrder) {
   for (std::size_t k = 0; k < reordered.particles().size(); ++k)
     moved += reordered.particles().id[k] != static_cast<std::int64_t>(k);
   EXPECT_GT(moved, 0u) << "no grain changed slot: the test does not exercise the re-sort";
-  EXPECT_LT(largest_difference_by_id(fixed_order, reordered, &Particles::x_unwrapped),
+  EXPECT_LT(largest_difference_by_id(fixed_order, reordered, &Particles::x_unwrap_offset),
             reordered_sum_tolerance);
-  EXPECT_LT(largest_difference_by_id(fixed_order, reordered, &Particles::y_unwrapped),
+  EXPECT_LT(largest_difference_by_id(fixed_order, reordered, &Particles::y_unwrap_offset),
             reordered_sum_tolerance);
   EXPECT_LT(largest_difference_by_id(fixed_order, reordered, &Particles::omega), reordered_sum_tolerance);
 }
@@ -178,8 +178,8 @@ TEST(ShearCell, ThreadCountsGiveIdenticalTrajectories) {
       params.threads = threads;
       ShearCell several(params);
       compress_and_shear(several);
-      EXPECT_EQ(largest_difference_by_id(one, several, &Particles::x_unwrapped), 0.0) << threads;
-      EXPECT_EQ(largest_difference_by_id(one, several, &Particles::y_unwrapped), 0.0) << threads;
+      EXPECT_EQ(largest_difference_by_id(one, several, &Particles::x_unwrap_offset), 0.0) << threads;
+      EXPECT_EQ(largest_difference_by_id(one, several, &Particles::y_unwrap_offset), 0.0) << threads;
       EXPECT_EQ(largest_difference_by_id(one, several, &Particles::omega), 0.0) << threads;
       EXPECT_EQ(one.box().length_y, several.box().length_y) << threads;
       EXPECT_EQ(one.stress().xy, several.stress().xy) << threads;
@@ -219,11 +219,11 @@ TEST(ShearCell, SharedRebuildGivesTheSerialTrajectory) {
   ASSERT_GT(two.neighbor_list().builds(), 10);
   EXPECT_EQ(one.neighbor_list().builds(), two.neighbor_list().builds());
   EXPECT_EQ(one.particles().id, two.particles().id);  // the same re-sorting
-  EXPECT_EQ(one.particles().x_unwrapped, two.particles().x_unwrapped);
+  EXPECT_EQ(one.particles().x_unwrap_offset, two.particles().x_unwrap_offset);
   EXPECT_EQ(one.particles().omega, two.particles().omega);
   EXPECT_EQ(listed(one), listed(two));
   ASSERT_GT(tiled.neighbor_list().builds(), 10);
-  EXPECT_EQ(largest_difference_by_id(one, tiled, &Particles::x_unwrapped), 0.0);
+  EXPECT_EQ(largest_difference_by_id(one, tiled, &Particles::x_unwrap_offset), 0.0);
   EXPECT_EQ(largest_difference_by_id(one, tiled, &Particles::omega), 0.0);
 }
 
@@ -246,7 +246,7 @@ TEST(ShearCell, FusedHalfKicksDoNotChangeTheTrajectory) {
       for (std::int64_t chunk : {1, 7, 250, 2, 740}) fused.advance(chunk);
       for (int s = 0; s < 1000; ++s) stepped.step();
       ASSERT_EQ(fused.steps(), stepped.steps());
-      EXPECT_EQ(largest_difference_by_id(fused, stepped, &Particles::x_unwrapped), 0.0) << threads;
+      EXPECT_EQ(largest_difference_by_id(fused, stepped, &Particles::x_unwrap_offset), 0.0) << threads;
       EXPECT_EQ(largest_difference_by_id(fused, stepped, &Particles::vx), 0.0) << threads;
       EXPECT_EQ(largest_difference_by_id(fused, stepped, &Particles::vy), 0.0) << threads;
       EXPECT_EQ(largest_difference_by_id(fused, stepped, &Particles::omega), 0.0) << threads;
@@ -280,8 +280,8 @@ TEST(ShearCell, TiledStepGivesTheUntiledTrajectory) {
       for (std::int64_t chunk : {1, 7, 250, 2, 740}) cell->advance(chunk);
     }
     EXPECT_GT(tiled.neighbor_list().builds(), 40) << threads;  // the rebuild decision was exercised
-    EXPECT_EQ(largest_difference_by_id(tiled, untiled, &Particles::x_unwrapped), 0.0) << threads;
-    EXPECT_EQ(largest_difference_by_id(tiled, untiled, &Particles::y_unwrapped), 0.0) << threads;
+    EXPECT_EQ(largest_difference_by_id(tiled, untiled, &Particles::x_unwrap_offset), 0.0) << threads;
+    EXPECT_EQ(largest_difference_by_id(tiled, untiled, &Particles::y_unwrap_offset), 0.0) << threads;
     EXPECT_EQ(largest_difference_by_id(tiled, untiled, &Particles::vx), 0.0) << threads;
     EXPECT_EQ(largest_difference_by_id(tiled, untiled, &Particles::omega), 0.0) << threads;
     EXPECT_EQ(tiled.box().length_y, untiled.box().length_y) << threads;
@@ -311,7 +311,7 @@ void expect_tight_and_wide_skins_agree(ShearCellParameters params, const std::st
     cell->advance(2000);
   }
   EXPECT_GT(tight_cell.neighbor_list().builds(), 4 * wide_cell.neighbor_list().builds()) << label;
-  EXPECT_EQ(largest_difference_by_id(tight_cell, wide_cell, &Particles::x_unwrapped), 0.0) << label;
+  EXPECT_EQ(largest_difference_by_id(tight_cell, wide_cell, &Particles::x_unwrap_offset), 0.0) << label;
   EXPECT_EQ(largest_difference_by_id(tight_cell, wide_cell, &Particles::omega), 0.0) << label;
   EXPECT_EQ(tight_cell.box().length_y, wide_cell.box().length_y) << label;
 }
@@ -362,7 +362,7 @@ TEST(ShearCell, SetSkinRebuildsForTheNewSkin) {
     }
     EXPECT_GE(switched.neighbor_list().builds() - builds_before, 8);  // at least the 8 switches
     EXPECT_EQ(switched.parameters().skin, 0.03);
-    EXPECT_EQ(largest_difference_by_id(fixed, switched, &Particles::x_unwrapped), 0.0) << tile_grains;
+    EXPECT_EQ(largest_difference_by_id(fixed, switched, &Particles::x_unwrap_offset), 0.0) << tile_grains;
     EXPECT_EQ(largest_difference_by_id(fixed, switched, &Particles::omega), 0.0) << tile_grains;
     EXPECT_EQ(fixed.box().length_y, switched.box().length_y) << tile_grains;
     EXPECT_THROW(switched.set_skin(0.0), std::invalid_argument);
@@ -391,7 +391,7 @@ TEST(ShearRun, HowTheRunIsDrivenDoesNotChangeIt) {
   EXPECT_EQ(whole.series().sigma_xy, driven.series().sigma_xy);
   EXPECT_EQ(whole.series().length_y, driven.series().length_y);
   EXPECT_EQ(largest_difference_by_id(whole.cell(), driven.cell(), &Particles::vx), 0.0);
-  EXPECT_EQ(largest_difference_by_id(whole.cell(), driven.cell(), &Particles::y_unwrapped), 0.0);
+  EXPECT_EQ(largest_difference_by_id(whole.cell(), driven.cell(), &Particles::y_unwrap_offset), 0.0);
 }
 
 // The force evaluation on its own: the same configuration, its pairs grouped into blocks as uneven as
@@ -538,7 +538,7 @@ TEST(ShearCell, CheckpointRestartIsBitIdentical) {
   EXPECT_EQ(restored.particles().x, reference.particles().x);
   EXPECT_EQ(restored.particles().y, reference.particles().y);
   EXPECT_EQ(restored.particles().omega, reference.particles().omega);
-  EXPECT_EQ(restored.particles().y_unwrapped, reference.particles().y_unwrapped);
+  EXPECT_EQ(restored.particles().y_unwrap_offset, reference.particles().y_unwrap_offset);
   EXPECT_EQ(restored.box().shear_offset, reference.box().shear_offset);
   EXPECT_EQ(restored.steps(), reference.steps());
   std::filesystem::remove(path);
