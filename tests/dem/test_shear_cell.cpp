@@ -1,6 +1,7 @@
 // Invariants of the assembled shear cell: force balance, momentum, angular momentum, determinism,
 // checkpoint restarts, and the steady sheared state of a small cell.
 #include <gtest/gtest.h>
+#include <hdf5.h>
 
 #include <algorithm>
 #include <cmath>
@@ -541,6 +542,54 @@ TEST(ShearCell, CheckpointRestartIsBitIdentical) {
   EXPECT_EQ(restored.particles().y_unwrap_offset, reference.particles().y_unwrap_offset);
   EXPECT_EQ(restored.box().shear_offset, reference.box().shear_offset);
   EXPECT_EQ(restored.steps(), reference.steps());
+  std::filesystem::remove(path);
+}
+
+// Checkpoints written before 2026-12-22 hold the integrated displacements x_unwrapped, y_unwrapped
+// where today's hold the unwrap offsets (particles.hpp): a cell restored from one has the displacements
+// the old file carried (to round-off: offset = displacement − position, then position + offset).
+TEST(ShearCell, CheckpointWithIntegratedDisplacementsIsRead) {
+  const auto path = std::filesystem::temp_directory_path() / "granmix_test_old_checkpoint.h5";
+  auto params = small_cell();
+  ShearCell reference(params);
+  reference.run(3000);
+  reference.start_shearing();
+  reference.run(1500);
+  {
+    granmix::common::Hdf5File file(path, granmix::common::Hdf5File::Mode::create_truncate);
+    reference.save(file, "cell");
+  }
+  const std::size_t n = reference.particles().size();
+  {  // into the old layout: the displacements by slot in place of the offsets
+    const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(file, 0);
+    for (const char* axis : {"x", "y"}) {
+      std::vector<double> displacement(n);
+      for (std::size_t k = 0; k < n; ++k)
+        displacement[k] = axis[0] == 'x' ? reference.unwrapped_x(k) : reference.unwrapped_y(k);
+      ASSERT_GE(H5Ldelete(file, (std::string("cell/") + axis + "_unwrap_offset").c_str(), H5P_DEFAULT), 0);
+      const hsize_t size = n;
+      const hid_t space = H5Screate_simple(1, &size, nullptr);
+      const hid_t set = H5Dcreate2(file, (std::string("cell/") + axis + "_unwrapped").c_str(),
+                                   H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+      ASSERT_GE(set, 0);
+      H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, displacement.data());
+      H5Dclose(set);
+      H5Sclose(space);
+    }
+    H5Fclose(file);
+  }
+  ShearCell restored(params);
+  {
+    granmix::common::Hdf5File file(path, granmix::common::Hdf5File::Mode::read_only);
+    restored.load(file, "cell");
+  }
+  constexpr double round_off = 1e-12;  // [d]: displacements and positions are O(10 d)
+  double largest = 0.0;
+  for (std::size_t k = 0; k < n; ++k)
+    largest = std::max({largest, std::abs(restored.unwrapped_x(k) - reference.unwrapped_x(k)),
+                        std::abs(restored.unwrapped_y(k) - reference.unwrapped_y(k))});
+  EXPECT_LT(largest, round_off);
   std::filesystem::remove(path);
 }
 
