@@ -6,6 +6,7 @@
 
 #include "closure/paper_law.hpp"
 #include "common/hdf5_file.hpp"
+#include "dem/counting_sort.hpp"
 #include "dem/diffusion_analysis.hpp"
 #include "dem/shear_cell.hpp"
 
@@ -101,10 +102,18 @@ void DiffusionObserver::sample(const ShearCell& cell) {
     sum_uy += p.vy[k];
     sum_uy2 += p.vy[k] * p.vy[k];
   }
-  msd_y_->add({y_unwrapped, n}, block);
-  msd_x_->add({x_nonaffine, n}, block);
-  vacf_y_->add({vy, n}, block);
-  vacf_x_->add({ux, n}, block);
+  // The four correlators are independent: on a team each thread feeds its own (thread t those t, t + T,
+  // …), so their sums are those of one thread bit for bit. In a 10⁴-grain run they are ~2.5% of one
+  // thread's time, which the other threads would otherwise spend waiting (2026-12-22,
+  // docs/dem-validation.md); below a few thousand grains a fork costs more than a correlator's sample.
+  constexpr std::size_t min_grains_to_share_correlators = 4096;
+  MultipleTauCorrelator* const correlators[] = {msd_y_.get(), msd_x_.get(), vacf_y_.get(), vacf_x_.get()};
+  const double* const inputs[] = {y_unwrapped, x_nonaffine, vy, ux};
+  constexpr int count = 4;
+  const int threads = n >= min_grains_to_share_correlators ? std::min(cell.parameters().threads, count) : 1;
+  on_threads(threads, [&](int t) {
+    for (int c = t; c < count; c += threads) correlators[c]->add({inputs[c], n}, block);
+  });
   double* sums = velocity_sums_.data() + 4 * static_cast<std::size_t>(block);
   sums[0] += sum_uy;
   sums[1] += sum_uy2;
