@@ -7,7 +7,10 @@
 #     slower while the other is busy, whatever the program does),
 #   - 1 process on 2 threads.
 # ROUNDS rounds interleaved, medians. Prints the 2-thread speed-up over 1 thread, the machine's own
-# 2-process speed-up, and the engine's parallel efficiency = 2-thread rate / (sum of the two processes).
+# 2-process speed-up, and the engine's parallel efficiency = 2-thread rate / (sum of the two processes);
+# and, each round, what a team of two pays to synchronise right then (BM_OpenMPBarrier, BM_OpenMPForkJoin):
+# this project's host has a fast and a slow mode for a thread team, which two processes do not see
+# (~1.1 µs a barrier in the fast one, ~1.3 µs in the slow one; docs/dem-validation.md, 2026-12-22).
 #
 #   bench/thread_scaling.sh [ROUNDS=5] [BUILD=build]
 set -euo pipefail
@@ -26,6 +29,12 @@ rate() {  # rate THREADS CPU_LIST
     --benchmark_min_time=2 2>&1 |
     grep -o 'particle_steps_per_second=[0-9.]*M' | tail -1 | tr -dc '0-9.' | awk '{printf "%.4g", $1*1e6}'
 }
+sync_cost() {  # "barrier X µs, fork+join Y µs" on cores 0 and 1
+  taskset -c 0,1 "$bench" --benchmark_filter='OpenMP' 2>&1 |
+    awk '/seconds_per_barrier=/ {sub(/.*seconds_per_barrier=/, ""); b = $1}
+         /seconds_per_region=/ {sub(/.*seconds_per_region=/, ""); r = $1}
+         END {printf "barrier %s, fork+join %s", b, r}'
+}
 median() { tr ' ' '\n' | grep . | sort -g | awk '{a[NR]=$1} END {printf "%.4g", (NR%2 ? a[(NR+1)/2] : 0.5*(a[NR/2]+a[NR/2+1]))}'; }
 one=""; pair_sum=""; two=""
 for r in $(seq 1 "$rounds"); do
@@ -33,9 +42,10 @@ for r in $(seq 1 "$rounds"); do
   rate 1 0 >"$work/p0" & rate 1 1 >"$work/p1"; wait
   p0=$(cat "$work/p0"); p1=$(cat "$work/p1")
   c=$(rate 2 0,1)
+  sync=$(sync_cost)
   best=$(awk -v a="$a" -v b="$b" 'BEGIN {printf "%.4g", (a > b ? a : b)}')
   sum=$(awk -v a="$p0" -v b="$p1" 'BEGIN {printf "%.4g", a + b}')
-  echo "round $r: 1 thread on core 0 $a, on core 1 $b; two processes at once $p0 + $p1 = $sum; 2 threads $c particle-steps/s"
+  echo "round $r: 1 thread on core 0 $a, on core 1 $b; two processes at once $p0 + $p1 = $sum; 2 threads $c particle-steps/s; $sync"
   one="$one $best"; pair_sum="$pair_sum $sum"; two="$two $c"
 done
 m1=$(echo "$one" | median); ms=$(echo "$pair_sum" | median); m2=$(echo "$two" | median)
