@@ -226,8 +226,9 @@ class ShearCell {
   std::vector<std::uint32_t> reorder_scratch_, cell_of_slot_, reorder_counts_, reorder_cell_start_;
   GrainArray permute_scratch_;
   // What each grain block's thread hands the others in a step, a cache line each (the other threads
-  // read them after a barrier; in one line, the cores would trade it back and forth every step). Each
-  // is written by its thread in every step that reads it, so nothing is reset between steps.
+  // read them after a barrier or after its pass_arrival_ flag; in one line, the cores would trade it
+  // back and forth every step). Each is written by its thread in every step that reads it, so nothing
+  // is reset between steps.
   struct alignas(64) BlockResults {
     double kinetic_virial_yy = 0.0;            // Σ m v_y² after this step's second half kick [Pd³]
     double completed_kinetic_virial_yy = 0.0;  // ... after the last step's, when it is fused into this one
