@@ -86,9 +86,8 @@ void LocalDiffusionObserver::start(const ShearCell& cell) {
 
 void LocalDiffusionObserver::sample(const ShearCell& cell) {
   const auto& p = cell.particles();
-  scratch_y_.resize(p.size());
-  for (std::size_t k = 0; k < p.size(); ++k)
-    scratch_y_[static_cast<std::size_t>(p.id[k])] = cell.unwrapped_y(k);
+  to_id_order(
+      p, [&](std::size_t k) { return cell.unwrapped_y(k); }, scratch_y_);
   // Displacements since every stored origin a lag ago, binned by that origin's height.
   for (std::size_t l = 0; l < settings_.lags.size(); ++l) {
     const auto lag = static_cast<std::int64_t>(settings_.lags[l]);

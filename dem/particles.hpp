@@ -55,10 +55,16 @@ struct Particles {
   void permute(const std::vector<std::uint32_t>& order, GrainArray& scratch, int threads = 1);
 };
 
-// A per-slot array rearranged into id order (element id holds the value of grain id), into `by_id`.
-inline void to_id_order(const Particles& p, std::span<const double> by_slot, std::vector<double>& by_id) {
+// A per-slot value rearranged into id order (element id holds the value of grain id), into `by_id`:
+// value_of(k) for each slot k, or a per-slot array.
+template <class ValueOfSlot>
+void to_id_order(const Particles& p, const ValueOfSlot& value_of, std::vector<double>& by_id) {
   by_id.resize(p.size());
-  for (std::size_t k = 0; k < p.size(); ++k) by_id[static_cast<std::size_t>(p.id[k])] = by_slot[k];
+  for (std::size_t k = 0; k < p.size(); ++k) by_id[static_cast<std::size_t>(p.id[k])] = value_of(k);
+}
+inline void to_id_order(const Particles& p, std::span<const double> by_slot, std::vector<double>& by_id) {
+  to_id_order(
+      p, [&](std::size_t k) { return by_slot[k]; }, by_id);
 }
 inline std::vector<double> in_id_order(const Particles& p, std::span<const double> by_slot) {
   std::vector<double> by_id;

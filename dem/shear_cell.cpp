@@ -167,20 +167,6 @@ void ShearCell::add_body_force() {
   for (std::size_t i = 0; i < n; ++i) fx[i] += g * (sine[i] - mean) / inv_mass[i];
 }
 
-std::vector<double> ShearCell::unwrapped_x_by_id() const {
-  std::vector<double> by_id(particles_.size());
-  for (std::size_t k = 0; k < particles_.size(); ++k)
-    by_id[static_cast<std::size_t>(particles_.id[k])] = unwrapped_x(k);
-  return by_id;
-}
-
-std::vector<double> ShearCell::unwrapped_y_by_id() const {
-  std::vector<double> by_id(particles_.size());
-  for (std::size_t k = 0; k < particles_.size(); ++k)
-    by_id[static_cast<std::size_t>(particles_.id[k])] = unwrapped_y(k);
-  return by_id;
-}
-
 double ShearCell::body_force_x(std::size_t slot) const {
   if (body_force_per_mass_ == 0.0) return 0.0;
   const double wavenumber = 2.0 * std::numbers::pi / box_.length_y;

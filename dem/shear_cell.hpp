@@ -110,9 +110,6 @@ class ShearCell {
   double unwrapped_x(std::size_t slot) const { return particles_.x[slot] + particles_.x_unwrap_offset[slot]; }
   double unwrapped_y(std::size_t slot) const { return particles_.y[slot] + particles_.y_unwrap_offset[slot]; }
   double nonaffine_x(std::size_t slot) const { return particles_.x_nonaffine[slot] + drift_x_[slot]; }
-  // The same for every grain, in id order (element id is grain id's).
-  std::vector<double> unwrapped_x_by_id() const;
-  std::vector<double> unwrapped_y_by_id() const;
   // Writable grains (tests, restarts): the next step recomputes what it predicted from them.
   Particles& particles() {
     prediction_valid_ = false;

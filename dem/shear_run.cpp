@@ -313,8 +313,13 @@ void ShearRun::write_results(const std::filesystem::path& path) const {
     file.write_2d("final/velocity", velocity, n, 3);
     file.write("final/diameter", diameter);
     file.write("final/omega", in_id_order(p, p.omega));
-    file.write("final/x_unwrapped", cell_.unwrapped_x_by_id());
-    file.write("final/y_unwrapped", cell_.unwrapped_y_by_id());
+    std::vector<double> unwrapped;
+    to_id_order(
+        p, [&](std::size_t k) { return cell_.unwrapped_x(k); }, unwrapped);
+    file.write("final/x_unwrapped", unwrapped);
+    to_id_order(
+        p, [&](std::size_t k) { return cell_.unwrapped_y(k); }, unwrapped);
+    file.write("final/y_unwrapped", unwrapped);
     const auto& box = cell_.box();
     file.set_attribute("final", "length_x", box.length_x);
     file.set_attribute("final", "length_y", box.length_y);

@@ -132,10 +132,17 @@ std::vector<std::tuple<std::int64_t, std::int64_t, double, double>> contacts_by_
   return list;
 }
 
-void compress_and_shear(ShearCell& cell) {
+void compress_and_shear(ShearCell& cell, std::int64_t sheared_steps = 1000) {
   cell.run(3000);
   cell.start_shearing();
-  cell.run(1000);
+  cell.run(sheared_steps);
+}
+
+// A small cell compressed and sheared for 1500 steps, saved into `path` (group "cell").
+void shear_and_save(ShearCell& cell, const std::filesystem::path& path) {
+  compress_and_shear(cell, 1500);
+  granmix::common::Hdf5File file(path, granmix::common::Hdf5File::Mode::create_truncate);
+  cell.save(file, "cell");
 }
 
 }  // namespace
@@ -509,13 +516,7 @@ TEST(ShearCell, CheckpointRestartIsBitIdentical) {
   const auto path = std::filesystem::temp_directory_path() / "granmix_test_checkpoint.h5";
   auto params = small_cell();
   ShearCell reference(params);
-  reference.run(3000);
-  reference.start_shearing();
-  reference.run(1500);
-  {
-    granmix::common::Hdf5File file(path, granmix::common::Hdf5File::Mode::create_truncate);
-    reference.save(file, "cell");
-  }
+  shear_and_save(reference, path);
   // Observers read the last force evaluation's contacts between steps: a restored cell has them too.
   using Contact = std::tuple<std::uint32_t, std::uint32_t, double, double>;
   std::vector<Contact> contacts_at_save;
@@ -552,13 +553,7 @@ TEST(ShearCell, CheckpointWithIntegratedDisplacementsIsRead) {
   const auto path = std::filesystem::temp_directory_path() / "granmix_test_old_checkpoint.h5";
   auto params = small_cell();
   ShearCell reference(params);
-  reference.run(3000);
-  reference.start_shearing();
-  reference.run(1500);
-  {
-    granmix::common::Hdf5File file(path, granmix::common::Hdf5File::Mode::create_truncate);
-    reference.save(file, "cell");
-  }
+  shear_and_save(reference, path);
   const std::size_t n = reference.particles().size();
   {  // into the old layout: the displacements by slot in place of the offsets
     const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
