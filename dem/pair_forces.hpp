@@ -12,6 +12,7 @@
 #include <cassert>
 #include <cmath>
 #include <cstddef>
+#include <span>
 #include <vector>
 
 #include "dem/box.hpp"
@@ -64,13 +65,16 @@ struct alignas(64) TouchingPairs {
 };
 
 // Where the pair loop reads each listed pair's tangential stretch and writes its new value: the list's
-// own array for both (in place), or the list's as the input and a second array as the output, which
-// becomes the list's only when the evaluation is kept (PairLoopScratch::keep_stretch), so that an
-// evaluation made before it is known to be needed can be thrown away (ShearCell::step_once).
+// own array for both (in place), or one array as the input and another as the output (the list's and
+// PairLoopScratch::spare_stretch), so that an evaluation made before it is known to be needed can be
+// thrown away and the input stays the current stretch (ShearCell::untiled_steps).
 struct StretchBuffers {
   const double* in;
   double* out;
 };
+inline StretchBuffers stretch_in_place(PairList& pairs) {
+  return {pairs.tangential_stretch.data(), pairs.tangential_stretch.data()};
+}
 
 // Per-thread pair scratch, reused across steps: one TouchingPairs per grain block (thread), and one per
 // thread for its share of the pairs that cross blocks. After a force evaluation it holds every contact's
@@ -92,28 +96,17 @@ class PairLoopScratch {
   // Thread t's buffers for one chunk of its block's pairs (contact_forces_of_block).
   TouchingPairs& chunk(int t) { return chunks_[static_cast<std::size_t>(t)]; }
 
-  // The stretch buffers of the evaluations that follow: in place (the default), or, after
-  // write_stretch_aside(pairs), into a second array until keep_stretch(pairs) makes it the list's (an
-  // evaluation that is not kept leaves the list's stretch as it was). Called outside parallel regions.
-  void write_stretch_aside(const PairList& pairs) {
-    next_stretch_.resize(pairs.tangential_stretch.size());
-    aside_ = true;
-  }
-  void keep_stretch(PairList& pairs) {
-    if (aside_) pairs.tangential_stretch.swap(next_stretch_);
-    aside_ = false;
-  }
-  void drop_stretch() { aside_ = false; }
-  StretchBuffers stretch(PairList& pairs) {
-    double* list = pairs.tangential_stretch.data();
-    return {list, aside_ ? next_stretch_.data() : list};
+  // A second array of the list's size for the pairs' tangential stretch (StretchBuffers); its values
+  // are what the last evaluation into it wrote. Called outside parallel regions.
+  std::vector<double>& spare_stretch(const PairList& pairs) {
+    spare_stretch_.resize(pairs.tangential_stretch.size());
+    return spare_stretch_;
   }
 
  private:
   std::vector<TouchingPairs> touching_;
   std::vector<TouchingPairs> chunks_;  // one per thread
-  std::vector<double> next_stretch_;
-  bool aside_ = false;
+  std::vector<double> spare_stretch_;
 };
 
 namespace detail {
@@ -307,12 +300,11 @@ inline void clear_recorded_contacts(PairLoopScratch& scratch, int t) {
 // The sums build up in `sums` (the caller's locals: the threads' entries of sums_of share cache lines,
 // and adding to them chunk by chunk made the two cores trade those lines).
 template <class Law>
-void own_pair_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, PairList& pairs, double dt,
-                     PairLoopScratch& scratch, int t, std::size_t begin, std::size_t end, ContactSums& sums,
-                     bool record_contacts) {
+void own_pair_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, const PairList& pairs,
+                     double dt, PairLoopScratch& scratch, StretchBuffers stretch, int t, std::size_t begin,
+                     std::size_t end, ContactSums& sums, bool record_contacts) {
   auto& block = scratch.touching(t);
   auto& chunk_pairs = scratch.chunk(t);
-  const StretchBuffers stretch = scratch.stretch(pairs);
   for (std::size_t chunk = begin; chunk < end; chunk += detail::pair_chunk) {
     detail::evaluate_pairs(law, p, box, pairs, stretch, dt, chunk, std::min(chunk + detail::pair_chunk, end),
                            chunk_pairs, sums);
@@ -327,15 +319,15 @@ void own_pair_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, Pa
 // Thread t's share (1/T) of the pairs that cross blocks, evaluated into its crossing entry (added onto
 // the grains by add_crossing_forces once every share is done).
 template <class Law>
-void crossing_share_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, PairList& pairs,
-                           double dt, PairLoopScratch& scratch, int t, ContactSums& sums) {
+void crossing_share_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, const PairList& pairs,
+                           double dt, PairLoopScratch& scratch, StretchBuffers stretch, int t,
+                           ContactSums& sums) {
   const int blocks = pairs.blocks();
   const int threads = scratch.threads();
   const std::size_t crossing_begin = pairs.segment_begin(blocks), crossing_end = pairs.segment_end(blocks);
   const std::size_t crossing = crossing_end - crossing_begin;
   const auto share = [&](int s) { return crossing_begin + crossing * static_cast<std::size_t>(s) / threads; };
-  detail::evaluate_pairs(law, p, box, pairs, scratch.stretch(pairs), dt, share(t), share(t + 1),
-                         scratch.crossing(t), sums);
+  detail::evaluate_pairs(law, p, box, pairs, stretch, dt, share(t), share(t + 1), scratch.crossing(t), sums);
 }
 
 // Thread t's part of a force evaluation on a team of T = scratch.threads() threads, in two halves with
@@ -349,15 +341,15 @@ void crossing_share_forces(const Law& law, Particles& p, const LeesEdwardsBox& b
 // grains the copy is ~40 MB of stores per evaluation).
 template <class Law>
 void own_block_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, PairList& pairs, double dt,
-                      PairLoopScratch& scratch, int t, std::vector<ContactSums>& sums_of,
-                      bool record_contacts = true) {
+                      PairLoopScratch& scratch, StretchBuffers stretch, int t,
+                      std::vector<ContactSums>& sums_of, bool record_contacts = true) {
   assert(pairs.blocks() == scratch.threads());
   zero_forces(p, pairs.block_begin(t), pairs.block_end(t));
   clear_recorded_contacts(scratch, t);
   ContactSums own_sums, crossing_sums;
-  own_pair_forces(law, p, box, pairs, dt, scratch, t, pairs.segment_begin(t), pairs.segment_end(t), own_sums,
-                  record_contacts);
-  crossing_share_forces(law, p, box, pairs, dt, scratch, t, crossing_sums);
+  own_pair_forces(law, p, box, pairs, dt, scratch, stretch, t, pairs.segment_begin(t), pairs.segment_end(t),
+                  own_sums, record_contacts);
+  crossing_share_forces(law, p, box, pairs, dt, scratch, stretch, t, crossing_sums);
   sums_of[static_cast<std::size_t>(t)] = own_sums;
   sums_of[static_cast<std::size_t>(scratch.threads() + t)] = crossing_sums;
 }
@@ -386,15 +378,16 @@ inline void add_crossing_forces(Particles& p, const PairList& pairs, const PairL
 // region), or with T = 1 outside one.
 template <class Law>
 void contact_forces_of_block(const Law& law, Particles& p, const LeesEdwardsBox& box, PairList& pairs,
-                             double dt, PairLoopScratch& scratch, int t, std::vector<ContactSums>& sums_of) {
-  own_block_forces(law, p, box, pairs, dt, scratch, t, sums_of);
+                             double dt, PairLoopScratch& scratch, StretchBuffers stretch, int t,
+                             std::vector<ContactSums>& sums_of) {
+  own_block_forces(law, p, box, pairs, dt, scratch, stretch, t, sums_of);
   if (!has_crossing_pairs(pairs)) return;
 #pragma omp barrier
   add_crossing_forces(p, pairs, scratch, t);
 }
 
 // The contact sums of a force evaluation from its threads' parts, in a fixed order (bit-reproducible).
-inline ContactSums combine_contact_sums(const std::vector<ContactSums>& sums_of) {
+inline ContactSums combine_contact_sums(std::span<const ContactSums> sums_of) {
   ContactSums sums;
   for (const auto& s : sums_of) sums.add(s);
   return sums;
@@ -402,19 +395,25 @@ inline ContactSums combine_contact_sums(const std::vector<ContactSums>& sums_of)
 
 // Replaces p.fx, p.fy, p.torque by the contact forces of the current configuration, updating the
 // contact history over dt, on scratch.threads() threads (contact_forces_of_block). Returns the contact
-// sums (virial, overlaps, contact count), the same bit for bit for any blocks and thread count.
+// sums (virial, overlaps, contact count), the same bit for bit for any blocks and thread count. The
+// pairs' tangential stretch is read from and written to `stretch` (in the list's array without it).
 template <class Law>
 ContactSums compute_contact_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, PairList& pairs,
-                                   double dt, PairLoopScratch& scratch) {
+                                   double dt, PairLoopScratch& scratch, StretchBuffers stretch) {
   const int threads = scratch.threads();
   std::vector<ContactSums> sums_of(2 * static_cast<std::size_t>(threads));
   if (threads <= 1) {
-    contact_forces_of_block(law, p, box, pairs, dt, scratch, 0, sums_of);
+    contact_forces_of_block(law, p, box, pairs, dt, scratch, stretch, 0, sums_of);
   } else {
 #pragma omp parallel num_threads(threads)
-    contact_forces_of_block(law, p, box, pairs, dt, scratch, omp_get_thread_num(), sums_of);
+    contact_forces_of_block(law, p, box, pairs, dt, scratch, stretch, omp_get_thread_num(), sums_of);
   }
   return combine_contact_sums(sums_of);
+}
+template <class Law>
+ContactSums compute_contact_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, PairList& pairs,
+                                   double dt, PairLoopScratch& scratch) {
+  return compute_contact_forces(law, p, box, pairs, dt, scratch, stretch_in_place(pairs));
 }
 
 }  // namespace granmix::dem

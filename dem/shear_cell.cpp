@@ -136,17 +136,17 @@ void ShearCell::rebuild_list() {
 void ShearCell::compute_forces() {
   last_contacts_ = compute_contact_forces(law_, particles_, box_, neighbor_list_.pairs(), derived_.time_step,
                                           pair_scratch_);
-  if (body_force_per_mass_ != 0.0) add_body_force();
+  if (body_force_per_mass_ != 0.0) add_body_force(box_.length_y);
 }
 
-void ShearCell::add_body_force() {
+void ShearCell::add_body_force(double length_y) {
   // f_x = m G [sin(2πy/L_y) − s̄] (body_force.hpp); the mass-weighted mean s̄ makes the net force zero.
   auto& p = particles_;
   const std::size_t n = p.size();
   const double* y = p.y.data();
   const double* inv_mass = p.inv_mass.data();
   double* sine = body_sine_.data();
-  const double wavenumber = 2.0 * std::numbers::pi / box_.length_y;
+  const double wavenumber = 2.0 * std::numbers::pi / length_y;
   // Exact sums (split_for_exact_sum): the mean, and so the trajectory, does not depend on the order the
   // grains are stored in (which follows the list's cells, and so the skin).
   double mass_sine_high = 0.0, mass_sine_low = 0.0, mass_high = 0.0, mass_low = 0.0;
@@ -189,7 +189,11 @@ double lap(std::chrono::steady_clock::time_point& since) {
 void ShearCell::advance(std::int64_t steps) {
   try {
     // Every step but the last leaves its second half kick to the next one's first pass (fused).
-    for (std::int64_t s = 0; s < steps; ++s) step_once(/*complete=*/s + 1 == steps);
+    if (tiled()) {
+      for (std::int64_t s = 0; s < steps; ++s) tiled_step(/*complete=*/s + 1 == steps);
+    } else {
+      for (std::int64_t done = 0; done < steps;) done += untiled_steps(steps - done);
+    }
   } catch (...) {
     complete_pending_kick();  // the state a caller sees is always a whole step
     throw;
@@ -236,68 +240,101 @@ void ShearCell::set_skin(double skin) {
   neighbor_list_.set_skin(skin);  // the list, built for the old skin, is rebuilt at the next check
 }
 
-double ShearCell::barostat_scale() const {
+double ShearCell::barostat_scale(double contact_virial_yy, double kinetic_virial_yy, double area) const {
   // Barostat (first order): the cell height follows the normal-stress error, its contact part from the
   // last force evaluation and its kinetic part Σ m v_y² from the step before (one step older, so the
   // last step's second half kick can run in this step's first pass, which must already know the new
   // height; the kinetic part is a few per cent of σ_yy and the barostat's time τ_p ~10⁴ steps).
   if (!barostat_on_) return 1.0;
-  const double sigma_yy = (last_contacts_.virial_yy + barostat_kinetic_virial_yy_) / box_.area();
+  const double sigma_yy = (contact_virial_yy + kinetic_virial_yy) / area;
   return 1.0 +
          derived_.time_step * (sigma_yy - imposed_pressure) / (imposed_pressure * params_.barostat_time);
 }
 
-void ShearCell::step_once(bool complete) {
-  if (tiled()) return tiled_step(complete);
+double ShearCell::barostat_scale() const {
+  return barostat_scale(last_contacts_.virial_yy, barostat_kinetic_virial_yy_, box_.area());
+}
+
+ShearCell::StepState ShearCell::step_state() const {
+  return {box_,
+          last_contacts_,
+          kinetic_virial_yy_,
+          barostat_kinetic_virial_yy_,
+          kick_pending_,
+          crossing_pending_,
+          max_drift_sq_,
+          strain_since_build_,
+          time_,
+          strain_,
+          steps_};
+}
+
+void ShearCell::set_step_state(const StepState& s) {
+  box_ = s.box;
+  last_contacts_ = s.last_contacts;
+  kinetic_virial_yy_ = s.kinetic_virial_yy;
+  barostat_kinetic_virial_yy_ = s.barostat_kinetic_virial_yy;
+  kick_pending_ = s.kick_pending;
+  crossing_pending_ = s.crossing_pending;
+  max_drift_sq_ = s.max_drift_sq;
+  strain_since_build_ = s.strain_since_build;
+  time_ = s.time;
+  strain_ = s.strain;
+  steps_ = s.steps;
+}
+
+namespace {
+bool contacts_broken(const ContactSums& contacts) {
+  return contacts.max_overlap > max_physical_overlap || !std::isfinite(contacts.virial_yy);
+}
+}  // namespace
+
+std::int64_t ShearCell::untiled_steps(std::int64_t remaining) {
   const double dt = derived_.time_step;
   const double half_dt = 0.5 * dt;
   auto& p = particles_;
 
-  const double scale = barostat_scale();
-  const double shear_rate = box_.shear_rate;
-  const double mid_height = 0.5 * box_.length_y;
-  box_.advance_offset(dt);
-  box_.length_y *= scale;
-
-  // One parallel region for the whole step (each fork and join costs ~2-3 µs, and a barrier ~1 µs, on a
-  // ~75 µs 10⁴-grain step on 2 threads of this project's machine, docs/dem-validation.md). Thread t owns
-  // grain block t (the pair list's blocks) for the whole step: it adds the last step's crossing forces
-  // onto its grains if that step left them (defer_crossing), gives them the first half kick and drift
-  // (the pass), and publishes its largest drift; then it evaluates the pairs inside its block, which
-  // need no other thread's grains, before it knows whether the list is still valid: only then does it
-  // wait for the other threads' drifts (by the time it has done its pairs they have long been
-  // published, so the wait for the others' pass costs nothing), and when a rebuild is due it throws the
-  // evaluation away (the pairs' new stretch was written aside, PairLoopScratch::write_stretch_aside).
-  // Otherwise it evaluates its share of the pairs that cross blocks, and for a complete step (the last
-  // of advance()) adds every share onto its grains after a barrier and gives them the second half kick.
-  // A rebuild runs between two regions on all the threads (its sorts and its cell search are split
-  // among them, NeighborList::build; inside a region it would run on one while the others wait), and a
-  // second region computes the forces over the blocks it may have moved. Each thread times its work
-  // (thread_busy_), by which the next rebuild sizes the blocks (balanced_block_starts). The sums are
-  // exact (to_force_quantum), so the result does not depend on the blocks: any thread count gives the
-  // same trajectory bit for bit.
-  const LeesEdwardsBox box = box_;
+  // One parallel region for many steps (a fork and join costs ~2.2–2.9 µs on this project's machine, a
+  // barrier ~1.1–1.4 µs, on a ~75 µs 10⁴-grain step on 2 threads, docs/dem-validation.md). Each thread
+  // steps its own copy of the cell's scalar state (StepState): every thread computes the same barostat
+  // scale, box and sums from what all threads published, so the only wait between two steps is the
+  // barrier at the end of a step, and nothing the threads share is written between steps. What they
+  // hand each other in a step (block results, contact sums) alternates between two sets by the step's
+  // parity, so a thread that starts the next step cannot overwrite what a slower one still reads, and the
+  // pairs' tangential stretch alternates between the list's array and a spare one (which holds the
+  // current values is each thread's own count). The region ends at a rebuild, which runs between two
+  // regions on all the threads (its sorts and its cell search are split among them, NeighborList::build;
+  // inside a region it would run on one while the others wait), followed by a region of its step's forces.
+  //
+  // In a step, thread t owns grain block t (the pair list's blocks): it adds the last step's crossing
+  // forces onto its grains if that step left them, gives them the first half kick and drift (the pass),
+  // and publishes its largest drift; then it evaluates the pairs inside its block, which need no other
+  // thread's grains, before it knows whether the list is still valid: only then does it wait for the
+  // other threads' drifts (by the time it has done its pairs they have long been published), and when a
+  // rebuild is due the evaluation is thrown away (its stretch went to the array not holding the current
+  // one). Otherwise it evaluates its share of the pairs that cross blocks, and for a complete step (the
+  // last of advance()) adds every share onto its grains after a barrier and gives them the second half
+  // kick. Each thread times its work (thread_busy_), by which the next rebuild sizes the blocks
+  // (balanced_block_starts). The sums are exact (to_force_quantum), so the result does not depend on the
+  // blocks: any thread count gives the same trajectory bit for bit.
   const int threads = params_.threads;
-  const bool fused = kick_pending_;
-  const bool crossing_pending = crossing_pending_;
-  // A step that leaves its second half kick to the next one (not `complete`) leaves it the crossing
-  // pairs' forces too: the next pass adds them onto its grains just before it kicks them, and the region
-  // boundary between the two (every share is evaluated by then) replaces the barrier that adding them in
-  // this step needs. Not with a body force, which is added onto the complete contact forces.
-  const bool defer_crossing = !complete && body_force_per_mass_ == 0.0;
+  const auto team_size = static_cast<std::size_t>(threads);
+  const bool team = threads > 1;
+  block_results_.resize(2 * team_size);
+  contact_sums_of_.resize(4 * team_size);
+  pass_arrival_.resize(team_size);
+  PairList& pairs = neighbor_list_.pairs();
+  std::vector<double>& list_stretch = pairs.tangential_stretch;
+  std::vector<double>& spare_stretch = pair_scratch_.spare_stretch(pairs);
   // On one thread the list is checked right after the pass (nothing to wait for), and the pairs are
   // evaluated in place.
-  const bool evaluate_before_check = threads > 1;
-  block_results_.resize(static_cast<std::size_t>(threads));
-  contact_sums_of_.resize(2 * static_cast<std::size_t>(threads));
-  pass_arrival_.resize(static_cast<std::size_t>(threads));
-  const std::uint64_t generation = ++pass_generation_;
-  const double drift_before = max_drift_sq_;
-  const double strain_since_build = strain_since_build_ + std::abs(shear_rate) * dt;
-  const RebuildCriterion rebuild = rebuild_criterion(strain_since_build, box_.length_y);
-  double max_drift_sq = drift_before;
+  const auto stretch_of = [&](bool in_spare) -> StretchBuffers {
+    if (!team) return {list_stretch.data(), list_stretch.data()};
+    if (in_spare) return {spare_stretch.data(), list_stretch.data()};
+    return {list_stretch.data(), spare_stretch.data()};
+  };
   // Only a team needs the timing (rebuild_list balances its blocks by it); one thread skips the clock.
-  const bool timed = threads > 1;
+  const bool timed = team;
   using Clock = std::chrono::steady_clock;
   struct ThreadClock {  // a thread's time at work, between its waits [s]
     bool timed;
@@ -310,54 +347,35 @@ void ShearCell::step_once(bool complete) {
       if (timed) lap(since);
     }
   };
-  // Thread t's pass over block t, whose largest drift it then publishes.
-  auto pass_of_block = [&](int t) {
-    const HalfStep half_step{half_dt, dt, shear_rate, mid_height, scale};
-    const auto tb = static_cast<std::size_t>(t);
-    const PairList& pairs = neighbor_list_.pairs();
-    const std::size_t begin = pairs.block_begin(t), end = pairs.block_end(t);
-    if (crossing_pending) add_crossing_forces(p, pair_scratch_, begin, end);
-    if (fused) {
-      const auto first =
-          complete_and_first_half_step(p, drift_x_.data(), drift_y_.data(), box, begin, end, half_step);
-      block_results_[tb].max_drift_sq = first.max_drift_sq;
-      block_results_[tb].completed_kinetic_virial_yy = first.kinetic_virial_yy;
-    } else {
-      block_results_[tb].max_drift_sq =
-          first_half_step(p, drift_x_.data(), drift_y_.data(), box, begin, end, half_step);
-    }
-    pass_arrival_[tb].generation.store(generation, std::memory_order_release);
-  };
-  // Once every block's drift is published: whether the list must be rebuilt (the same on every thread).
-  auto rebuild_due = [&](int t) {
-    for (const auto& arrival : pass_arrival_) wait_for_generation(arrival.generation, generation);
-    double drift = drift_before;
-    for (const auto& block : block_results_) drift = std::max(drift, block.max_drift_sq);
-    if (t == 0) max_drift_sq = drift;
-    return rebuild.due(drift);
+  // What a step is, the same on every thread.
+  struct StepPlan {
+    bool complete;        // the last step of advance(): its second half kick is not left to the next
+    bool fused;           // the last step's second half kick is given in this step's pass
+    bool defer_crossing;  // this step leaves its crossing pairs' forces to the next pass (see below)
+    BlockResults* results;
+    ContactSums* sums;  // 2T: the own pairs' of each thread, then their crossing shares'
+    StretchBuffers stretch;
   };
   // Thread t's pairs inside its block, onto its grains (zeroed first).
-  auto own_forces = [&](int t) {
-    PairList& pairs = neighbor_list_.pairs();  // (the forces write the pairs' tangential stretch)
+  auto own_forces = [&](int t, const LeesEdwardsBox& box, const StepPlan& plan) {
     zero_forces(p, pairs.block_begin(t), pairs.block_end(t));
     clear_recorded_contacts(pair_scratch_, t);
     ContactSums own_sums;
     // Only a whole step's contacts can be read (between advance() calls): a fused one skips the record.
-    own_pair_forces(law_, p, box, pairs, dt, pair_scratch_, t, pairs.segment_begin(t), pairs.segment_end(t),
-                    own_sums, complete);
-    contact_sums_of_[static_cast<std::size_t>(t)] = own_sums;
+    own_pair_forces(law_, p, box, pairs, dt, pair_scratch_, plan.stretch, t, pairs.segment_begin(t),
+                    pairs.segment_end(t), own_sums, plan.complete);
+    plan.sums[t] = own_sums;
   };
   // The rest of thread t's force evaluation: its share of the crossing pairs and, unless they are left
   // to the next pass, every share's forces onto its grains, then the body force and, for a complete
   // step, the second half kick.
-  auto rest_of_forces = [&](int t, ThreadClock& clock) {
-    PairList& pairs = neighbor_list_.pairs();
-    const auto tb = static_cast<std::size_t>(t);
+  auto rest_of_forces = [&](int t, const LeesEdwardsBox& box, const StepPlan& plan, ThreadClock& clock) {
     ContactSums crossing_sums;
     const bool crossing = has_crossing_pairs(pairs);  // (none on one thread)
-    if (crossing) crossing_share_forces(law_, p, box, pairs, dt, pair_scratch_, t, crossing_sums);
-    contact_sums_of_[static_cast<std::size_t>(threads) + tb] = crossing_sums;
-    if (crossing && !defer_crossing) {
+    if (crossing)
+      crossing_share_forces(law_, p, box, pairs, dt, pair_scratch_, plan.stretch, t, crossing_sums);
+    plan.sums[threads + t] = crossing_sums;
+    if (crossing && !plan.defer_crossing) {
       clock.worked();
 #pragma omp barrier
       clock.waited();
@@ -367,70 +385,158 @@ void ShearCell::step_once(bool complete) {
       clock.worked();
 #pragma omp barrier
 #pragma omp single
-      add_body_force();
+      add_body_force(box.length_y);
       clock.waited();
     }
     // Over the force block, whose forces this thread has just completed (no wait needed).
-    if (complete)
-      block_results_[tb].kinetic_virial_yy =
+    if (plan.complete)
+      plan.results[t].kinetic_virial_yy =
           second_half_kick(p, half_dt, pairs.block_begin(t), pairs.block_end(t));
     clock.worked();
   };
-  if (evaluate_before_check) pair_scratch_.write_stretch_aside(neighbor_list_.pairs());
-  bool due = false;
-  on_threads(threads, [&](int t) {
-    ThreadClock clock{timed};
-    pass_of_block(t);
-    clock.worked();
-    bool rebuild_now = !evaluate_before_check && rebuild_due(t);
-    if (!rebuild_now) {
-      own_forces(t);
-      clock.worked();
-      rebuild_now = evaluate_before_check && rebuild_due(t);
-      clock.waited();
-      if (!rebuild_now) rest_of_forces(t, clock);
-    }
-    if (timed) thread_busy_[static_cast<std::size_t>(t)].seconds += clock.busy;
-    if (t == 0) due = rebuild_now;
-  });
-  const auto sum = [&](double BlockResults::*member) {  // exact sums: any block order gives the same
-    double total = 0.0;
-    for (const auto& block : block_results_) total += block.*member;
+  const auto sum = [&](const BlockResults* results, double BlockResults::*member) {
+    double total = 0.0;  // exact sums: any block order gives the same
+    for (std::size_t b = 0; b < team_size; ++b) total += results[b].*member;
     return total;
   };
-  // The last step, completed in the first pass.
-  if (fused) kinetic_virial_yy_ = sum(&BlockResults::completed_kinetic_virial_yy);
-  kick_pending_ = false;  // (a failure below leaves this step half done, as it always did)
-  crossing_pending_ = false;
-  if (due) {
-    pair_scratch_.drop_stretch();  // the evaluation before the check is thrown away
-    rebuild_list();                // resets the drifts and the strain since the build
+  // The state after a step whose forces are complete: its sums, flags and clock.
+  const auto finish_step = [&](StepState& s, const StepPlan& plan, double shear_rate) {
+    s.last_contacts = combine_contact_sums({plan.sums, 2 * team_size});
+    s.barostat_kinetic_virial_yy = s.kinetic_virial_yy;  // what the next step's barostat reads
+    if (plan.complete) s.kinetic_virial_yy = sum(plan.results, &BlockResults::kinetic_virial_yy);
+    s.kick_pending = !plan.complete;
+    s.crossing_pending = plan.defer_crossing && has_crossing_pairs(pairs);
+    s.time += dt;
+    ++s.steps;
+    if (shear_rate != 0.0) s.strain += shear_rate * dt;
+  };
+
+  const StepState start = step_state();
+  const std::uint64_t first_generation = pass_generation_ + 1;
+  // Thread 0's account of the region: the state it ended in, how many steps it ran, and how it ended.
+  StepState end_state = start;
+  std::int64_t ran = 0;
+  bool rebuild_due = false;
+  bool end_in_spare = false;
+  StepPlan due_plan{};
+  on_threads(threads, [&](int t) {
+    StepState s = start;
+    bool stretch_in_spare = false;
+    ThreadClock clock{timed};
+    for (std::int64_t k = 0; k < remaining; ++k) {
+      const std::uint64_t generation = first_generation + static_cast<std::uint64_t>(k);
+      const std::size_t parity = generation & 1U;
+      const bool complete = k + 1 == remaining;
+      // A step that leaves its second half kick to the next one (not `complete`) leaves it the crossing
+      // pairs' forces too: the next pass adds them onto its grains just before it kicks them, after the
+      // barrier that ends this step (every share is evaluated by then). Not with a body force, which is
+      // added onto the complete contact forces.
+      const StepPlan plan{complete,
+                          s.kick_pending,
+                          !complete && body_force_per_mass_ == 0.0,
+                          &block_results_[parity * team_size],
+                          &contact_sums_of_[parity * 2 * team_size],
+                          stretch_of(stretch_in_spare)};
+      const double scale =
+          barostat_scale(s.last_contacts.virial_yy, s.barostat_kinetic_virial_yy, s.box.area());
+      const double shear_rate = s.box.shear_rate;
+      const double mid_height = 0.5 * s.box.length_y;
+      s.box.advance_offset(dt);
+      s.box.length_y *= scale;
+      const LeesEdwardsBox box = s.box;
+      const double strain_since_build = s.strain_since_build + std::abs(shear_rate) * dt;
+      const RebuildCriterion rebuild = rebuild_criterion(strain_since_build, box.length_y);
+
+      // The pass over block t, whose largest drift it then publishes.
+      {
+        const HalfStep half_step{half_dt, dt, shear_rate, mid_height, scale};
+        const std::size_t begin = pairs.block_begin(t), end = pairs.block_end(t);
+        if (s.crossing_pending) add_crossing_forces(p, pair_scratch_, begin, end);
+        if (plan.fused) {
+          const auto first =
+              complete_and_first_half_step(p, drift_x_.data(), drift_y_.data(), box, begin, end, half_step);
+          plan.results[t].max_drift_sq = first.max_drift_sq;
+          plan.results[t].completed_kinetic_virial_yy = first.kinetic_virial_yy;
+        } else {
+          plan.results[t].max_drift_sq =
+              first_half_step(p, drift_x_.data(), drift_y_.data(), box, begin, end, half_step);
+        }
+        pass_arrival_[static_cast<std::size_t>(t)].generation.store(generation, std::memory_order_release);
+      }
+      clock.worked();
+      // Once every block's drift is published: whether the list must be rebuilt (the same on every thread).
+      double drift = s.max_drift_sq;
+      const auto due = [&] {
+        for (const auto& arrival : pass_arrival_) wait_for_generation(arrival.generation, generation);
+        for (std::size_t b = 0; b < team_size; ++b) drift = std::max(drift, plan.results[b].max_drift_sq);
+        return rebuild.due(drift);
+      };
+      bool rebuild_now = !team && due();
+      if (!rebuild_now) {
+        own_forces(t, box, plan);
+        clock.worked();
+        rebuild_now = team && due();
+        clock.waited();
+      }
+      // The last step, completed in this step's pass.
+      if (plan.fused) s.kinetic_virial_yy = sum(plan.results, &BlockResults::completed_kinetic_virial_yy);
+      s.kick_pending = false;
+      s.crossing_pending = false;
+      if (rebuild_now) {  // the same on every thread: the region ends here, before this step's forces
+        if (t == 0) {
+          end_state = s;
+          ran = k + 1;
+          rebuild_due = true;
+          end_in_spare = stretch_in_spare;
+          due_plan = plan;
+        }
+        break;
+      }
+      rest_of_forces(t, box, plan, clock);
+      if (team) {  // every share of this step's forces is done after it
+#pragma omp barrier
+        clock.waited();
+      }
+      finish_step(s, plan, shear_rate);
+      s.max_drift_sq = drift;
+      s.strain_since_build = strain_since_build;
+      stretch_in_spare = team && !stretch_in_spare;  // the array written is now the current one
+      const bool broken = contacts_broken(s.last_contacts);
+      if (t == 0 && (k + 1 == remaining || broken)) {
+        end_state = s;
+        ran = k + 1;
+        end_in_spare = stretch_in_spare;
+      }
+      if (broken) break;  // (the same on every thread)
+    }
+    if (timed) thread_busy_[static_cast<std::size_t>(t)].seconds += clock.busy;
+  });
+  set_step_state(end_state);
+  pass_generation_ = first_generation + static_cast<std::uint64_t>(ran) - 1;
+  if (end_in_spare) list_stretch.swap(spare_stretch);  // the list's array holds its current stretch
+  if (rebuild_due) {
+    rebuild_list();  // resets the drifts and the strain since the build
+    StepPlan plan = due_plan;
+    PairList& rebuilt = neighbor_list_.pairs();
+    plan.stretch = {rebuilt.tangential_stretch.data(), rebuilt.tangential_stretch.data()};
+    const double shear_rate = box_.shear_rate;
     on_threads(threads, [&](int t) {
       ThreadClock clock{timed};
-      own_forces(t);
-      rest_of_forces(t, clock);
+      own_forces(t, box_, plan);
+      rest_of_forces(t, box_, plan, clock);
       if (timed) thread_busy_[static_cast<std::size_t>(t)].seconds += clock.busy;
     });
-  } else {
-    pair_scratch_.keep_stretch(neighbor_list_.pairs());
-    max_drift_sq_ = max_drift_sq;
-    strain_since_build_ = strain_since_build;
+    StepState s = step_state();
+    finish_step(s, plan, shear_rate);
+    set_step_state(s);
   }
-  last_contacts_ = combine_contact_sums(contact_sums_of_);
-  barostat_kinetic_virial_yy_ = kinetic_virial_yy_;  // what the next step's barostat reads
-  if (complete) kinetic_virial_yy_ = sum(&BlockResults::kinetic_virial_yy);
-  kick_pending_ = !complete;
-  crossing_pending_ = defer_crossing && has_crossing_pairs(neighbor_list_.pairs());
-  time_ += dt;
-  ++steps_;
-  if (shearing()) strain_ += shear_rate * dt;
-
   check_last_contacts();
+  return ran;
 }
 
 void ShearCell::check_last_contacts() const {
   const auto& p = particles_;
-  if (last_contacts_.max_overlap > max_physical_overlap || !std::isfinite(last_contacts_.virial_yy)) {
+  if (contacts_broken(last_contacts_)) {
     const auto k = last_contacts_.max_overlap_pair;
     const auto i = neighbor_list_.pairs().first[k];
     throw PhysicalBreakdown(
@@ -516,8 +622,8 @@ void ShearCell::tiled_step(bool complete) {
         if (!ahead) zero_forces(p, drifted, tile.drift_until);  // else the last kicks zeroed them
         drifted = tile.drift_until;
       }
-      own_pair_forces(law_, p, box, pairs, dt, pair_scratch_, t, tile.pair_begin, tile.pair_end, own_sums,
-                      complete);
+      own_pair_forces(law_, p, box, pairs, dt, pair_scratch_, stretch_in_place(pairs), t, tile.pair_begin,
+                      tile.pair_end, own_sums, complete);
       // The tile's grains are complete now, but for those in crossing pairs (kicked after them; in runs
       // of consecutive slots, TilePlan).
       std::size_t from = std::max(tile.grain_begin, deferred_until);  // a run may reach into this tile
@@ -538,7 +644,7 @@ void ShearCell::tiled_step(bool complete) {
       lap(since);
     };
     wait_for_team();  // every drift done
-    crossing_share_forces(law_, p, box, pairs, dt, pair_scratch_, t, crossing_sums);
+    crossing_share_forces(law_, p, box, pairs, dt, pair_scratch_, stretch_in_place(pairs), t, crossing_sums);
     wait_for_team();  // every share evaluated
     add_crossing_forces(p, pairs, pair_scratch_, t);
     for (const auto& run : deferred) kick(run.begin, run.end);

@@ -4,7 +4,7 @@
 //
 // One step (dt):  v += F/m dt/2, ω += τ/I dt/2;  r += v dt (wrapped through the box);  Δx += γ̇L_y dt;
 //                 barostat: L_y ← L_y (1 + dt (σ_yy − P)/(P τ_p)) with y remapped affinely (σ_yy: the
-//                 last contact virial and the kinetic Σ m v_y² of the step before, see step_once);
+//                 last contact virial and the kinetic Σ m v_y² of the step before, see barostat_scale);
 //                 rebuild the list if needed;  F, τ from the contact law;  v += F/m dt/2, ω += τ/I dt/2.
 // At list rebuilds the grains are re-sorted into cell order (row-major cells of the list range), so a
 // grain's neighbours sit near it in memory; measurements follow grains by id, never by storage slot.
@@ -157,8 +157,28 @@ class ShearCell {
 
  private:
   void compute_forces();
-  // One step; without `complete` its second half kick is left to the next step's first pass.
-  void step_once(bool complete);
+  // The scalar state a step changes, as one value: inside a team's region each thread steps its own
+  // copy (untiled_steps), and the cell takes thread 0's when the region ends.
+  struct StepState {
+    LeesEdwardsBox box;
+    ContactSums last_contacts;
+    double kinetic_virial_yy;
+    double barostat_kinetic_virial_yy;
+    bool kick_pending;
+    bool crossing_pending;
+    double max_drift_sq;
+    double strain_since_build;
+    double time;
+    double strain;
+    std::int64_t steps;
+  };
+  StepState step_state() const;
+  void set_step_state(const StepState& state);
+  // The untiled steps of an advance() with `remaining` steps to go, as many as one parallel region
+  // runs (up to a list rebuild, which it then does, and the step's forces); returns how many it ran.
+  // Every step but the last of advance() leaves its second half kick to the next step's first pass.
+  std::int64_t untiled_steps(std::int64_t remaining);
+  // One tiled step; without `complete` its second half kick is left to the next step's kicks.
   void tiled_step(bool complete);
   // Throws PhysicalBreakdown when the last force evaluation found an overlap beyond the model's range.
   void check_last_contacts() const;
@@ -167,7 +187,9 @@ class ShearCell {
   bool tiled() const { return tiled_step_tile_grains() > 0; }
   // The tiled step's plan for the current list (after a build, a restore or a change of tile size).
   void plan_tiles_for_list();
-  // The barostat's L_y(new)/L_y(old) for the next step (step_once).
+  // The barostat's L_y(new)/L_y(old) for the next step, from the last contact virial, the kinetic
+  // Σ m v_y² of the step before [Pd³] and the cell area [d²]; without arguments, the cell's.
+  double barostat_scale(double contact_virial_yy, double kinetic_virial_yy, double area) const;
   double barostat_scale() const;
   // The tiled step's prediction from the state as it is (a whole step): kick_and_predict without kicks.
   void predict_next_drift();
@@ -187,7 +209,7 @@ class ShearCell {
   RebuildCriterion rebuild_criterion(double strain_since_build, double length_y) const;
   void rebuild_list();
   void reorder_grains();
-  void add_body_force();
+  void add_body_force(double length_y);  // in a cell of height length_y [d]
   void restore_contacts(const common::Hdf5File& file, const std::string& group);
 
   ShearCellParameters params_;
@@ -201,7 +223,7 @@ class ShearCell {
   double kinetic_virial_yy_ = 0.0;           // Σ m v_y² after the last step [Pd³]
   double barostat_kinetic_virial_yy_ = 0.0;  // ... after the step before: the next step's barostat reads it
   bool kick_pending_ = false;                // inside advance(): the last step awaits its second half kick
-  bool crossing_pending_ = false;  // ... and its crossing pairs' forces (added by the next pass, step_once)
+  bool crossing_pending_ = false;            // ... and its crossing pairs' forces (added by the next pass)
   // Inside advance(), tiled step: the velocities are half a step ahead (both half kicks given).
   bool velocities_ahead_ = false;
   // The tiled step's prediction of the next drift (kick_and_predict), valid until the state is changed
@@ -225,7 +247,8 @@ class ShearCell {
   // What each grain block's thread hands the others in a step, a cache line each (the other threads
   // read them after a barrier or after its pass_arrival_ flag; in one line, the cores would trade it
   // back and forth every step). Each is written by its thread in every step that reads it, so nothing
-  // is reset between steps.
+  // is reset between steps. The untiled step uses two sets, alternating with the step's parity (T each:
+  // a thread may begin the next step while another still reads this one's).
   struct alignas(64) BlockResults {
     double kinetic_virial_yy = 0.0;            // Σ m v_y² after this step's second half kick [Pd³]
     double completed_kinetic_virial_yy = 0.0;  // ... after the last step's, when it is fused into this one
@@ -233,14 +256,16 @@ class ShearCell {
     double next_max_move_sq = 0.0;             // tiled step: largest squared move of the next drift [d²]
   };
   std::vector<BlockResults> block_results_;
-  std::vector<ContactSums> contact_sums_of_;  // per thread part of the force evaluation, scratch of step()
-  // Each thread's time at work in step() since the last rebuild (its pass, forces and kicks, not its
+  // Each thread's parts of a force evaluation (its own pairs', then its crossing share's: 2T), in two
+  // sets by the step's parity like block_results_.
+  std::vector<ContactSums> contact_sums_of_;
+  // Each thread's time at work in the steps since the last rebuild (its pass, forces and kicks, not its
   // waits) [s]. A cache line each: the threads add to them every step.
   struct alignas(64) ThreadBusy {
     double seconds = 0.0;
   };
   std::vector<ThreadBusy> thread_busy_;
-  // Step generation whose pass each block's thread has finished (step_once: a thread waits for the
+  // Step generation whose pass each block's thread has finished (untiled_steps: a thread waits for the
   // others' pass only after its own pairs, so this is a flag, not a barrier). A cache line each.
   struct alignas(64) PassArrival {
     std::atomic<std::uint64_t> generation{0};

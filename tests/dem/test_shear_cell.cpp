@@ -443,12 +443,13 @@ TEST(PairForces, BlocksAndThreadsDoNotChangeTheForces) {
   }
 }
 
-// On a team, ShearCell::step_once evaluates a block's own pairs before it knows whether the list is still
-// valid, and throws the evaluation away when a rebuild is due: the pairs' new tangential stretch is
-// written aside, and only a kept evaluation changes the list's. Kept, it must be the in-place
-// evaluation bit for bit; dropped, the list must hold the stretch from before it (else a rebuild step
-// would carry a history one step ahead, and its contacts would slide differently).
-TEST(PairForces, StretchWrittenAsideIsKeptOrDropped) {
+// On a team, ShearCell::untiled_steps evaluates a block's own pairs before it knows whether the list is
+// still valid, and throws the evaluation away when a rebuild is due: the pairs' new tangential stretch
+// goes to the array that does not hold the current one (the list's or the spare, alternating step by
+// step). Written aside, it must be the in-place evaluation bit for bit and leave its input as it was
+// (else a rebuild step would carry a history one step ahead, and its contacts would slide differently);
+// the next step, reading the spare and writing the list's array, must again be the in-place one.
+TEST(PairForces, StretchWrittenAsideLeavesItsInputAndAlternates) {
   auto params = small_cell(24);
   ShearCell compressed(params);
   compressed.run(static_cast<std::int64_t>(params.preparation_time / compressed.time_step()));
@@ -459,32 +460,31 @@ TEST(PairForces, StretchWrittenAsideIsKeptOrDropped) {
   list.build(p, compressed.box());
   PairLoopScratch scratch;
   scratch.resize(threads);
-  const auto evaluate = [&] {
-    compute_contact_forces(law, p, compressed.box(), list.pairs(), compressed.time_step(), scratch);
+  auto& stretch = list.pairs().tangential_stretch;
+  const auto evaluate = [&](StretchBuffers buffers) {
+    compute_contact_forces(law, p, compressed.box(), list.pairs(), compressed.time_step(), scratch, buffers);
     return std::vector<GrainArray>{p.fx, p.fy, p.torque};
   };
-  evaluate();  // a history: the stretch of the contacts' first step
-  const std::vector<double> before = list.pairs().tangential_stretch;
+  evaluate(stretch_in_place(list.pairs()));  // a history: the stretch of the contacts' first step
+  const std::vector<double> before = stretch;
   ASSERT_GT(std::count_if(before.begin(), before.end(), [](double s) { return s != 0.0; }), 100)
       << "too few contacts with a history for the test to mean anything";
-  const auto in_place_forces = evaluate();
-  const std::vector<double> in_place = list.pairs().tangential_stretch;
+  const auto in_place_forces = evaluate(stretch_in_place(list.pairs()));
+  const std::vector<double> in_place = stretch;
+  const auto second_in_place_forces = evaluate(stretch_in_place(list.pairs()));
+  const std::vector<double> second_in_place = stretch;
   ASSERT_NE(in_place, before);
-  list.pairs().tangential_stretch = before;
+  ASSERT_NE(second_in_place, in_place);
+  ASSERT_NE(second_in_place_forces, in_place_forces);
 
-  scratch.write_stretch_aside(list.pairs());
-  EXPECT_EQ(evaluate(), in_place_forces);
-  EXPECT_EQ(list.pairs().tangential_stretch, before) << "an evaluation written aside changed the list";
-  scratch.drop_stretch();
-  EXPECT_EQ(list.pairs().tangential_stretch, before) << "a dropped evaluation changed the list";
-  EXPECT_EQ(evaluate(), in_place_forces);  // in place again: as if the dropped one never ran
-  EXPECT_EQ(list.pairs().tangential_stretch, in_place);
-
-  list.pairs().tangential_stretch = before;
-  scratch.write_stretch_aside(list.pairs());
-  evaluate();
-  scratch.keep_stretch(list.pairs());
-  EXPECT_EQ(list.pairs().tangential_stretch, in_place) << "a kept evaluation differs from the in-place one";
+  stretch = before;
+  auto& spare = scratch.spare_stretch(list.pairs());
+  EXPECT_EQ(evaluate({stretch.data(), spare.data()}), in_place_forces);
+  EXPECT_EQ(stretch, before) << "an evaluation written aside changed its input";
+  EXPECT_EQ(spare, in_place) << "an evaluation written aside differs from the in-place one";
+  EXPECT_EQ(evaluate({stretch.data(), spare.data()}), in_place_forces) << "thrown away, then again";
+  EXPECT_EQ(evaluate({spare.data(), stretch.data()}), second_in_place_forces);
+  EXPECT_EQ(stretch, second_in_place) << "the next step, from the spare, differs from the in-place one";
 }
 
 // A run's wall time is its cost (the studies report it per case): a run killed after a checkpoint and
