@@ -294,11 +294,12 @@ std::int64_t ShearCell::untiled_steps(std::int64_t remaining) {
   const double half_dt = 0.5 * dt;
   auto& p = particles_;
 
-  // One parallel region for many steps (a fork and join costs ~2.2–2.9 µs on this project's machine, a
-  // barrier ~1.1–1.4 µs, on a ~75 µs 10⁴-grain step on 2 threads, docs/dem-validation.md). Each thread
-  // steps its own copy of the cell's scalar state (StepState): every thread computes the same barostat
-  // scale, box and sums from what all threads published, so the only wait between two steps is the
-  // barrier at the end of a step, and nothing the threads share is written between steps. What they
+  // One parallel region for many steps (a fork and join costs ~2.2–2.9 µs on this project's machine, an
+  // OpenMP barrier ~1.1–1.4 µs, on a ~75 µs 10⁴-grain step on 2 threads, docs/dem-validation.md). Each
+  // thread steps its own copy of the cell's scalar state (StepState): every thread computes the same
+  // barostat scale, box and sums from what all threads published, so the only wait between two steps is
+  // the end of a step, where each thread publishes that its forces are done (forces_arrival_) and waits
+  // for the others' flags, and nothing the threads share is written between steps. What they
   // hand each other in a step (block results, contact sums) alternates between two sets by the step's
   // parity, so a thread that starts the next step cannot overwrite what a slower one still reads, and the
   // pairs' tangential stretch alternates between the list's array and a spare one (which holds the
@@ -323,6 +324,7 @@ std::int64_t ShearCell::untiled_steps(std::int64_t remaining) {
   block_results_.resize(2 * team_size);
   contact_sums_of_.resize(4 * team_size);
   pass_arrival_.resize(team_size);
+  forces_arrival_.resize(team_size);
   PairList& pairs = neighbor_list_.pairs();
   std::vector<double>& list_stretch = pairs.tangential_stretch;
   std::vector<double>& spare_stretch = pair_scratch_.spare_stretch(pairs);
@@ -429,7 +431,7 @@ std::int64_t ShearCell::untiled_steps(std::int64_t remaining) {
       const bool complete = k + 1 == remaining;
       // A step that leaves its second half kick to the next one (not `complete`) leaves it the crossing
       // pairs' forces too: the next pass adds them onto its grains just before it kicks them, after the
-      // barrier that ends this step (every share is evaluated by then). Not with a body force, which is
+      // wait that ends this step (every share is evaluated by then). Not with a body force, which is
       // added onto the complete contact forces.
       const StepPlan plan{complete,
                           s.kick_pending,
@@ -493,8 +495,9 @@ std::int64_t ShearCell::untiled_steps(std::int64_t remaining) {
         break;
       }
       rest_of_forces(t, box, plan, clock);
-      if (team) {  // every share of this step's forces is done after it
-#pragma omp barrier
+      if (team) {  // every thread's forces of this step are done after it
+        forces_arrival_[static_cast<std::size_t>(t)].generation.store(generation, std::memory_order_release);
+        for (const auto& arrival : forces_arrival_) wait_for_generation(arrival.generation, generation);
         clock.waited();
       }
       finish_step(s, plan, shear_rate);

@@ -265,18 +265,20 @@ class ShearCell {
     double seconds = 0.0;
   };
   std::vector<ThreadBusy> thread_busy_;
-  // Step generation whose pass each block's thread has finished (untiled_steps: a thread waits for the
-  // others' pass only after its own pairs, so this is a flag, not a barrier). A cache line each.
-  struct alignas(64) PassArrival {
+  // Step generation up to which each block's thread has done a part of the step (untiled_steps), a
+  // cache line each: its pass (a thread waits for the others' only after its own pairs, so this is a
+  // flag, not a barrier), and its forces (the end of a step: a barrier of flags, one cache line from each
+  // thread to the other instead of an OpenMP barrier's ~1.1–1.4 µs on this project's machine).
+  struct alignas(64) ArrivalFlag {
     std::atomic<std::uint64_t> generation{0};
-    PassArrival() = default;
-    PassArrival(const PassArrival& other) : generation(other.generation.load()) {}
-    PassArrival& operator=(const PassArrival& other) {
+    ArrivalFlag() = default;
+    ArrivalFlag(const ArrivalFlag& other) : generation(other.generation.load()) {}
+    ArrivalFlag& operator=(const ArrivalFlag& other) {
       generation.store(other.generation.load());
       return *this;
     }
   };
-  std::vector<PassArrival> pass_arrival_;
+  std::vector<ArrivalFlag> pass_arrival_, forces_arrival_;
   std::uint64_t pass_generation_ = 0;  // never reset (a restored step count may repeat)
   double body_force_per_mass_ = 0.0;   // G [d/t_i²]
   double mean_body_sine_ = 0.0;        // s̄ of the last force evaluation
