@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -22,6 +23,7 @@
 #include <tuple>
 #include <vector>
 
+#include "dem/grain_storage.hpp"
 #include "dem/shear_cell.hpp"
 
 using namespace granmix::dem;
@@ -207,6 +209,46 @@ void BM_OpenMPForkJoin(benchmark::State& state) {
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_OpenMPForkJoin)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// What one core can stream from memory on this machine, for reading the 10⁶-grain cost (issue 14):
+// `streams` arrays of 2^22 doubles (32 MiB each, far beyond the caches) read and written in one sweep,
+// element i of each in turn, as a step's pass does with the grains' arrays. With `grain_storage` the
+// arrays are placed as the grains' are (allocate_grain_storage: staggered within a page, on huge pages),
+// else each page-aligned at the same offset, where element i of every array maps to the same cache set.
+// Reports bytes moved (read + write) per second.
+void BM_MemoryStreams(benchmark::State& state) {
+  const auto streams = static_cast<std::size_t>(state.range(0));
+  const bool grain_storage = state.range(1) != 0;
+  constexpr std::size_t n = std::size_t{1} << 22, bytes = n * sizeof(double), page = 4096;
+  std::vector<double> plain(grain_storage ? 0
+                                          : streams * (n + page / sizeof(double)) + page / sizeof(double));
+  std::vector<double*> data;
+  for (std::size_t k = 0; k < streams; ++k) {
+    if (grain_storage) {
+      data.push_back(static_cast<double*>(allocate_grain_storage(bytes)));
+    } else {
+      const auto first_page =
+          (reinterpret_cast<std::uintptr_t>(plain.data()) + page - 1) & ~std::uintptr_t{page - 1};
+      data.push_back(reinterpret_cast<double*>(first_page) + k * (n + page / sizeof(double)));
+    }
+    std::fill(data.back(), data.back() + n, 1.0);
+  }
+  for (auto _ : state) {
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t k = 0; k < streams; ++k) data[k][i] = 1.0000001 * data[k][i] + 1e-9;
+    benchmark::ClobberMemory();
+  }
+  if (grain_storage)
+    for (double* d : data) release_grain_storage(d);
+  state.counters["bytes_per_second"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * static_cast<double>(streams * n) * 2.0 * sizeof(double),
+      benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_MemoryStreams)
+    ->ArgNames({"streams", "grain_storage"})
+    ->ArgsProduct({{1, 4, 8, 16}, {0, 1}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 BENCHMARK(BM_SteadyShear100x100)
     ->ArgNames({"threads", "skin_centi_d"})
