@@ -331,7 +331,7 @@ std::int64_t ShearCell::untiled_steps(std::int64_t remaining) {
   // On one thread the list is checked right after the pass (nothing to wait for), and the pairs are
   // evaluated in place.
   const auto stretch_of = [&](bool in_spare) -> StretchBuffers {
-    if (!team) return {list_stretch.data(), list_stretch.data()};
+    if (!team) return stretch_in_place(pairs);
     if (in_spare) return {spare_stretch.data(), list_stretch.data()};
     return {list_stretch.data(), spare_stretch.data()};
   };
@@ -520,8 +520,7 @@ std::int64_t ShearCell::untiled_steps(std::int64_t remaining) {
   if (rebuild_due) {
     rebuild_list();  // resets the drifts and the strain since the build
     StepPlan plan = due_plan;
-    PairList& rebuilt = neighbor_list_.pairs();
-    plan.stretch = {rebuilt.tangential_stretch.data(), rebuilt.tangential_stretch.data()};
+    plan.stretch = stretch_in_place(pairs);  // the rebuilt list (the same object, resized)
     const double shear_rate = box_.shear_rate;
     on_threads(threads, [&](int t) {
       ThreadClock clock{timed};
