@@ -5,7 +5,8 @@
 // 100x100 cell and its replicas), the tiled step against the untiled
 // one on one cell (BM_TiledToUntiled), a Verlet skin against the default one on one cell
 // (BM_SkinToDefault), one Verlet-list
-// rebuild, and what an OpenMP barrier and fork/join cost on the machine. Run: build/bench/bench_dem
+// rebuild, two threads sweeping two blocks of the same grain arrays or of their own (BM_BlockEdgeStreams),
+// and what an OpenMP barrier and fork/join cost on the machine. Run: build/bench/bench_dem
 // --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 #include <omp.h>
@@ -24,6 +25,7 @@
 #include <vector>
 
 #include "dem/grain_storage.hpp"
+#include "dem/integrator.hpp"
 #include "dem/shear_cell.hpp"
 
 using namespace granmix::dem;
@@ -156,6 +158,14 @@ ShearCell& steady_cell_of(std::int64_t grains) {
 void BM_SteadyShear100x100(benchmark::State& state) {
   auto& cell = cached_steady_cell(static_cast<int>(state.range(0)), state.range(1), 100);
   run_steady(state, cell, 1000);
+  // On a team, each block's grains as the last rebuild sized them by its thread's measured speed
+  // (balanced_block_starts): unequal blocks mean that one block's grains cost its thread more than the
+  // other's (BM_BlockEdgeStreams).
+  const auto& pairs = cell.neighbor_list().pairs();
+  if (pairs.blocks() > 1)
+    for (int b = 0; b < pairs.blocks(); ++b)
+      state.counters["block_grains_" + std::to_string(b)] =
+          static_cast<double>(pairs.block_end(b) - pairs.block_begin(b));
   state.counters["pairs_per_grain"] =
       static_cast<double>(cell.neighbor_list().pairs().size()) / static_cast<double>(cell.particles().size());
   state.counters["coordination"] = cell.measure().coordination;
@@ -244,6 +254,76 @@ void BM_MemoryStreams(benchmark::State& state) {
       static_cast<double>(state.iterations()) * static_cast<double>(streams * n) * 2.0 * sizeof(double),
       benchmark::Counter::kIsRate);
 }
+// Two threads each giving the half-step pass (complete_and_first_half_step, with dt = 0 so that the
+// state stays as it is) to one grain block of the steady 100x100 cell on 2 threads, at the same time (a
+// barrier before each sweep), as a team's step does (issue 14). Layout 0: the blocks in the same arrays
+// (the cell's, copied); 1: each block's grains in arrays of their own, as two cells would be. Reports
+// each block's µs per sweep. On this project's host the upper block's pass takes ~1.3x the lower one's
+// in the same arrays and about as long in arrays of their own (docs/dem-validation.md, 2026-12-22,
+// afternoon): a core's sweep runs up against the lines of the other block that the other core has just
+// written.
+Particles copy_of_slots(const ShearCell& cell, std::size_t begin, std::size_t end) {
+  auto& from = const_cast<Particles&>(cell.particles());  // only read
+  Particles copy;
+  copy.resize(end - begin);
+  std::vector<GrainArray*> source, target;
+  from.for_each_array([&](GrainArray& a) { source.push_back(&a); });
+  copy.for_each_array([&](GrainArray& a) { target.push_back(&a); });
+  for (std::size_t k = 0; k < source.size(); ++k)
+    std::copy(source[k]->begin() + static_cast<std::ptrdiff_t>(begin),
+              source[k]->begin() + static_cast<std::ptrdiff_t>(end), target[k]->begin());
+  return copy;
+}
+void BM_BlockEdgeStreams(benchmark::State& state) {
+  const bool own_arrays = state.range(0) == 1;
+  const ShearCell& cell = cached_steady_cell(2, default_skin_centi_d, replica_side);
+  const std::size_t grains = cell.particles().size(), split = cell.neighbor_list().pairs().block_end(0);
+  // Per block: the grains, the drift arrays and the slot range the pass sweeps.
+  std::vector<Particles> storage;
+  std::vector<GrainArray> drift;
+  if (own_arrays) {
+    storage.push_back(copy_of_slots(cell, 0, split));
+    storage.push_back(copy_of_slots(cell, split, grains));
+  } else {
+    storage.push_back(copy_of_slots(cell, 0, grains));
+  }
+  for (const auto& block : storage) {
+    drift.emplace_back(block.size(), 0.0);
+    drift.emplace_back(block.size(), 0.0);
+  }
+  const HalfStep no_move{0.0, 0.0, 0.0, 0.5 * cell.box().length_y, 1.0};  // no kick, no drift
+  constexpr int sweeps = 1000;
+  double seconds[2] = {0.0, 0.0};
+  for (auto _ : state) {
+#pragma omp parallel num_threads(2)
+    {
+      const auto block = static_cast<std::size_t>(omp_get_thread_num());
+      const std::size_t s = own_arrays ? block : 0;
+      const std::size_t begin = own_arrays || block == 0 ? 0 : split;
+      const std::size_t end = own_arrays ? storage[s].size() : (block == 0 ? split : grains);
+      double elapsed = 0.0;
+      for (int sweep = 0; sweep < sweeps; ++sweep) {
+#pragma omp barrier
+        const auto start = std::chrono::steady_clock::now();
+        complete_and_first_half_step(storage[s], drift[2 * s].data(), drift[2 * s + 1].data(), cell.box(),
+                                     begin, end, no_move);
+        elapsed += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      }
+      seconds[block] += elapsed;
+    }
+  }
+  const double sweeps_run = static_cast<double>(state.iterations()) * sweeps;
+  state.counters["lower_grains"] = static_cast<double>(split);
+  state.counters["upper_grains"] = static_cast<double>(grains - split);
+  state.counters["lower_us_per_sweep"] = 1e6 * seconds[0] / sweeps_run;
+  state.counters["upper_us_per_sweep"] = 1e6 * seconds[1] / sweeps_run;
+}
+BENCHMARK(BM_BlockEdgeStreams)
+    ->ArgName("own_arrays")
+    ->DenseRange(0, 1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
 BENCHMARK(BM_MemoryStreams)
     ->ArgNames({"streams", "grain_storage"})
     ->ArgsProduct({{1, 4, 8, 16}, {0, 1}})
