@@ -182,7 +182,7 @@ TEST(ShearCell, ThreadCountsGiveIdenticalTrajectories) {
     params.modulation = modulation;
     ShearCell one(params);
     compress_and_shear(one);
-    for (int threads : {2, 3}) {
+    for (int threads : {2, 3, 4}) {
       params.threads = threads;
       ShearCell several(params);
       compress_and_shear(several);
