@@ -302,8 +302,8 @@ std::int64_t ShearCell::untiled_steps(std::int64_t remaining) {
   // for the others' flags, and nothing the threads share is written between steps. What they
   // hand each other in a step (block results, contact sums) alternates between two sets by the step's
   // parity, so a thread that starts the next step cannot overwrite what a slower one still reads, and the
-  // pairs' tangential stretch alternates between the list's array and a spare one (which holds the
-  // current values is each thread's own count). The region ends at a rebuild, which runs between two
+  // pairs' tangential stretch alternates between the list's array and a spare one (each thread counts
+  // which of the two holds the current values). The region ends at a rebuild, which runs between two
   // regions on all the threads (its sorts and its cell search are split among them, NeighborList::build;
   // inside a region it would run on one while the others wait), followed by a region of its step's forces.
   //
