@@ -255,9 +255,9 @@ void BM_MemoryStreams(benchmark::State& state) {
       benchmark::Counter::kIsRate);
 }
 // Two threads each giving the half-step pass (complete_and_first_half_step, with no kick and no drift
-// so that the state stays as it is) to one grain block of the steady 100x100 cell on 2 threads, at the same time (a
-// barrier before each sweep), as a team's step does (issue 14). Layout 0: the blocks in the same arrays
-// (the cell's, copied); 1: each block's grains in arrays of their own, as two cells would be. Reports
+// so that the state stays as it is) to one grain block of the steady 100x100 cell on 2 threads, at the same
+// time (a barrier before each sweep), as a team's step does (issue 14). Layout 0: the blocks in the same
+// arrays (the cell's, copied); 1: each block's grains in arrays of their own, as two cells would be. Reports
 // each block's µs per sweep. On this project's host the upper block's pass takes ~1.3x the lower one's
 // in the same arrays and about as long in arrays of their own (docs/dem-validation.md, 2026-12-22,
 // afternoon): a core's sweep runs up against the lines of the other block that the other core has just
