@@ -468,6 +468,7 @@ void BM_CostRatioTo10k(benchmark::State& state) {
     costs.push_back(measured.variant);
   }
   state.counters["grains"] = static_cast<double>(grains);
+  state.counters["force_ring_grains"] = static_cast<double>(cell.force_ring_grains());  // 0: untiled
   state.counters["cost_ratio_to_10k"] = median(ratios);
   state.counters["ns_per_grain_step"] = median(costs);
   state.counters["ns_per_grain_step_10k"] = median(reference_costs);
@@ -511,6 +512,29 @@ BENCHMARK(BM_TiledToUntiled)
     ->Unit(benchmark::kSecond)
     ->UseRealTime()
     ->Iterations(7);
+
+// The tiled step's forces summed in its force rings against in the grains' own arrays, on the steady
+// 10⁶-grain replica (steady_cell_of; set_force_rings: the same trajectory either way), switched between
+// windows: each iteration runs without rings, with them and without again, and the ratio is the cost
+// with rings over the mean of the two around it (below 1: the rings are faster). Reports the median
+// ratio and the ring's size.
+void BM_RingsToGrainArrays(benchmark::State& state) {
+  ShearCell& cell = steady_cell_of(state.range(0));
+  const auto grains = static_cast<std::int64_t>(cell.particles().size());
+  const std::int64_t steps = std::max<std::int64_t>(200, 200'000'000 / grains);
+  const auto cost = [&](bool rings) {
+    cell.set_force_rings(rings);
+    return ns_per_grain_step(cell, steps);
+  };
+  std::vector<double> ratios;
+  for (auto _ : state)
+    ratios.push_back(sandwiched([&] { return cost(false); }, [&] { return cost(true); }).ratio);
+  cell.set_force_rings(true);
+  state.counters["grains"] = static_cast<double>(grains);
+  state.counters["force_ring_grains"] = static_cast<double>(cell.force_ring_grains());
+  state.counters["rings_to_grain_arrays"] = median(ratios);
+}
+BENCHMARK(BM_RingsToGrainArrays)->Arg(1000000)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(5);
 
 // A Verlet skin against the default one on one steady cell (issue 14: the skin tuned for the time step),
 // switched between windows (set_skin: the same trajectory with any skin, so both windows run the same

@@ -112,16 +112,15 @@ FirstHalfResult half_step_pass(Particles& p, double* drift_x, double* drift_y, c
 // with Pending = 2 − Applied half kicks left to it (at most 1), so the move is exact. With both kicks
 // given the forces are spent, and are zeroed here for the next evaluation while their lines are in
 // cache (a separate clear of a tile's forces would fetch them from memory first).
+// Grain i's force is at fx[i − begin] (and fy, torque): its place in the grains' arrays or in a ring.
 template <int Applied>
-KickResult kick_and_predict(Particles& p, std::size_t begin, std::size_t end, const HalfStep& next) {
+KickResult kick_and_predict(Particles& p, std::size_t begin, std::size_t end, const HalfStep& next,
+                            double* force_x, double* force_y, double* torque_of) {
   constexpr bool pending_kick = Applied < 2;
   double* vx = p.vx.data();
   double* vy = p.vy.data();
   double* omega = p.omega.data();
   const double* y = p.y.data();
-  double* fx = p.fx.data();
-  double* fy = p.fy.data();
-  double* torque = p.torque.data();
   const double* inv_mass = p.inv_mass.data();
   const double* inv_inertia = p.inv_inertia.data();
   const double half_dt = next.half_dt, dt = next.dt, shear_rate = next.shear_rate,
@@ -129,25 +128,26 @@ KickResult kick_and_predict(Particles& p, std::size_t begin, std::size_t end, co
   double virial = 0.0, max_move = 0.0;
 #pragma omp simd reduction(+ : virial) reduction(max : max_move)
   for (std::size_t i = begin; i < end; ++i) {
+    const std::size_t f = i - begin;  // the grain's place in the force arrays
     double grain_vx = vx[i], grain_vy = vy[i], grain_omega = omega[i];
     if constexpr (Applied > 0) {
-      half_kick(grain_vx, grain_vy, grain_omega, fx[i], fy[i], torque[i], inv_mass[i], inv_inertia[i],
-                half_dt);
+      half_kick(grain_vx, grain_vy, grain_omega, force_x[f], force_y[f], torque_of[f], inv_mass[i],
+                inv_inertia[i], half_dt);
       virial += to_virial_quantum(grain_vy * grain_vy / inv_mass[i]);  // exact: any blocks, any order
       if constexpr (Applied == 2) {
-        half_kick(grain_vx, grain_vy, grain_omega, fx[i], fy[i], torque[i], inv_mass[i], inv_inertia[i],
-                  half_dt);
-        fx[i] = 0.0;
-        fy[i] = 0.0;
-        torque[i] = 0.0;
+        half_kick(grain_vx, grain_vy, grain_omega, force_x[f], force_y[f], torque_of[f], inv_mass[i],
+                  inv_inertia[i], half_dt);
+        force_x[f] = 0.0;
+        force_y[f] = 0.0;
+        torque_of[f] = 0.0;
       }
       vx[i] = grain_vx;
       vy[i] = grain_vy;
       omega[i] = grain_omega;
     }
     if constexpr (pending_kick)
-      half_kick(grain_vx, grain_vy, grain_omega, fx[i], fy[i], torque[i], inv_mass[i], inv_inertia[i],
-                half_dt);
+      half_kick(grain_vx, grain_vy, grain_omega, force_x[f], force_y[f], torque_of[f], inv_mass[i],
+                inv_inertia[i], half_dt);
     const auto move = nonaffine_move(grain_vx, grain_vy, y[i], dt, shear_rate, mid_height);
     max_move = std::max(max_move, move.nonaffine_dx * move.nonaffine_dx + move.dy * move.dy);
   }
@@ -192,16 +192,32 @@ double second_half_kick(Particles& p, double half_dt, std::size_t begin, std::si
   return virial;
 }
 
-KickResult kick_and_predict(Particles& p, std::size_t begin, std::size_t end, const HalfStep& next,
-                            int kicks) {
-  switch (kicks) {
-    case 0:
-      return kick_and_predict<0>(p, begin, end, next);
-    case 1:
-      return kick_and_predict<1>(p, begin, end, next);
-    default:
-      return kick_and_predict<2>(p, begin, end, next);
+KickResult kick_and_predict(Particles& p, std::size_t begin, std::size_t end, const HalfStep& next, int kicks,
+                            ForceSink forces) {
+  // In pieces whose forces are consecutive in `forces` (a ring wraps at its end), so each is one
+  // vectorised sweep; the sums are exact (virial quantum), so the pieces do not change them.
+  KickResult result;
+  for (std::size_t piece = begin; piece < end;) {
+    const std::size_t mask = forces.slot_mask;
+    const std::size_t piece_end = std::min(end, (piece | mask) + 1);
+    const std::size_t at = piece & mask;
+    double *fx = forces.fx + at, *fy = forces.fy + at, *torque = forces.torque + at;
+    KickResult r;
+    switch (kicks) {
+      case 0:
+        r = kick_and_predict<0>(p, piece, piece_end, next, fx, fy, torque);
+        break;
+      case 1:
+        r = kick_and_predict<1>(p, piece, piece_end, next, fx, fy, torque);
+        break;
+      default:
+        r = kick_and_predict<2>(p, piece, piece_end, next, fx, fy, torque);
+    }
+    result.kinetic_virial_yy += r.kinetic_virial_yy;
+    result.next_max_move_sq = std::max(result.next_max_move_sq, r.next_max_move_sq);
+    piece = piece_end;
   }
+  return result;
 }
 
 }  // namespace granmix::dem

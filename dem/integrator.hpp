@@ -54,8 +54,13 @@ struct KickResult {
 // as it is, whole), and the largest move the next step's drift will give a grain, computed exactly as
 // that pass will (`next`: its dt, γ̇ and mid-height), so a list rebuild can be decided before that pass
 // instead of after it (the drift since the build grows by at most this move).
-KickResult kick_and_predict(Particles& p, std::size_t begin, std::size_t end, const HalfStep& next,
-                            int kicks);
+// The forces are read from `forces` (and zeroed there after two kicks).
+KickResult kick_and_predict(Particles& p, std::size_t begin, std::size_t end, const HalfStep& next, int kicks,
+                            ForceSink forces);
+inline KickResult kick_and_predict(Particles& p, std::size_t begin, std::size_t end, const HalfStep& next,
+                                   int kicks) {
+  return kick_and_predict(p, begin, end, next, kicks, own_force_arrays(p));
+}
 
 // v += F/m dt/2, ω += τ/I dt/2 for grains [begin, end); returns their Σ m v_y² [Pd³] (the barostat's
 // kinetic part of σ_yy), each term rounded to the virial quantum so the sum is exact in any grouping.

@@ -243,26 +243,39 @@ void evaluate_pairs(const Law& law, const Particles& p, const LeesEdwardsBox& bo
   result.add(sums);
 }
 
-// Adds the forces and torques of `touching` onto the grains for which onto(slot) holds, in pair order
-// (a scalar loop, since two pairs may share a grain). A block's own segment touches only its grains
-// (onto_all); the pairs that cross blocks are added by each block's thread onto its own (onto_block).
-// The grains are those evaluate_pairs gathered into `touching` (first_slot, second_slot).
-template <class Onto>
-void scatter_pairs(const TouchingPairs& touching, const Onto& onto, double* force_x, double* force_y,
-                   double* torque) {
+// scatter_pairs' loop, with the slots masked into a force ring or (Masked false) not.
+template <bool Masked, class Onto>
+void scatter_pairs_masked(const TouchingPairs& touching, const Onto& onto, ForceSink sink) {
+  double* force_x = sink.fx;
+  double* force_y = sink.fy;
+  double* torque = sink.torque;
+  const std::uint32_t mask = Masked ? sink.slot_mask : ~std::uint32_t{0};
   for (std::size_t c = 0; c < touching.indices.size(); ++c) {
     const std::uint32_t i = touching.first_slot[c], j = touching.second_slot[c];
     if (onto(j)) {
-      force_x[j] += touching.force_x[c];
-      force_y[j] += touching.force_y[c];
-      torque[j] += touching.torque_second[c];
+      force_x[j & mask] += touching.force_x[c];
+      force_y[j & mask] += touching.force_y[c];
+      torque[j & mask] += touching.torque_second[c];
     }
     if (onto(i)) {
-      force_x[i] -= touching.force_x[c];
-      force_y[i] -= touching.force_y[c];
-      torque[i] += touching.torque_first[c];
+      force_x[i & mask] -= touching.force_x[c];
+      force_y[i & mask] -= touching.force_y[c];
+      torque[i & mask] += touching.torque_first[c];
     }
   }
+}
+
+// Adds the forces and torques of `touching` onto the grains for which onto(slot) holds, in pair order
+// (a scalar loop, since two pairs may share a grain), grain i's at [i & sink.slot_mask] (ForceSink). A
+// block's own segment touches only its grains (onto_all); the pairs that cross blocks are added by each
+// block's thread onto its own (onto_block). The grains are those evaluate_pairs gathered into `touching`
+// (first_slot, second_slot).
+template <class Onto>
+void scatter_pairs(const TouchingPairs& touching, const Onto& onto, ForceSink sink) {
+  if (sink.slot_mask == ~std::uint32_t{0})
+    scatter_pairs_masked<false>(touching, onto, sink);
+  else
+    scatter_pairs_masked<true>(touching, onto, sink);
 }
 inline constexpr auto onto_all = [](std::uint32_t) { return true; };
 
@@ -298,17 +311,17 @@ inline void clear_recorded_contacts(PairLoopScratch& scratch, int t) {
 // the law's outputs, the largest overlap, the scatter), which at 10^6 grains is most of the memory
 // traffic of a step. Each chunk's contacts (pair, force) are kept in the block's entry when recorded.
 // The sums build up in `sums` (the caller's locals: the threads' entries of sums_of share cache lines,
-// and adding to them chunk by chunk made the two cores trade those lines).
+// and adding to them chunk by chunk made the two cores trade those lines), the forces in `sink`.
 template <class Law>
 void own_pair_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, const PairList& pairs,
                      double dt, PairLoopScratch& scratch, StretchBuffers stretch, int t, std::size_t begin,
-                     std::size_t end, ContactSums& sums, bool record_contacts) {
+                     std::size_t end, ContactSums& sums, bool record_contacts, ForceSink sink) {
   auto& block = scratch.touching(t);
   auto& chunk_pairs = scratch.chunk(t);
   for (std::size_t chunk = begin; chunk < end; chunk += detail::pair_chunk) {
     detail::evaluate_pairs(law, p, box, pairs, stretch, dt, chunk, std::min(chunk + detail::pair_chunk, end),
                            chunk_pairs, sums);
-    detail::scatter_pairs(chunk_pairs, detail::onto_all, p.fx.data(), p.fy.data(), p.torque.data());
+    detail::scatter_pairs(chunk_pairs, detail::onto_all, sink);
     if (!record_contacts) continue;
     block.indices.insert(block.indices.end(), chunk_pairs.indices.begin(), chunk_pairs.indices.end());
     block.force_x.insert(block.force_x.end(), chunk_pairs.force_x.begin(), chunk_pairs.force_x.end());
@@ -348,7 +361,7 @@ void own_block_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, P
   clear_recorded_contacts(scratch, t);
   ContactSums own_sums, crossing_sums;
   own_pair_forces(law, p, box, pairs, dt, scratch, stretch, t, pairs.segment_begin(t), pairs.segment_end(t),
-                  own_sums, record_contacts);
+                  own_sums, record_contacts, own_force_arrays(p));
   crossing_share_forces(law, p, box, pairs, dt, scratch, stretch, t, crossing_sums);
   sums_of[static_cast<std::size_t>(t)] = own_sums;
   sums_of[static_cast<std::size_t>(scratch.threads() + t)] = crossing_sums;
@@ -367,7 +380,7 @@ inline void add_crossing_forces(Particles& p, const PairLoopScratch& scratch, st
                                 std::size_t last_grain) {
   const auto onto_range = [&](std::uint32_t slot) { return slot >= first_grain && slot < last_grain; };
   for (int s = 0; s < scratch.threads(); ++s)
-    detail::scatter_pairs(scratch.crossing(s), onto_range, p.fx.data(), p.fy.data(), p.torque.data());
+    detail::scatter_pairs(scratch.crossing(s), onto_range, own_force_arrays(p));
 }
 // The second half of thread t's part (own_block_forces): the crossing forces onto the grains of block t.
 inline void add_crossing_forces(Particles& p, const PairList& pairs, const PairLoopScratch& scratch, int t) {

@@ -55,6 +55,20 @@ struct Particles {
   void permute(const std::vector<std::uint32_t>& order, GrainArray& scratch, int threads = 1);
 };
 
+// Where a force evaluation adds its contact forces and torques, and where the kicks read them: grain
+// i's at [i & slot_mask]. The grains' own arrays (own_force_arrays, every bit of the mask set) or, in the
+// tiled step, a thread's ring over the few thousand grains its current tile's pairs reach (ForceRing,
+// shear_cell.hpp), whose lines then stay in cache instead of streaming through memory every step.
+struct ForceSink {
+  double* fx;
+  double* fy;
+  double* torque;
+  std::uint32_t slot_mask;
+};
+inline ForceSink own_force_arrays(Particles& p) {
+  return {p.fx.data(), p.fy.data(), p.torque.data(), ~std::uint32_t{0}};
+}
+
 // A per-slot value rearranged into id order (element id holds the value of grain id), into `by_id`:
 // value_of(k) for each slot k, or a per-slot array.
 template <class ValueOfSlot>

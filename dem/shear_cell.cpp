@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -220,7 +221,13 @@ std::size_t ShearCell::tiled_step_tile_grains() const {
 }
 
 void ShearCell::plan_tiles_for_list() {
-  if (tiled()) tile_plan_ = plan_tiles(neighbor_list_.pairs(), tiled_step_tile_grains());
+  if (!tiled()) return;
+  tile_plan_ = plan_tiles(neighbor_list_.pairs(), tiled_step_tile_grains());
+  // Each thread's ring holds every grain from its tile's first to the last its drift has reached.
+  const std::size_t ring_grains = std::bit_ceil(std::max<std::size_t>(tile_plan_.window, 1));
+  force_rings_.resize(static_cast<std::size_t>(params_.threads));
+  for (auto& ring : force_rings_)
+    if (ring.fx.size() != ring_grains) ring.resize(ring_grains);  // zeroed
 }
 
 void ShearCell::set_tile_grains(int tile_grains) {
@@ -365,7 +372,7 @@ std::int64_t ShearCell::untiled_steps(std::int64_t remaining) {
     ContactSums own_sums;
     // Only a whole step's contacts can be read (between advance() calls): a fused one skips the record.
     own_pair_forces(law_, p, box, pairs, dt, pair_scratch_, plan.stretch, t, pairs.segment_begin(t),
-                    pairs.segment_end(t), own_sums, plan.complete);
+                    pairs.segment_end(t), own_sums, plan.complete, own_force_arrays(p));
     plan.sums[t] = own_sums;
   };
   // The rest of thread t's force evaluation: its share of the crossing pairs and, unless they are left
@@ -595,6 +602,13 @@ void ShearCell::tiled_step(bool complete) {
   contact_sums_of_.resize(2 * static_cast<std::size_t>(threads));
   const bool timed = threads > 1;
 
+  // A step that kicks twice sums its forces in each thread's ring (ForceRing), a whole step in the
+  // grains' arrays, where the state between advance() calls keeps them.
+  const bool in_rings = !complete && force_rings_on_;
+  if (in_rings && !rings_clean_)  // (only after a step that failed half-way)
+    for (auto& ring : force_rings_) ring.clear();
+  if (in_rings) rings_clean_ = false;  // again once every grain's kick or set-aside has cleared its entry
+
   // Thread t: the tiles of its block, then (after every thread's drift is done) its share of the
   // crossing pairs, and (after every share is) their forces on its grains and those grains' kicks.
   auto team_step = [&](int t) {
@@ -607,11 +621,23 @@ void ShearCell::tiled_step(bool complete) {
     ContactSums own_sums, crossing_sums;
     double max_drift_sq = 0.0;
     KickResult kicked;
-    const auto kick = [&](std::size_t begin, std::size_t end) {
+    const ForceSink sink = in_rings ? force_rings_[tb].sink() : own_force_arrays(p);
+    const auto kick = [&](std::size_t begin, std::size_t end, ForceSink forces) {
       if (begin >= end) return;
-      const auto r = kick_and_predict(p, begin, end, next_step, kicks);
+      const auto r = kick_and_predict(p, begin, end, next_step, kicks, forces);
       kicked.kinetic_virial_yy += r.kinetic_virial_yy;  // exact sums (virial quantum): any grouping
       kicked.next_max_move_sq = std::max(kicked.next_max_move_sq, r.next_max_move_sq);
+    };
+    // The forces of grains in crossing pairs wait for those pairs in the grains' arrays (TilePlan's
+    // deferred runs), where the crossing forces are added onto them.
+    const auto set_aside = [&](std::size_t begin, std::size_t end) {
+      if (!in_rings) return;  // (they are there already)
+      for (std::size_t i = begin; i < end; ++i) {
+        const std::size_t r = i & sink.slot_mask;
+        p.fx[i] = std::exchange(sink.fx[r], 0.0);
+        p.fy[i] = std::exchange(sink.fy[r], 0.0);
+        p.torque[i] = std::exchange(sink.torque[r], 0.0);
+      }
     };
     std::size_t drifted = pairs.block_begin(t), next_deferred = 0, deferred_until = 0;
     for (const GrainTile& tile : tiles) {
@@ -621,21 +647,29 @@ void ShearCell::tiled_step(bool complete) {
                   : first_half_step(p, drift_x_.data(), drift_y_.data(), box, drifted, tile.drift_until,
                                     half_step);
         max_drift_sq = std::max(max_drift_sq, drift);
-        if (!ahead) zero_forces(p, drifted, tile.drift_until);  // else the last kicks zeroed them
+        // A ring's entries are zero (each grain's kick or set-aside cleared its own); the grains' arrays
+        // hold the last whole step's forces, or older ones after a ring step.
+        if (!in_rings) zero_forces(p, drifted, tile.drift_until);
         drifted = tile.drift_until;
       }
       own_pair_forces(law_, p, box, pairs, dt, pair_scratch_, stretch_in_place(pairs), t, tile.pair_begin,
-                      tile.pair_end, own_sums, complete);
+                      tile.pair_end, own_sums, complete, sink);
       // The tile's grains are complete now, but for those in crossing pairs (kicked after them; in runs
-      // of consecutive slots, TilePlan).
-      std::size_t from = std::max(tile.grain_begin, deferred_until);  // a run may reach into this tile
+      // of consecutive slots, TilePlan, which may reach from one tile into the next).
+      std::size_t from = tile.grain_begin;
+      if (deferred_until > from) {  // the rest of a run that began in an earlier tile
+        from = std::min(deferred_until, tile.grain_end);
+        set_aside(tile.grain_begin, from);
+      }
       for (; next_deferred < deferred.size() && deferred[next_deferred].begin < tile.grain_end;
            ++next_deferred) {
-        kick(from, deferred[next_deferred].begin);
-        from = deferred[next_deferred].end;
+        const SlotRun& run = deferred[next_deferred];
+        kick(from, run.begin, sink);
+        from = std::min(run.end, tile.grain_end);
+        set_aside(run.begin, from);
+        deferred_until = run.end;
       }
-      deferred_until = from;
-      kick(from, tile.grain_end);
+      kick(from, tile.grain_end, sink);
     }
     // One block split for the whole sweep, balanced on each thread's time at work (not waiting).
     double busy = 0.0;
@@ -649,7 +683,7 @@ void ShearCell::tiled_step(bool complete) {
     crossing_share_forces(law_, p, box, pairs, dt, pair_scratch_, stretch_in_place(pairs), t, crossing_sums);
     wait_for_team();  // every share evaluated
     add_crossing_forces(p, pairs, pair_scratch_, t);
-    for (const auto& run : deferred) kick(run.begin, run.end);
+    for (const auto& run : deferred) kick(run.begin, run.end, own_force_arrays(p));
     block_results_[tb].kinetic_virial_yy = kicked.kinetic_virial_yy;
     block_results_[tb].max_drift_sq = max_drift_sq;
     block_results_[tb].next_max_move_sq = kicked.next_max_move_sq;
@@ -658,6 +692,7 @@ void ShearCell::tiled_step(bool complete) {
     if (timed) thread_busy_[tb].seconds += busy + lap(since);
   };
   on_threads(threads, team_step);
+  if (in_rings) rings_clean_ = true;
 
   double max_drift_sq = 0.0, kinetic_virial_yy = 0.0;
   predicted_move_sq_ = 0.0;

@@ -15,6 +15,8 @@
 // thread sweeps its grain block in tiles (tile_plan.hpp), drifting a tile's grains just ahead of its
 // pairs, evaluating them and giving the tile's grains both half kicks (this step's second, the next
 // step's first) while they are in cache; the grains of crossing pairs are kicked once those are added.
+// Such a step sums its forces in a small ring per thread (ForceRing) rather than in the grains' arrays,
+// which then only the last step of an advance() call fills (the state observers and checkpoints read).
 // The list is therefore checked before the drift rather than after it: the kicks also compute exactly
 // the largest move the next drift will make (kick_and_predict), and a list that the largest drift so
 // far plus that move could outgrow is rebuilt first. The sums are exact, so the trajectory is bit for bit
@@ -94,6 +96,11 @@ class ShearCell {
   // Switches between the tiled and the untiled step (ShearCellParameters::tile_grains) between advance()
   // calls; the trajectory is the same either way (benchmarks compare the two on one cell).
   void set_tile_grains(int tile_grains);
+  // Switches the tiled step's force rings (ForceRing) on or off between advance() calls; the trajectory
+  // is the same either way (benchmarks compare the two on one cell). On by default.
+  void set_force_rings(bool on) { force_rings_on_ = on; }
+  // The grains each thread's force ring holds in the tiled step (0 before one was planned).
+  std::size_t force_ring_grains() const { return force_rings_.empty() ? 0 : force_rings_.front().fx.size(); }
   // Changes the Verlet skin (ShearCellParameters::skin) between advance() calls; the list is rebuilt
   // with it before the next force evaluation. The trajectory does not depend on the skin (the list
   // always holds every touching pair, and the force sums are exact in any order), so benchmarks compare
@@ -231,6 +238,23 @@ class ShearCell {
   bool prediction_valid_ = false;
   double predicted_move_sq_ = 0.0;
   TilePlan tile_plan_;
+  // A thread's force sums in a tiled step that kicks twice (ForceSink): grain i's at [i mod size], the
+  // size a power of two no smaller than the tile plan's window, so that they stay in cache (at 10⁶
+  // grains, 3 × 8 B a grain each step that the grains' own arrays would read from memory and write back).
+  // A grain's kick, or its set-aside for the crossing pairs, zeroes its entry.
+  struct ForceRing {
+    GrainArray fx, fy, torque;
+    void resize(std::size_t grains) {
+      for (auto* v : {&fx, &fy, &torque}) v->assign(grains, 0.0);
+    }
+    void clear() { resize(fx.size()); }
+    ForceSink sink() {
+      return {fx.data(), fy.data(), torque.data(), static_cast<std::uint32_t>(fx.size() - 1)};
+    }
+  };
+  std::vector<ForceRing> force_rings_;
+  bool rings_clean_ = true;  // every entry of every ring is zero (false only after a failed step)
+  bool force_rings_on_ = true;
   bool barostat_on_ = true;
   double grain_area_ = 0.0;
   double time_ = 0.0;

@@ -26,6 +26,7 @@ TilePlan plan_tiles(const PairList& pairs, std::size_t tile_grains) {
       tile.pair_end = pair;
       drift_until = std::max(drift_until, tile.grain_end);
       tile.drift_until = drift_until;
+      plan.window = std::max(plan.window, drift_until - tile.grain_begin);
       tiles.push_back(tile);
     }
   }

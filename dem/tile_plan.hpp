@@ -32,6 +32,9 @@ struct TilePlan {
   // Per block: its grains in crossing pairs, as ascending runs of consecutive slots (with the grains in
   // cell order, mostly the first and last cell rows and the block's edges: a few runs).
   std::vector<std::vector<SlotRun>> deferred;
+  // The most grain slots from a tile's first grain to where the drift has reached for its pairs: the
+  // span of grains whose forces are being summed at once (ShearCell's force rings).
+  std::size_t window = 0;
 };
 
 // The plan for the list `pairs`, with tiles of `tile_grains` grains.

@@ -306,7 +306,8 @@ TEST(ThreadBalance, GrainArraysStartOnACacheLine) {
 // The tiled step's plan (tile_plan.hpp): the tiles cover each block in order, a tile's pairs are the
 // block's own pairs whose first grain is in it, its drift reaches past each of their second grains
 // and never goes back, and the deferred runs hold exactly the grains of crossing pairs, under their
-// block. Checked on equal and uneven blocks and on tiles smaller and larger than a block.
+// block; the window (the span a force ring must hold) is the widest of the tiles' spans from their first
+// grain to their drift. Checked on equal and uneven blocks and on tiles smaller and larger than a block.
 TEST(TilePlan, TilesCoverTheBlocksAndDeferTheCrossingGrains) {
   ShearCellParameters params;
   params.grains_x = 24;
@@ -324,6 +325,7 @@ TEST(TilePlan, TilesCoverTheBlocksAndDeferTheCrossingGrains) {
       const auto plan = plan_tiles(pairs, tile_grains);
       ASSERT_EQ(plan.tiles.size(), static_cast<std::size_t>(blocks));
       std::set<std::uint32_t> deferred;
+      std::size_t widest = 0;
       for (int b = 0; b < blocks; ++b) {
         std::size_t grain = pairs.block_begin(b), pair = pairs.segment_begin(b), drift = grain;
         for (const auto& tile : plan.tiles[static_cast<std::size_t>(b)]) {
@@ -336,6 +338,7 @@ TEST(TilePlan, TilesCoverTheBlocksAndDeferTheCrossingGrains) {
             EXPECT_LT(pairs.second[k], tile.drift_until);
           }
           EXPECT_GE(tile.drift_until, std::max(drift, tile.grain_end));
+          widest = std::max(widest, tile.drift_until - tile.grain_begin);
           grain = tile.grain_end, pair = tile.pair_end, drift = tile.drift_until;
         }
         EXPECT_EQ(grain, pairs.block_end(b));
@@ -360,6 +363,7 @@ TEST(TilePlan, TilesCoverTheBlocksAndDeferTheCrossingGrains) {
       }
       EXPECT_FALSE(crossing.empty());  // the sheared boundary's pairs, even on one block
       EXPECT_EQ(deferred, crossing) << blocks << " blocks, tiles of " << tile_grains;
+      EXPECT_EQ(plan.window, widest) << blocks << " blocks, tiles of " << tile_grains;
     }
   }
 }

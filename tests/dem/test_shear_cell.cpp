@@ -288,6 +288,10 @@ TEST(ShearCell, TiledStepGivesTheUntiledTrajectory) {
       for (std::int64_t chunk : {1, 7, 250, 2, 740}) cell->advance(chunk);
     }
     EXPECT_GT(tiled.neighbor_list().builds(), 40) << threads;  // the rebuild decision was exercised
+    // The force rings are smaller than the cell: on one thread grains a ring apart share an entry in
+    // turn within a step, and on three a block's slots wrap around its ring.
+    EXPECT_GT(tiled.force_ring_grains(), 0u) << threads;
+    EXPECT_LT(tiled.force_ring_grains(), tiled.particles().size()) << threads;
     EXPECT_EQ(largest_difference_by_id(tiled, untiled, &Particles::x_unwrap_offset), 0.0) << threads;
     EXPECT_EQ(largest_difference_by_id(tiled, untiled, &Particles::y_unwrap_offset), 0.0) << threads;
     EXPECT_EQ(largest_difference_by_id(tiled, untiled, &Particles::vx), 0.0) << threads;
