@@ -203,7 +203,9 @@ void ShearCell::advance(std::int64_t steps) {
 
 void ShearCell::complete_pending_kick() {
   // A failure inside a tiled advance() leaves the velocities half a kick ahead of the positions (the
-  // forces that gave it are spent): the failed state as it is, for its diagnosis.
+  // forces that gave it are spent): the failed state as it is, for its diagnosis, with no forces (a
+  // step summed in the force rings leaves older ones in the grains' arrays).
+  if (velocities_ahead_) zero_forces(particles_, 0, particles_.size());
   velocities_ahead_ = false;
   if (crossing_pending_) add_crossing_forces(particles_, pair_scratch_, 0, particles_.size());
   crossing_pending_ = false;
@@ -227,7 +229,7 @@ void ShearCell::plan_tiles_for_list() {
   const std::size_t ring_grains = std::bit_ceil(std::max<std::size_t>(tile_plan_.window, 1));
   force_rings_.resize(static_cast<std::size_t>(params_.threads));
   for (auto& ring : force_rings_)
-    if (ring.fx.size() != ring_grains) ring.resize(ring_grains);  // zeroed
+    if (ring.grains() != ring_grains) ring.resize(ring_grains);  // zeroed
 }
 
 void ShearCell::set_tile_grains(int tile_grains) {

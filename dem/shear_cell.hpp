@@ -99,8 +99,10 @@ class ShearCell {
   // Switches the tiled step's force rings (ForceRing) on or off between advance() calls; the trajectory
   // is the same either way (benchmarks compare the two on one cell). On by default.
   void set_force_rings(bool on) { force_rings_on_ = on; }
-  // The grains each thread's force ring holds in the tiled step (0 before one was planned).
-  std::size_t force_ring_grains() const { return force_rings_.empty() ? 0 : force_rings_.front().fx.size(); }
+  // The grains each thread's force ring holds in the tiled step (0 untiled or before one was planned).
+  std::size_t force_ring_grains() const {
+    return tiled() && !force_rings_.empty() ? force_rings_.front().grains() : 0;
+  }
   // Changes the Verlet skin (ShearCellParameters::skin) between advance() calls; the list is rebuilt
   // with it before the next force evaluation. The trajectory does not depend on the skin (the list
   // always holds every touching pair, and the force sums are exact in any order), so benchmarks compare
@@ -248,6 +250,10 @@ class ShearCell {
       for (auto* v : {&fx, &fy, &torque}) v->assign(grains, 0.0);
     }
     void clear() { resize(fx.size()); }
+    // Its size, or 0 if its arrays differ (a resize that failed half-way), so that it is resized again.
+    std::size_t grains() const {
+      return fx.size() == fy.size() && fx.size() == torque.size() ? fx.size() : 0;
+    }
     ForceSink sink() {
       return {fx.data(), fy.data(), torque.data(), static_cast<std::uint32_t>(fx.size() - 1)};
     }
