@@ -207,6 +207,7 @@ void ShearCell::complete_pending_kick() {
   // step summed in the force rings leaves older ones in the grains' arrays).
   if (velocities_ahead_) zero_forces(particles_, 0, particles_.size());
   velocities_ahead_ = false;
+  for (auto& ring : force_rings_) ring.clear();  // the next tiled step starts from zero sums
   if (crossing_pending_) add_crossing_forces(particles_, pair_scratch_, 0, particles_.size());
   crossing_pending_ = false;
   if (!kick_pending_) return;
@@ -606,10 +607,9 @@ void ShearCell::tiled_step(bool complete) {
 
   // A step that kicks twice sums its forces in each thread's ring (ForceRing), a whole step in the
   // grains' arrays, where the state between advance() calls keeps them.
+  // Every ring entry is zero here: each grain's kick or set-aside clears its own, and a step that
+  // fails half-way has the rings cleared by complete_pending_kick.
   const bool in_rings = !complete && force_rings_on_;
-  if (in_rings && !rings_clean_)  // (only after a step that failed half-way)
-    for (auto& ring : force_rings_) ring.clear();
-  if (in_rings) rings_clean_ = false;  // again once every grain's kick or set-aside has cleared its entry
 
   // Thread t: the tiles of its block, then (after every thread's drift is done) its share of the
   // crossing pairs, and (after every share is) their forces on its grains and those grains' kicks.
@@ -694,7 +694,6 @@ void ShearCell::tiled_step(bool complete) {
     if (timed) thread_busy_[tb].seconds += busy + lap(since);
   };
   on_threads(threads, team_step);
-  if (in_rings) rings_clean_ = true;
 
   double max_drift_sq = 0.0, kinetic_virial_yy = 0.0;
   predicted_move_sq_ = 0.0;

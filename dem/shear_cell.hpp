@@ -259,7 +259,6 @@ class ShearCell {
     }
   };
   std::vector<ForceRing> force_rings_;
-  bool rings_clean_ = true;  // every entry of every ring is zero (false only after a failed step)
   bool force_rings_on_ = true;
   bool barostat_on_ = true;
   double grain_area_ = 0.0;
