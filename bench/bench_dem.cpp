@@ -129,7 +129,6 @@ std::unique_ptr<ShearCell> replicated_cell(const ShearCell& cell, int copies) {
         big.omega[slot] = p.omega[i];
         big.radius[slot] = p.radius[i];
         big.inv_mass[slot] = p.inv_mass[i];
-        big.inv_inertia[slot] = p.inv_inertia[i];
       }
   ShearCellParameters params = cell.parameters();
   params.grains_x *= copies;

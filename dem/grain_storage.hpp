@@ -1,5 +1,6 @@
 #pragma once
-// Where the per-grain arrays live in memory (issue 14: no loss per grain at 10^5-10^6 grains).
+// Where the per-grain arrays (and the pair list's, neighbor_list.hpp) live in memory (issue 14: no loss
+// per grain at 10^5-10^6 grains).
 // Every array starts on a cache line (64 B): threads own blocks of grain slots whose boundaries are
 // multiples of 8 (thread_balance.hpp, block_alignment), so with aligned arrays no line of a per-grain
 // array holds two threads' grains, and the cores never hand a line back and forth within a step

@@ -56,7 +56,7 @@ FirstHalfResult half_step_pass(Particles& p, double* drift_x, double* drift_y, c
   const double* fy = p.fy.data();
   const double* torque = p.torque.data();
   const double* inv_mass = p.inv_mass.data();
-  const double* inv_inertia = p.inv_inertia.data();
+  const double* radius = p.radius.data();
   const double half_dt = c.half_dt, dt = c.dt, shear_rate = c.shear_rate, mid_height = c.mid_height;
   const double remap = c.scale - 1.0;
   const LeesEdwardsBox cell_box = box;
@@ -72,12 +72,12 @@ FirstHalfResult half_step_pass(Particles& p, double* drift_x, double* drift_y, c
       if constexpr (Kicks > 0) {
         double grain_omega = omega[i];
         if constexpr (Kicks == 2) {
-          half_kick(grain_vx, grain_vy, grain_omega, fx[i], fy[i], torque[i], inv_mass[i], inv_inertia[i],
-                    half_dt);
+          half_kick(grain_vx, grain_vy, grain_omega, fx[i], fy[i], torque[i], inv_mass[i],
+                    inverse_inertia(inv_mass[i], radius[i]), half_dt);
           virial += to_virial_quantum(grain_vy * grain_vy / inv_mass[i]);  // exact: any blocks, any order
         }
-        half_kick(grain_vx, grain_vy, grain_omega, fx[i], fy[i], torque[i], inv_mass[i], inv_inertia[i],
-                  half_dt);
+        half_kick(grain_vx, grain_vy, grain_omega, fx[i], fy[i], torque[i], inv_mass[i],
+                  inverse_inertia(inv_mass[i], radius[i]), half_dt);
         vy[i] = grain_vy;
         omega[i] = grain_omega;
       }
@@ -122,7 +122,7 @@ KickResult kick_and_predict(Particles& p, std::size_t begin, std::size_t end, co
   double* omega = p.omega.data();
   const double* y = p.y.data();
   const double* inv_mass = p.inv_mass.data();
-  const double* inv_inertia = p.inv_inertia.data();
+  const double* radius = p.radius.data();
   const double half_dt = next.half_dt, dt = next.dt, shear_rate = next.shear_rate,
                mid_height = next.mid_height;
   double virial = 0.0, max_move = 0.0;
@@ -132,11 +132,11 @@ KickResult kick_and_predict(Particles& p, std::size_t begin, std::size_t end, co
     double grain_vx = vx[i], grain_vy = vy[i], grain_omega = omega[i];
     if constexpr (Applied > 0) {
       half_kick(grain_vx, grain_vy, grain_omega, force_x[f], force_y[f], torque_of[f], inv_mass[i],
-                inv_inertia[i], half_dt);
+                inverse_inertia(inv_mass[i], radius[i]), half_dt);
       virial += to_virial_quantum(grain_vy * grain_vy / inv_mass[i]);  // exact: any blocks, any order
       if constexpr (Applied == 2) {
         half_kick(grain_vx, grain_vy, grain_omega, force_x[f], force_y[f], torque_of[f], inv_mass[i],
-                  inv_inertia[i], half_dt);
+                  inverse_inertia(inv_mass[i], radius[i]), half_dt);
         force_x[f] = 0.0;
         force_y[f] = 0.0;
         torque_of[f] = 0.0;
@@ -147,7 +147,7 @@ KickResult kick_and_predict(Particles& p, std::size_t begin, std::size_t end, co
     }
     if constexpr (pending_kick)
       half_kick(grain_vx, grain_vy, grain_omega, force_x[f], force_y[f], torque_of[f], inv_mass[i],
-                inv_inertia[i], half_dt);
+                inverse_inertia(inv_mass[i], radius[i]), half_dt);
     const auto move = nonaffine_move(grain_vx, grain_vy, y[i], dt, shear_rate, mid_height);
     max_move = std::max(max_move, move.nonaffine_dx * move.nonaffine_dx + move.dy * move.dy);
   }
@@ -182,11 +182,12 @@ double second_half_kick(Particles& p, double half_dt, std::size_t begin, std::si
   const double* fy = p.fy.data();
   const double* torque = p.torque.data();
   const double* inv_mass = p.inv_mass.data();
-  const double* inv_inertia = p.inv_inertia.data();
+  const double* radius = p.radius.data();
   double virial = 0.0;
 #pragma omp simd reduction(+ : virial)
   for (std::size_t i = begin; i < end; ++i) {
-    half_kick(vx[i], vy[i], omega[i], fx[i], fy[i], torque[i], inv_mass[i], inv_inertia[i], half_dt);
+    half_kick(vx[i], vy[i], omega[i], fx[i], fy[i], torque[i], inv_mass[i],
+              inverse_inertia(inv_mass[i], radius[i]), half_dt);
     virial += to_virial_quantum(vy[i] * vy[i] / inv_mass[i]);  // exact: the same sum for any blocks
   }
   return virial;

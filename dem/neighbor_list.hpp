@@ -36,10 +36,16 @@ inline std::uint64_t pair_key(std::uint32_t slot_a, std::uint32_t slot_b) {
   return (lo << 32) | hi;
 }
 
+// One per-pair array, on the grains' storage (grain_storage.hpp: aligned, staggered, on huge pages when
+// large): at 10⁶ grains the list's three arrays (~50 MB) stream every step like the grains' own. What it
+// gave there was 0.5%, within the noise (docs/dem-validation.md, 2026-12-24).
+template <class T>
+using PairArray = std::vector<T, GrainStorageAllocator<T>>;
+
 struct PairList {
-  std::vector<std::uint32_t> first;        // storage slot of one grain
-  std::vector<std::uint32_t> second;       // storage slot of the other, larger than first
-  std::vector<double> tangential_stretch;  // ξ [d] for pairs in contact, 0 otherwise
+  PairArray<std::uint32_t> first;        // storage slot of one grain
+  PairArray<std::uint32_t> second;       // storage slot of the other, larger than first
+  PairArray<double> tangential_stretch;  // ξ [d] for pairs in contact, 0 otherwise
   std::vector<std::size_t>
       segment_start;                     // B + 2 entries: segment s is [segment_start[s], segment_start[s+1])
   std::vector<std::size_t> block_start;  // B + 1 grain slots: block b is [block_start[b], block_start[b+1])

@@ -94,7 +94,6 @@ Packing random_loose_packing(const ShearCellParameters& params) {
     p.y[k] = y[i];
     p.radius[k] = radius[i];
     p.inv_mass[k] = 1.0 / disc_mass(radius[i]);
-    p.inv_inertia[k] = 1.0 / disc_inertia(radius[i]);
   }
   return packing;
 }

@@ -98,7 +98,7 @@ class PairLoopScratch {
 
   // A second array of the list's size for the pairs' tangential stretch (StretchBuffers); its values
   // are what the last evaluation into it wrote. Called outside parallel regions.
-  std::vector<double>& spare_stretch(const PairList& pairs) {
+  PairArray<double>& spare_stretch(const PairList& pairs) {
     spare_stretch_.resize(pairs.tangential_stretch.size());
     return spare_stretch_;
   }
@@ -106,7 +106,7 @@ class PairLoopScratch {
  private:
   std::vector<TouchingPairs> touching_;
   std::vector<TouchingPairs> chunks_;  // one per thread
-  std::vector<double> spare_stretch_;
+  PairArray<double> spare_stretch_;
 };
 
 namespace detail {

@@ -22,8 +22,8 @@ struct Particles {
   GrainArray vx, vy;          // lab-frame velocity [d/t_i]
   GrainArray omega;           // angular velocity [1/t_i]
   GrainArray radius;          // [d]
-  GrainArray inv_mass;        // [1/(ρd³)]
-  GrainArray inv_inertia;     // [1/(ρd⁵)]
+  GrainArray inv_mass;        // [1/(ρd³)]; 0 for a grain held fixed (tests). The inverse moment of
+                              // inertia is derived from it and the radius (inverse_inertia).
   GrainArray fx, fy, torque;  // contact force [Pd²] and torque [Pd³]
   // Continuous trajectories for diffusion measurements. The lab-frame displacement since the start,
   // never wrapped, is x + x_unwrap_offset (and y + y_unwrap_offset): the offsets start at −x, −y and
@@ -38,8 +38,8 @@ struct Particles {
   // Every per-grain array of doubles, once: resize and permute go through this list.
   template <typename F>
   void for_each_array(F&& f) {
-    for (auto* v : {&x, &y, &vx, &vy, &omega, &radius, &inv_mass, &inv_inertia, &fx, &fy, &torque,
-                    &x_unwrap_offset, &y_unwrap_offset, &x_nonaffine})
+    for (auto* v : {&x, &y, &vx, &vy, &omega, &radius, &inv_mass, &fx, &fy, &torque, &x_unwrap_offset,
+                    &y_unwrap_offset, &x_nonaffine})
       f(*v);
   }
 
@@ -86,12 +86,19 @@ inline std::vector<double> in_id_order(const Particles& p, std::span<const doubl
   return by_id;
 }
 
-// Mass and inertia of a disc-cylinder of radius r, depth d = 1 and density ρ = 1.
+// Mass of a disc-cylinder of radius r, depth d = 1 and density ρ = 1.
 inline double disc_mass(double radius) {
   return std::numbers::pi * radius * radius;
 }
-inline double disc_inertia(double radius) {
-  return 0.5 * disc_mass(radius) * radius * radius;
+
+// A grain's inverse moment of inertia [1/(ρd⁵)] from its inverse mass and radius: I = m R²/2 for a
+// disc-cylinder, so 1/I = (1/m) 2/R², and 0 for a fixed grain (1/m = 0). Derived where it is used
+// instead of stored: in the tiled step at 10⁶ grains the kicks were the only pass that read a stored
+// inverse inertia, a stream of 8 B a grain from memory every step, while the radius is in cache there
+// (the pair search has just read it); docs/dem-validation.md, 2026-12-24. The one definition every kick
+// uses, so all of them round alike.
+inline double inverse_inertia(double inv_mass, double radius) {
+  return inv_mass * (2.0 / (radius * radius));
 }
 
 }  // namespace granmix::dem

@@ -336,8 +336,8 @@ std::int64_t ShearCell::untiled_steps(std::int64_t remaining) {
   pass_arrival_.resize(team_size);
   forces_arrival_.resize(team_size);
   PairList& pairs = neighbor_list_.pairs();
-  std::vector<double>& list_stretch = pairs.tangential_stretch;
-  std::vector<double>& spare_stretch = pair_scratch_.spare_stretch(pairs);
+  PairArray<double>& list_stretch = pairs.tangential_stretch;
+  PairArray<double>& spare_stretch = pair_scratch_.spare_stretch(pairs);
   // On one thread the list is checked right after the pass (nothing to wait for), and the pairs are
   // evaluated in place.
   const auto stretch_of = [&](bool in_spare) -> StretchBuffers {
@@ -765,7 +765,7 @@ CellMeasures ShearCell::measure() const {
     kxy += mass * ux * uy;
     kyy += mass * uy * uy;
     kinetic += 0.5 * mass * (ux * ux + uy * uy);
-    rotational += 0.5 * p.omega[i] * p.omega[i] / p.inv_inertia[i];
+    rotational += 0.5 * p.omega[i] * p.omega[i] / inverse_inertia(p.inv_mass[i], p.radius[i]);
   }
   m.kinetic_stress = {kxx / area, kxy / area, kxy / area, kyy / area};
   m.stress = {(last_contacts_.virial_xx + kxx) / area, (last_contacts_.virial_xy + kxy) / area,
@@ -973,10 +973,7 @@ void ShearCell::load(const common::Hdf5File& file, const std::string& group) {
       p.x_unwrap_offset[i] -= p.x[i];
       p.y_unwrap_offset[i] -= p.y[i];
     }
-  for (std::size_t i = 0; i < n; ++i) {
-    p.inv_mass[i] = 1.0 / disc_mass(p.radius[i]);
-    p.inv_inertia[i] = 1.0 / disc_inertia(p.radius[i]);
-  }
+  for (std::size_t i = 0; i < n; ++i) p.inv_mass[i] = 1.0 / disc_mass(p.radius[i]);
   PairList pairs;
   const auto first = file.read_int64(group + "/pairs/first");
   const auto second = file.read_int64(group + "/pairs/second");

@@ -470,13 +470,13 @@ TEST(PairForces, StretchWrittenAsideLeavesItsInputAndAlternates) {
     return std::vector<GrainArray>{p.fx, p.fy, p.torque};
   };
   evaluate(stretch_in_place(list.pairs()));  // a history: the stretch of the contacts' first step
-  const std::vector<double> before = stretch;
+  const PairArray<double> before = stretch;
   ASSERT_GT(std::count_if(before.begin(), before.end(), [](double s) { return s != 0.0; }), 100)
       << "too few contacts with a history for the test to mean anything";
   const auto in_place_forces = evaluate(stretch_in_place(list.pairs()));
-  const std::vector<double> in_place = stretch;
+  const PairArray<double> in_place = stretch;
   const auto second_in_place_forces = evaluate(stretch_in_place(list.pairs()));
-  const std::vector<double> second_in_place = stretch;
+  const PairArray<double> second_in_place = stretch;
   ASSERT_NE(in_place, before);
   ASSERT_NE(second_in_place, in_place);
   ASSERT_NE(second_in_place_forces, in_place_forces);

@@ -23,12 +23,12 @@ inline Particles make_particles(const std::vector<Grain>& grains) {
     p.omega[i] = g.omega;
     p.radius[i] = g.radius;
     p.inv_mass[i] = g.fixed ? 0.0 : 1.0 / disc_mass(g.radius);
-    p.inv_inertia[i] = g.fixed ? 0.0 : 1.0 / disc_inertia(g.radius);
   }
   return p;
 }
 
-inline LeesEdwardsBox make_box(double length_x, double length_y, double shear_rate = 0.0, double offset = 0.0) {
+inline LeesEdwardsBox make_box(double length_x, double length_y, double shear_rate = 0.0,
+                               double offset = 0.0) {
   LeesEdwardsBox box;
   box.length_x = length_x;
   box.length_y = length_y;
