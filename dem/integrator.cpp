@@ -71,13 +71,14 @@ FirstHalfResult half_step_pass(Particles& p, double* drift_x, double* drift_y, c
       double grain_vx = vx[i], grain_vy = vy[i];
       if constexpr (Kicks > 0) {
         double grain_omega = omega[i];
+        const double grain_inverse_inertia = inverse_inertia(inv_mass[i], radius[i]);
         if constexpr (Kicks == 2) {
           half_kick(grain_vx, grain_vy, grain_omega, fx[i], fy[i], torque[i], inv_mass[i],
-                    inverse_inertia(inv_mass[i], radius[i]), half_dt);
+                    grain_inverse_inertia, half_dt);
           virial += to_virial_quantum(grain_vy * grain_vy / inv_mass[i]);  // exact: any blocks, any order
         }
         half_kick(grain_vx, grain_vy, grain_omega, fx[i], fy[i], torque[i], inv_mass[i],
-                  inverse_inertia(inv_mass[i], radius[i]), half_dt);
+                  grain_inverse_inertia, half_dt);
         vy[i] = grain_vy;
         omega[i] = grain_omega;
       }
@@ -130,13 +131,14 @@ KickResult kick_and_predict(Particles& p, std::size_t begin, std::size_t end, co
   for (std::size_t i = begin; i < end; ++i) {
     const std::size_t f = i - begin;  // the grain's place in the force arrays
     double grain_vx = vx[i], grain_vy = vy[i], grain_omega = omega[i];
+    const double grain_inverse_inertia = inverse_inertia(inv_mass[i], radius[i]);
     if constexpr (Applied > 0) {
       half_kick(grain_vx, grain_vy, grain_omega, force_x[f], force_y[f], torque_of[f], inv_mass[i],
-                inverse_inertia(inv_mass[i], radius[i]), half_dt);
+                grain_inverse_inertia, half_dt);
       virial += to_virial_quantum(grain_vy * grain_vy / inv_mass[i]);  // exact: any blocks, any order
       if constexpr (Applied == 2) {
         half_kick(grain_vx, grain_vy, grain_omega, force_x[f], force_y[f], torque_of[f], inv_mass[i],
-                  inverse_inertia(inv_mass[i], radius[i]), half_dt);
+                  grain_inverse_inertia, half_dt);
         force_x[f] = 0.0;
         force_y[f] = 0.0;
         torque_of[f] = 0.0;
@@ -147,7 +149,7 @@ KickResult kick_and_predict(Particles& p, std::size_t begin, std::size_t end, co
     }
     if constexpr (pending_kick)
       half_kick(grain_vx, grain_vy, grain_omega, force_x[f], force_y[f], torque_of[f], inv_mass[i],
-                inverse_inertia(inv_mass[i], radius[i]), half_dt);
+                grain_inverse_inertia, half_dt);
     const auto move = nonaffine_move(grain_vx, grain_vy, y[i], dt, shear_rate, mid_height);
     max_move = std::max(max_move, move.nonaffine_dx * move.nonaffine_dx + move.dy * move.dy);
   }
