@@ -113,7 +113,7 @@ std::unique_ptr<ShearCell> replicated_cell(const ShearCell& cell, int copies) {
   big_box.shear_offset = std::fmod(copies * box.shear_offset, big_box.length_x);
   // Fluctuation speed [d/t_i] from the kinetic energy per grain relative to the streaming flow.
   double mass = 0.0;
-  for (std::size_t i = 0; i < n; ++i) mass += 1.0 / p.inv_mass[i];
+  for (std::size_t i = 0; i < n; ++i) mass += disc_mass(p.radius[i]);
   const double fluctuation_speed =
       std::sqrt(2.0 * cell.measure().kinetic_energy * static_cast<double>(n) / mass);
   std::mt19937_64 random(20261221);
@@ -128,7 +128,6 @@ std::unique_ptr<ShearCell> replicated_cell(const ShearCell& cell, int copies) {
         big.vy[slot] = p.vy[i] + gauss(random);
         big.omega[slot] = p.omega[i];
         big.radius[slot] = p.radius[i];
-        big.inv_mass[slot] = p.inv_mass[i];
       }
   ShearCellParameters params = cell.parameters();
   params.grains_x *= copies;

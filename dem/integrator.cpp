@@ -11,10 +11,10 @@ namespace {
 // One grain's half kick, v += F/m dt/2, ω += τ/I dt/2 [d/t_i, 1/t_i]: the one definition both passes
 // use, so a fused pass rounds exactly as second_half_kick followed by first_half_step.
 inline void half_kick(double& vx, double& vy, double& omega, double fx, double fy, double torque,
-                      double inv_mass, double inv_inertia, double half_dt) {
-  vx += half_dt * fx * inv_mass;
-  vy += half_dt * fy * inv_mass;
-  omega += half_dt * torque * inv_inertia;
+                      double inverse_mass, double inverse_inertia, double half_dt) {
+  vx += half_dt * fx * inverse_mass;
+  vy += half_dt * fy * inverse_mass;
+  omega += half_dt * torque * inverse_inertia;
 }
 
 // A grain's move in one drift relative to the mean flow [d]: dy = v_y dt and the non-affine part of dx,
@@ -55,7 +55,6 @@ FirstHalfResult half_step_pass(Particles& p, double* drift_x, double* drift_y, c
   const double* fx = p.fx.data();
   const double* fy = p.fy.data();
   const double* torque = p.torque.data();
-  const double* inv_mass = p.inv_mass.data();
   const double* radius = p.radius.data();
   const double half_dt = c.half_dt, dt = c.dt, shear_rate = c.shear_rate, mid_height = c.mid_height;
   const double remap = c.scale - 1.0;
@@ -71,13 +70,15 @@ FirstHalfResult half_step_pass(Particles& p, double* drift_x, double* drift_y, c
       double grain_vx = vx[i], grain_vy = vy[i];
       if constexpr (Kicks > 0) {
         double grain_omega = omega[i];
-        const double grain_inverse_inertia = inverse_inertia(inv_mass[i], radius[i]);
+        const double grain_inverse_mass = inverse_mass(radius[i]);
+        const double grain_inverse_inertia = inverse_inertia(grain_inverse_mass, radius[i]);
         if constexpr (Kicks == 2) {
-          half_kick(grain_vx, grain_vy, grain_omega, fx[i], fy[i], torque[i], inv_mass[i],
+          half_kick(grain_vx, grain_vy, grain_omega, fx[i], fy[i], torque[i], grain_inverse_mass,
                     grain_inverse_inertia, half_dt);
-          virial += to_virial_quantum(grain_vy * grain_vy / inv_mass[i]);  // exact: any blocks, any order
+          // Exact sums (virial quantum): any blocks, any order.
+          virial += to_virial_quantum(grain_vy * grain_vy / grain_inverse_mass);
         }
-        half_kick(grain_vx, grain_vy, grain_omega, fx[i], fy[i], torque[i], inv_mass[i],
+        half_kick(grain_vx, grain_vy, grain_omega, fx[i], fy[i], torque[i], grain_inverse_mass,
                   grain_inverse_inertia, half_dt);
         vy[i] = grain_vy;
         omega[i] = grain_omega;
@@ -122,7 +123,6 @@ KickResult kick_and_predict(Particles& p, std::size_t begin, std::size_t end, co
   double* vy = p.vy.data();
   double* omega = p.omega.data();
   const double* y = p.y.data();
-  const double* inv_mass = p.inv_mass.data();
   const double* radius = p.radius.data();
   const double half_dt = next.half_dt, dt = next.dt, shear_rate = next.shear_rate,
                mid_height = next.mid_height;
@@ -131,13 +131,14 @@ KickResult kick_and_predict(Particles& p, std::size_t begin, std::size_t end, co
   for (std::size_t i = begin; i < end; ++i) {
     const std::size_t f = i - begin;  // the grain's place in the force arrays
     double grain_vx = vx[i], grain_vy = vy[i], grain_omega = omega[i];
-    const double grain_inverse_inertia = inverse_inertia(inv_mass[i], radius[i]);
+    const double grain_inverse_mass = inverse_mass(radius[i]);
+    const double grain_inverse_inertia = inverse_inertia(grain_inverse_mass, radius[i]);
     if constexpr (Applied > 0) {
-      half_kick(grain_vx, grain_vy, grain_omega, force_x[f], force_y[f], torque_of[f], inv_mass[i],
+      half_kick(grain_vx, grain_vy, grain_omega, force_x[f], force_y[f], torque_of[f], grain_inverse_mass,
                 grain_inverse_inertia, half_dt);
-      virial += to_virial_quantum(grain_vy * grain_vy / inv_mass[i]);  // exact: any blocks, any order
+      virial += to_virial_quantum(grain_vy * grain_vy / grain_inverse_mass);  // exact: any blocks, any order
       if constexpr (Applied == 2) {
-        half_kick(grain_vx, grain_vy, grain_omega, force_x[f], force_y[f], torque_of[f], inv_mass[i],
+        half_kick(grain_vx, grain_vy, grain_omega, force_x[f], force_y[f], torque_of[f], grain_inverse_mass,
                   grain_inverse_inertia, half_dt);
         force_x[f] = 0.0;
         force_y[f] = 0.0;
@@ -148,7 +149,7 @@ KickResult kick_and_predict(Particles& p, std::size_t begin, std::size_t end, co
       omega[i] = grain_omega;
     }
     if constexpr (pending_kick)
-      half_kick(grain_vx, grain_vy, grain_omega, force_x[f], force_y[f], torque_of[f], inv_mass[i],
+      half_kick(grain_vx, grain_vy, grain_omega, force_x[f], force_y[f], torque_of[f], grain_inverse_mass,
                 grain_inverse_inertia, half_dt);
     const auto move = nonaffine_move(grain_vx, grain_vy, y[i], dt, shear_rate, mid_height);
     max_move = std::max(max_move, move.nonaffine_dx * move.nonaffine_dx + move.dy * move.dy);
@@ -183,14 +184,14 @@ double second_half_kick(Particles& p, double half_dt, std::size_t begin, std::si
   const double* fx = p.fx.data();
   const double* fy = p.fy.data();
   const double* torque = p.torque.data();
-  const double* inv_mass = p.inv_mass.data();
   const double* radius = p.radius.data();
   double virial = 0.0;
 #pragma omp simd reduction(+ : virial)
   for (std::size_t i = begin; i < end; ++i) {
-    half_kick(vx[i], vy[i], omega[i], fx[i], fy[i], torque[i], inv_mass[i],
-              inverse_inertia(inv_mass[i], radius[i]), half_dt);
-    virial += to_virial_quantum(vy[i] * vy[i] / inv_mass[i]);  // exact: the same sum for any blocks
+    const double grain_inverse_mass = inverse_mass(radius[i]);
+    half_kick(vx[i], vy[i], omega[i], fx[i], fy[i], torque[i], grain_inverse_mass,
+              inverse_inertia(grain_inverse_mass, radius[i]), half_dt);
+    virial += to_virial_quantum(vy[i] * vy[i] / grain_inverse_mass);  // exact: the same sum for any blocks
   }
   return virial;
 }

@@ -93,7 +93,6 @@ Packing random_loose_packing(const ShearCellParameters& params) {
     p.x[k] = x[i];
     p.y[k] = y[i];
     p.radius[k] = radius[i];
-    p.inv_mass[k] = 1.0 / disc_mass(radius[i]);
   }
   return packing;
 }

@@ -171,7 +171,7 @@ void evaluate_pairs(const Law& law, const Particles& p, const LeesEdwardsBox& bo
   const std::uint32_t* first = pairs.first.data();
   const std::uint32_t* second = pairs.second.data();
   const double *x = p.x.data(), *y = p.y.data(), *vx = p.vx.data(), *vy = p.vy.data();
-  const double *omega = p.omega.data(), *radius = p.radius.data(), *inv_mass = p.inv_mass.data();
+  const double *omega = p.omega.data(), *radius = p.radius.data();
   double* out_fx = touching.force_x.data();
   double* out_fy = touching.force_y.data();
   double* out_torque_first = touching.torque_first.data();
@@ -205,7 +205,7 @@ void evaluate_pairs(const Law& law, const Particles& p, const LeesEdwardsBox& bo
     contact.overlap = overlap;
     contact.approach_velocity = -(dvx * nx + dvy * ny);
     contact.tangential_velocity = -dvx * ny + dvy * nx - spin;
-    contact.effective_mass = 1.0 / (inv_mass[i] + inv_mass[j]);
+    contact.effective_mass = 1.0 / (inverse_mass(radius[i]) + inverse_mass(radius[j]));
     double tangential_stretch = pair_stretch[c];
     const ContactForce f = contact_force(law, contact, tangential_stretch, dt);
     pair_stretch[c] = tangential_stretch;

@@ -18,12 +18,12 @@ using GrainArray = std::vector<double, GrainStorageAllocator<double>>;
 
 struct Particles {
   std::vector<std::int64_t> id;
-  GrainArray x, y;            // position in the cell [d]
-  GrainArray vx, vy;          // lab-frame velocity [d/t_i]
-  GrainArray omega;           // angular velocity [1/t_i]
-  GrainArray radius;          // [d]
-  GrainArray inv_mass;        // [1/(ρd³)]; 0 for a grain held fixed (tests). The inverse moment of
-                              // inertia is derived from it and the radius (inverse_inertia).
+  GrainArray x, y;    // position in the cell [d]
+  GrainArray vx, vy;  // lab-frame velocity [d/t_i]
+  GrainArray omega;   // angular velocity [1/t_i]
+  GrainArray radius;  // [d]
+  // The inverse mass and moment of inertia are derived from the radius where they are used
+  // (inverse_mass, inverse_inertia), not stored.
   GrainArray fx, fy, torque;  // contact force [Pd²] and torque [Pd³]
   // Continuous trajectories for diffusion measurements. The lab-frame displacement since the start,
   // never wrapped, is x + x_unwrap_offset (and y + y_unwrap_offset): the offsets start at −x, −y and
@@ -38,8 +38,8 @@ struct Particles {
   // Every per-grain array of doubles, once: resize and permute go through this list.
   template <typename F>
   void for_each_array(F&& f) {
-    for (auto* v : {&x, &y, &vx, &vy, &omega, &radius, &inv_mass, &fx, &fy, &torque, &x_unwrap_offset,
-                    &y_unwrap_offset, &x_nonaffine})
+    for (auto* v : {&x, &y, &vx, &vy, &omega, &radius, &fx, &fy, &torque, &x_unwrap_offset, &y_unwrap_offset,
+                    &x_nonaffine})
       f(*v);
   }
 
@@ -91,14 +91,18 @@ inline double disc_mass(double radius) {
   return std::numbers::pi * radius * radius;
 }
 
-// A grain's inverse moment of inertia [1/(ρd⁵)] from its inverse mass and radius: I = m R²/2 for a
-// disc-cylinder, so 1/I = (1/m) 2/R², and 0 for a fixed grain (1/m = 0). Derived where it is used
-// instead of stored: in the tiled step at 10⁶ grains the kicks were the only pass that read a stored
-// inverse inertia, a stream of 8 B a grain from memory every step, while the radius is in cache there
-// (the pair search has just read it); docs/dem-validation.md, 2026-12-24. The one definition every kick
-// uses, so all of them round alike.
-inline double inverse_inertia(double inv_mass, double radius) {
-  return inv_mass * (2.0 / (radius * radius));
+// A grain's inverse mass [1/(ρd³)] and inverse moment of inertia [1/(ρd⁵)], from its radius (every
+// grain has density ρ = 1): I = m R²/2 for a disc-cylinder, so 1/I = (1/m) 2/R². Derived where they are
+// used instead of stored: at 10⁶ grains each stored array was a stream of 8 B a grain from memory every
+// step (the law gathered the inverse masses of both grains of a pair, the kicks read both inverses),
+// while the radius is in cache there (the pair search has just read it); docs/dem-validation.md,
+// 2026-12-24. The one definition every pass uses, so all of them round alike; 1/(πR²) is what the
+// stored inverse mass held, so trajectories are the same bit for bit.
+inline double inverse_mass(double radius) {
+  return 1.0 / disc_mass(radius);
+}
+inline double inverse_inertia(double inverse_mass, double radius) {
+  return inverse_mass * (2.0 / (radius * radius));
 }
 
 }  // namespace granmix::dem

@@ -128,7 +128,7 @@ void ProfileObserver::sample(const ShearCell& cell) {
   auto add = [&](int bin, int q, double value) { sum(block, bin, q) += value * inverse_bin_area; };
 
   for (std::size_t i = 0; i < p.size(); ++i) {
-    const double mass = 1.0 / p.inv_mass[i];
+    const double mass = 1.0 / inverse_mass(p.radius[i]);
     const double y = p.y[i], r = p.radius[i];
     const int bin = std::min(bins - 1, static_cast<int>(y / bin_height));
     const double streaming = box.streaming_velocity(y);

@@ -145,7 +145,7 @@ void ShearCell::add_body_force(double length_y) {
   auto& p = particles_;
   const std::size_t n = p.size();
   const double* y = p.y.data();
-  const double* inv_mass = p.inv_mass.data();
+  const double* radius = p.radius.data();
   double* sine = body_sine_.data();
   const double wavenumber = 2.0 * std::numbers::pi / length_y;
   // Exact sums (split_for_exact_sum): the mean, and so the trajectory, does not depend on the order the
@@ -154,8 +154,8 @@ void ShearCell::add_body_force(double length_y) {
 #pragma omp simd reduction(+ : mass_sine_high, mass_sine_low, mass_high, mass_low)
   for (std::size_t i = 0; i < n; ++i) {
     sine[i] = periodic_sine(wavenumber * y[i]);
-    const auto mass_sine = split_for_exact_sum(sine[i] / inv_mass[i]);
-    const auto mass = split_for_exact_sum(1.0 / inv_mass[i]);
+    const auto mass_sine = split_for_exact_sum(sine[i] / inverse_mass(radius[i]));
+    const auto mass = split_for_exact_sum(1.0 / inverse_mass(radius[i]));
     mass_sine_high += mass_sine.high;
     mass_sine_low += mass_sine.low;
     mass_high += mass.high;
@@ -165,14 +165,14 @@ void ShearCell::add_body_force(double length_y) {
   const double g = body_force_per_mass_, mean = mean_body_sine_;
   double* fx = p.fx.data();
 #pragma omp simd
-  for (std::size_t i = 0; i < n; ++i) fx[i] += g * (sine[i] - mean) / inv_mass[i];
+  for (std::size_t i = 0; i < n; ++i) fx[i] += g * (sine[i] - mean) / inverse_mass(radius[i]);
 }
 
 double ShearCell::body_force_x(std::size_t slot) const {
   if (body_force_per_mass_ == 0.0) return 0.0;
   const double wavenumber = 2.0 * std::numbers::pi / box_.length_y;
   return body_force_per_mass_ * (periodic_sine(wavenumber * particles_.y[slot]) - mean_body_sine_) /
-         particles_.inv_mass[slot];
+         inverse_mass(particles_.radius[slot]);
 }
 
 namespace {
@@ -758,14 +758,14 @@ CellMeasures ShearCell::measure() const {
   const double area = box_.area();
   double kxx = 0.0, kxy = 0.0, kyy = 0.0, kinetic = 0.0, rotational = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    const double mass = 1.0 / p.inv_mass[i];
+    const double mass = 1.0 / inverse_mass(p.radius[i]);
     const double ux = p.vx[i] - box_.streaming_velocity(p.y[i]);
     const double uy = p.vy[i];
     kxx += mass * ux * ux;
     kxy += mass * ux * uy;
     kyy += mass * uy * uy;
     kinetic += 0.5 * mass * (ux * ux + uy * uy);
-    rotational += 0.5 * p.omega[i] * p.omega[i] / inverse_inertia(p.inv_mass[i], p.radius[i]);
+    rotational += 0.5 * p.omega[i] * p.omega[i] / inverse_inertia(inverse_mass(p.radius[i]), p.radius[i]);
   }
   m.kinetic_stress = {kxx / area, kxy / area, kxy / area, kyy / area};
   m.stress = {(last_contacts_.virial_xx + kxx) / area, (last_contacts_.virial_xy + kxy) / area,
@@ -973,7 +973,6 @@ void ShearCell::load(const common::Hdf5File& file, const std::string& group) {
       p.x_unwrap_offset[i] -= p.x[i];
       p.y_unwrap_offset[i] -= p.y[i];
     }
-  for (std::size_t i = 0; i < n; ++i) p.inv_mass[i] = 1.0 / disc_mass(p.radius[i]);
   PairList pairs;
   const auto first = file.read_int64(group + "/pairs/first");
   const auto second = file.read_int64(group + "/pairs/second");

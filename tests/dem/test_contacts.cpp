@@ -99,11 +99,12 @@ TEST(Contacts, ElasticFrictionlessCollisionsConserveEnergy) {
   EXPECT_GT(max_elastic, 0.0) << "no contact formed: the test did not exercise the contact law";
 }
 
-// A disc sliding without spin on a (locally flat) fixed grain, held on by adhesion, ends rolling
+// A disc sliding without spin on a (locally flat) grain at rest, held on by adhesion, ends rolling
 // without slipping at v = v0 / (1 + I/(m R²)) = 2v0/3 (angular momentum about the contact point is
 // conserved: friction acts through it). Once stuck, the undamped tangential spring keeps
 // v and ωR oscillating about that state (period ≈ 2π√(m/(3k_t)) ≈ 0.045 t_i), so the test averages
-// over 0.5 t_i ≈ 11 periods. The fixed grain has R = 400 d, so curvature shifts the answer by O(d/R);
+// over 0.5 t_i ≈ 11 periods. The grain below has R = 400 d, so curvature shifts the answer by O(d/R),
+// and 6.4·10⁵ times the small one's mass (every grain has ρ = 1), so its recoil shifts it by ~10⁻⁶;
 // the residual oscillation over a non-integer number of periods is ≲ 1%: tolerance 2%.
 TEST(Contacts, SlidingDiscReachesRollingWithoutSlipping) {
   constexpr double tolerance_relative = 0.02;
@@ -111,8 +112,8 @@ TEST(Contacts, SlidingDiscReachesRollingWithoutSlipping) {
   params.cohesion_number = 1.0;  // supplies the normal load f0
   const double big = 400.0, small = 0.5, v0 = 0.05;
   const double overlap = params.cohesion_number / params.normal_stiffness;
-  auto particles = make_particles({{1000.0, 1000.0, 0.0, 0.0, 0.0, big, true},
-                                   {1000.0, 1000.0 + big + small - overlap, v0, 0.0, 0.0, small}});
+  auto particles = make_particles(
+      {{1000.0, 1000.0, 0.0, 0.0, 0.0, big}, {1000.0, 1000.0 + big + small - overlap, v0, 0.0, 0.0, small}});
   ShearCell cell(params, std::move(particles), make_box(3000.0, 3000.0));
   cell.set_barostat(false);
   // Deceleration μ f0/m ≈ 0.64 d/t_i²: sliding stops after ≈ (1/3) v0 / 0.64 ≈ 0.03 t_i.

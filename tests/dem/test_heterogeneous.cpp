@@ -81,12 +81,12 @@ TEST(BodyForce, NetForceVanishesAndDrivesTheHalves) {
   EXPECT_GT(lower, 0.0);
   EXPECT_LT(upper, 0.0);
   double momentum = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) momentum += p.vx[i] / p.inv_mass[i];
+  for (std::size_t i = 0; i < p.size(); ++i) momentum += p.vx[i] * disc_mass(p.radius[i]);
   cell.run(2000);
   double after = 0.0, speed = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    after += p.vx[i] / p.inv_mass[i];
-    speed += std::abs(p.vx[i]) / p.inv_mass[i];
+    after += p.vx[i] * disc_mass(p.radius[i]);
+    speed += std::abs(p.vx[i]) * disc_mass(p.radius[i]);
   }
   ASSERT_GT(speed, 0.0);
   EXPECT_NEAR(after, momentum, 1e-10 * speed);

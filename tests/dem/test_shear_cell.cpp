@@ -31,7 +31,7 @@ ShearCellParameters small_cell(int grains = 12) {
 
 double momentum(const GrainArray& velocity, const Particles& p) {
   double sum = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) sum += velocity[i] / p.inv_mass[i];
+  for (std::size_t i = 0; i < p.size(); ++i) sum += velocity[i] * disc_mass(p.radius[i]);
   return sum;
 }
 
@@ -75,7 +75,8 @@ TEST(ShearCell, MomentumConservedWithoutShear) {
   const auto& p = cell.particles();
   const double px = momentum(p.vx, p), py = momentum(p.vy, p);
   double scale = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) scale += (std::abs(p.vx[i]) + std::abs(p.vy[i])) / p.inv_mass[i];
+  for (std::size_t i = 0; i < p.size(); ++i)
+    scale += (std::abs(p.vx[i]) + std::abs(p.vy[i])) * disc_mass(p.radius[i]);
   ASSERT_GT(scale, 0.0);
   cell.run(3000);
   EXPECT_NEAR(momentum(p.vx, p), px, tolerance_relative * scale);

@@ -7,8 +7,7 @@
 namespace granmix::dem::testing {
 
 struct Grain {
-  double x, y, vx, vy, omega, radius;
-  bool fixed = false;  // infinite mass and inertia
+  double x, y, vx, vy, omega, radius;  // the mass and inertia follow from the radius (particles.hpp)
 };
 
 inline Particles make_particles(const std::vector<Grain>& grains) {
@@ -22,7 +21,6 @@ inline Particles make_particles(const std::vector<Grain>& grains) {
     p.vy[i] = g.vy;
     p.omega[i] = g.omega;
     p.radius[i] = g.radius;
-    p.inv_mass[i] = g.fixed ? 0.0 : 1.0 / disc_mass(g.radius);
   }
   return p;
 }
