@@ -5,6 +5,7 @@ granmix_add_library(dem
   grain_storage.cpp
   particles.cpp
   neighbor_list.cpp
+  pair_forces.cpp
   shear_cell.cpp
   integrator.cpp
   tile_plan.cpp

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "dem/box.hpp"
+#include "dem/contact_law.hpp"
 #include "dem/exact_sum.hpp"
 #include "dem/neighbor_list.hpp"
 #include "dem/particles.hpp"
@@ -115,6 +116,12 @@ namespace detail {
 // 512 x 45 bytes = 23 KB) stay in a core's 32-48 KB L1 between the law and the scatter.
 inline constexpr std::size_t pair_chunk = 512;
 
+// Writes first_index + k for each k < n with flags[k] ≠ 0 (each flag 0 or 1) to indices[0, count), in
+// order, and returns count; `indices` has room for n. Vectorised (pair_forces.cpp), since the loop's
+// running count keeps the compiler from it.
+std::size_t compact_flagged(const std::uint32_t* flags, std::size_t n, std::uint32_t first_index,
+                            std::uint32_t* indices);
+
 // Pass 1, geometry only: flags the pairs of [begin, end) whose discs overlap, or are apart by less
 // than `reach` (the law's interaction range beyond contact, 0 for the paper's law), and forgets the
 // history of those that do not. Branch-free, so the compiler vectorises it (gathers of x, y, R).
@@ -142,13 +149,8 @@ inline void find_touching_pairs(const Particles& p, const LeesEdwardsBox& box, c
     stretch_out[k] = touches ? stretch_in[k] : 0.0;  // contact (if any) is broken: history is forgotten
   }
   touching.indices.resize(end - begin);
-  std::uint32_t* indices = touching.indices.data();
-  std::size_t count = 0;
-  for (std::size_t k = begin; k < end; ++k) {
-    indices[count] = static_cast<std::uint32_t>(k);
-    count += flags[k - begin];
-  }
-  touching.indices.resize(count);
+  touching.indices.resize(
+      compact_flagged(flags, end - begin, static_cast<std::uint32_t>(begin), touching.indices.data()));
 }
 
 // Pass 2: the contact law on the touching pairs of [begin, end), many at once (SIMD; the law is a pure

@@ -8,6 +8,7 @@
 
 #include "dem/neighbor_list.hpp"
 #include "dem/packing.hpp"
+#include "dem/pair_forces.hpp"
 #include "dem/thread_balance.hpp"
 #include "dem/tile_plan.hpp"
 #include "test_support.hpp"
@@ -366,4 +367,26 @@ TEST(TilePlan, TilesCoverTheBlocksAndDeferTheCrossingGrains) {
       EXPECT_EQ(plan.window, widest) << blocks << " blocks, tiles of " << tile_grains;
     }
   }
+}
+
+// The touching pairs' compaction (pair_forces.cpp: 16 flags at a time on AVX-512, one at a time after):
+// the indices of the set flags, in order, for every length around the group of 16 and every density
+// of set flags, against a plain loop. Sentinels after the n entries must stay untouched.
+TEST(PairLoop, CompactionListsTheFlaggedIndicesInOrder) {
+  std::mt19937 random(20261225);
+  constexpr std::uint32_t sentinel = 0xdeadbeef, first_index = 1000;
+  for (double density : {0.0, 0.05, 0.5, 0.95, 1.0})
+    for (std::size_t n : {0, 1, 15, 16, 17, 31, 32, 33, 100, 512}) {
+      std::bernoulli_distribution set(density);
+      std::vector<std::uint32_t> flags(n), expected;
+      for (std::size_t k = 0; k < n; ++k) {
+        flags[k] = set(random) ? 1 : 0;
+        if (flags[k]) expected.push_back(first_index + static_cast<std::uint32_t>(k));
+      }
+      std::vector<std::uint32_t> indices(n + 4, sentinel);
+      const std::size_t count = detail::compact_flagged(flags.data(), n, first_index, indices.data());
+      ASSERT_EQ(count, expected.size()) << "n " << n << ", density " << density;
+      EXPECT_TRUE(std::equal(expected.begin(), expected.end(), indices.begin())) << "n " << n;
+      for (std::size_t k = n; k < n + 4; ++k) EXPECT_EQ(indices[k], sentinel) << "n " << n;
+    }
 }
