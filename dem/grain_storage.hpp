@@ -19,6 +19,10 @@
 
 namespace granmix::dem {
 
+// A cache line of this machine family (x86-64, also Arm's Neoverse) [bytes]: what the arrays are
+// aligned to, and the step of the passes that prefetch a whole array run line by line.
+inline constexpr std::size_t cache_line_bytes = 64;
+
 // Arrays from this size on start at a staggered offset within a page [bytes] (below it, the header
 // line and the page rounding would cost more than the array).
 inline constexpr std::size_t staggered_array_bytes = std::size_t{64} << 10;

@@ -32,6 +32,7 @@ inline Move nonaffine_move(double vx, double vy, double y, double dt, double she
 // updated only when one of them crossed a boundary (a few grains in 10⁴ per step), and the run's
 // unwrapped moves wait in L1 (2 x 2 KB) until then.
 constexpr std::size_t wrap_run = 256;
+constexpr std::size_t cache_line_doubles = cache_line_bytes / sizeof(double);
 
 // The drift of one step, r += v dt (remapped by the barostat, wrapped through the box), for grains
 // [begin, end), after `Kicks` half kicks v += F/m dt/2, ω += τ/I dt/2 with the current forces: 1 for a
@@ -61,9 +62,20 @@ FirstHalfResult half_step_pass(Particles& p, double* drift_x, double* drift_y, c
   const LeesEdwardsBox cell_box = box;
   double max_drift = 0.0;
   double virial = 0.0;
-  alignas(64) double pre_wrap_x[wrap_run], pre_wrap_y[wrap_run];  // the run's moved positions, unwrapped
+  alignas(cache_line_bytes) double pre_wrap_x[wrap_run],
+      pre_wrap_y[wrap_run];  // the run's moved positions, unwrapped
   for (std::size_t run = begin; run < end; run += wrap_run) {
     const std::size_t run_end = std::min(end, run + wrap_run);
+    // The tiled step's drift (no kicks) asks for the run's radii and spins too, which it does not
+    // read: the pairs evaluated right after it gather them for both grains, and at 10⁶ grains they are
+    // a whole sweep old by then (the last pass to touch them was the kicks of the step before), so the
+    // gathers waited on memory; fetched here they come in with the drift's own streams. −6% per
+    // grain-step at 10⁶ (docs/dem-validation.md, 2026-12-25). One prefetch per cache line.
+    if constexpr (Kicks == 0)
+      for (std::size_t i = run; i < run_end; i += cache_line_doubles) {
+        __builtin_prefetch(radius + i, /*read*/ 0, /*keep in all levels*/ 3);
+        __builtin_prefetch(omega + i, 0, 3);
+      }
     int crossed = 0;
 #pragma omp simd reduction(max : max_drift) reduction(+ : virial) reduction(| : crossed)
     for (std::size_t i = run; i < run_end; ++i) {

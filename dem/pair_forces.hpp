@@ -25,7 +25,7 @@ namespace granmix::dem {
 
 // Sums over all contacts of one force evaluation. A cache line each: the threads of a team write theirs
 // side by side (sums_of) in every step, and the main thread reads them all.
-struct alignas(64) ContactSums {
+struct alignas(cache_line_bytes) ContactSums {
   // Contact part of Σ r_a f_b (r = r_j − r_i, f = force on j) [Pd³ per depth d]; σ = this / area.
   double virial_xx = 0.0, virial_xy = 0.0, virial_yx = 0.0, virial_yy = 0.0;
   double max_overlap = 0.0;  // [d]
@@ -49,7 +49,7 @@ struct alignas(64) ContactSums {
 // contact law gave each of them, before it is scattered onto the grains. Cache-line aligned: each
 // thread resizes its own buffers for every chunk, and two threads' vector headers in one line would make
 // the cores trade it.
-struct alignas(64) TouchingPairs {
+struct alignas(cache_line_bytes) TouchingPairs {
   // 32-bit like the pair slots: with 8-bit flags GCC vectorised the search 32 pairs at a time, spilling
   // the gathered indices to the stack, and the search ran 1.6x as long on AVX2 (docs/dem-validation.md).
   std::vector<std::uint32_t> flags;

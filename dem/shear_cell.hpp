@@ -278,7 +278,7 @@ class ShearCell {
   // back and forth every step). Each is written by its thread in every step that reads it, so nothing
   // is reset between steps. The untiled step uses two sets, alternating with the step's parity (T each:
   // a thread may begin the next step while another still reads this one's).
-  struct alignas(64) BlockResults {
+  struct alignas(cache_line_bytes) BlockResults {
     double kinetic_virial_yy = 0.0;            // Σ m v_y² after this step's second half kick [Pd³]
     double completed_kinetic_virial_yy = 0.0;  // ... after the last step's, when it is fused into this one
     double max_drift_sq = 0.0;                 // largest drift² since the list build [d²]
@@ -290,7 +290,7 @@ class ShearCell {
   std::vector<ContactSums> contact_sums_of_;
   // Each thread's time at work in the steps since the last rebuild (its pass, forces and kicks, not its
   // waits) [s]. A cache line each: the threads add to them every step.
-  struct alignas(64) ThreadBusy {
+  struct alignas(cache_line_bytes) ThreadBusy {
     double seconds = 0.0;
   };
   std::vector<ThreadBusy> thread_busy_;
@@ -298,7 +298,7 @@ class ShearCell {
   // cache line each: its pass (a thread waits for the others' only after its own pairs, so this is a
   // flag, not a barrier), and its forces (the end of a step: a barrier of flags, one cache line from each
   // thread to the other instead of an OpenMP barrier's ~1.1–1.4 µs on this project's machine).
-  struct alignas(64) ArrivalFlag {
+  struct alignas(cache_line_bytes) ArrivalFlag {
     std::atomic<std::uint64_t> generation{0};
     ArrivalFlag() = default;
     ArrivalFlag(const ArrivalFlag& other) : generation(other.generation.load()) {}
