@@ -62,14 +62,14 @@ FirstHalfResult half_step_pass(Particles& p, double* drift_x, double* drift_y, c
   const LeesEdwardsBox cell_box = box;
   double max_drift = 0.0;
   double virial = 0.0;
-  alignas(cache_line_bytes) double pre_wrap_x[wrap_run],
-      pre_wrap_y[wrap_run];  // the run's moved positions, unwrapped
+  // The run's moved positions, unwrapped.
+  alignas(cache_line_bytes) double pre_wrap_x[wrap_run], pre_wrap_y[wrap_run];
   for (std::size_t run = begin; run < end; run += wrap_run) {
     const std::size_t run_end = std::min(end, run + wrap_run);
     // The tiled step's drift (no kicks) asks for the run's radii and spins too, which it does not
     // read: the pairs evaluated right after it gather them for both grains, and at 10⁶ grains they are
     // a whole sweep old by then (the last pass to touch them was the kicks of the step before), so the
-    // gathers waited on memory; fetched here they come in with the drift's own streams. −6% per
+    // gathers waited on memory; fetched here they come in with the drift's own streams. −5.5% per
     // grain-step at 10⁶ (docs/dem-validation.md, 2026-12-25). One prefetch per cache line.
     if constexpr (Kicks == 0)
       for (std::size_t i = run; i < run_end; i += cache_line_doubles) {

@@ -154,8 +154,9 @@ void ShearCell::add_body_force(double length_y) {
 #pragma omp simd reduction(+ : mass_sine_high, mass_sine_low, mass_high, mass_low)
   for (std::size_t i = 0; i < n; ++i) {
     sine[i] = periodic_sine(wavenumber * y[i]);
-    const auto mass_sine = split_for_exact_sum(sine[i] / inverse_mass(radius[i]));
-    const auto mass = split_for_exact_sum(1.0 / inverse_mass(radius[i]));
+    const double grain_inverse_mass = inverse_mass(radius[i]);
+    const auto mass_sine = split_for_exact_sum(sine[i] / grain_inverse_mass);
+    const auto mass = split_for_exact_sum(1.0 / grain_inverse_mass);
     mass_sine_high += mass_sine.high;
     mass_sine_low += mass_sine.low;
     mass_high += mass.high;
@@ -758,14 +759,15 @@ CellMeasures ShearCell::measure() const {
   const double area = box_.area();
   double kxx = 0.0, kxy = 0.0, kyy = 0.0, kinetic = 0.0, rotational = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    const double mass = 1.0 / inverse_mass(p.radius[i]);
+    const double grain_inverse_mass = inverse_mass(p.radius[i]);
+    const double mass = 1.0 / grain_inverse_mass;
     const double ux = p.vx[i] - box_.streaming_velocity(p.y[i]);
     const double uy = p.vy[i];
     kxx += mass * ux * ux;
     kxy += mass * ux * uy;
     kyy += mass * uy * uy;
     kinetic += 0.5 * mass * (ux * ux + uy * uy);
-    rotational += 0.5 * p.omega[i] * p.omega[i] / inverse_inertia(inverse_mass(p.radius[i]), p.radius[i]);
+    rotational += 0.5 * p.omega[i] * p.omega[i] / inverse_inertia(grain_inverse_mass, p.radius[i]);
   }
   m.kinetic_stress = {kxx / area, kxy / area, kxy / area, kyy / area};
   m.stress = {(last_contacts_.virial_xx + kxx) / area, (last_contacts_.virial_xy + kxy) / area,
