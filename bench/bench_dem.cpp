@@ -278,7 +278,7 @@ void BM_BlockEdgeStreams(benchmark::State& state) {
   const std::size_t grains = cell.particles().size(), split = cell.neighbor_list().pairs().block_end(0);
   // Per block: the grains, the drift arrays and the slot range the pass sweeps.
   std::vector<Particles> storage;
-  std::vector<GrainArray> drift;
+  std::vector<DriftArray> drift;
   if (own_arrays) {
     storage.push_back(copy_of_slots(cell, 0, split));
     storage.push_back(copy_of_slots(cell, split, grains));

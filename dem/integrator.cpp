@@ -44,7 +44,7 @@ constexpr std::size_t cache_line_doubles = cache_line_bytes / sizeof(double);
 // The unwrap offsets (particles.hpp) take, for a grain that crossed a boundary, its unwrapped move
 // minus its wrapped position: exactly 0 for the others, so a run with a crossing adds it to all.
 template <int Kicks>
-FirstHalfResult half_step_pass(Particles& p, double* drift_x, double* drift_y, const LeesEdwardsBox& box,
+FirstHalfResult half_step_pass(Particles& p, float* drift_x, float* drift_y, const LeesEdwardsBox& box,
                                std::size_t begin, std::size_t end, const HalfStep& c) {
   double* x = p.x.data();
   double* y = p.y.data();
@@ -99,9 +99,13 @@ FirstHalfResult half_step_pass(Particles& p, double* drift_x, double* drift_y, c
       const auto [nonaffine_dx, dy] = nonaffine_move(grain_vx, grain_vy, y[i], dt, shear_rate, mid_height);
       const double y_moved = y[i] + dy;
       const double remap_dy = remap * y_moved;
-      drift_x[i] += nonaffine_dx;
-      drift_y[i] += dy;
-      max_drift = std::max(max_drift, drift_x[i] * drift_x[i] + drift_y[i] * drift_y[i]);
+      // The drift as it is stored (rounded to a float): the next step's bound starts from it.
+      const float grain_drift_x = static_cast<float>(static_cast<double>(drift_x[i]) + nonaffine_dx);
+      const float grain_drift_y = static_cast<float>(static_cast<double>(drift_y[i]) + dy);
+      drift_x[i] = grain_drift_x;
+      drift_y[i] = grain_drift_y;
+      const double drift_dx = grain_drift_x, drift_dy = grain_drift_y;
+      max_drift = std::max(max_drift, drift_dx * drift_dx + drift_dy * drift_dy);
       const double moved_x = x[i] + dx, moved_y = y_moved + remap_dy;
       pre_wrap_x[i - run] = moved_x;
       pre_wrap_y[i - run] = moved_y;
@@ -171,17 +175,17 @@ KickResult kick_and_predict(Particles& p, std::size_t begin, std::size_t end, co
 
 }  // namespace
 
-double first_half_step(Particles& p, double* drift_x, double* drift_y, const LeesEdwardsBox& box,
+double first_half_step(Particles& p, float* drift_x, float* drift_y, const LeesEdwardsBox& box,
                        std::size_t begin, std::size_t end, const HalfStep& c) {
   return half_step_pass<1>(p, drift_x, drift_y, box, begin, end, c).max_drift_sq;
 }
 
-double drift_step(Particles& p, double* drift_x, double* drift_y, const LeesEdwardsBox& box,
-                  std::size_t begin, std::size_t end, const HalfStep& c) {
+double drift_step(Particles& p, float* drift_x, float* drift_y, const LeesEdwardsBox& box, std::size_t begin,
+                  std::size_t end, const HalfStep& c) {
   return half_step_pass<0>(p, drift_x, drift_y, box, begin, end, c).max_drift_sq;
 }
 
-FirstHalfResult complete_and_first_half_step(Particles& p, double* drift_x, double* drift_y,
+FirstHalfResult complete_and_first_half_step(Particles& p, float* drift_x, float* drift_y,
                                              const LeesEdwardsBox& box, std::size_t begin, std::size_t end,
                                              const HalfStep& c) {
   return half_step_pass<2>(p, drift_x, drift_y, box, begin, end, c);

@@ -6,11 +6,22 @@
 // put it in the loop. Without contraction each grain's update rounds the same anywhere, which the
 // thread-count-independent trajectories need (pair_forces.hpp, thread_balance.hpp).
 #include <cstddef>
+#include <vector>
 
 #include "dem/box.hpp"
 #include "dem/particles.hpp"
 
 namespace granmix::dem {
+
+// A grain's drift since the neighbour list was built, relative to the affine flow [d], one component per
+// array. Single precision: each step's sum rounds by at most 2^-24 of a drift that stays below skin/2
+// (4.5e-9 d at the default 0.15 d skin), and the drift is folded into the double non-affine x
+// displacement at each build (ShearCell::rebuild_list), so a displacement over n steps carries at most
+// n times that (test ShearCell.ListCheckMissesNoContact bounds it); the 24x24 reference's D_xx moved by
+// 6e-9 of itself, every other number of its summary not at all. Half the bytes of doubles, which at 10⁶
+// grains every step streams from memory and back: −3.8% per grain-step there (docs/dem-validation.md,
+// 2026-12-25). When the list is rebuilt never changes a trajectory (the sums are exact, exact_sum.hpp).
+using DriftArray = std::vector<float, GrainStorageAllocator<float>>;
 
 struct HalfStep {
   double half_dt, dt;  // [t_i]
@@ -21,7 +32,7 @@ struct HalfStep {
 
 // v += F/m dt/2, ω += τ/I dt/2, r += v dt (remapped by the barostat, wrapped through the box) for
 // grains [begin, end); returns their largest squared drift since the list was built.
-double first_half_step(Particles& p, double* drift_x, double* drift_y, const LeesEdwardsBox& box,
+double first_half_step(Particles& p, float* drift_x, float* drift_y, const LeesEdwardsBox& box,
                        std::size_t begin, std::size_t end, const HalfStep& c);
 
 struct FirstHalfResult {
@@ -33,15 +44,15 @@ struct FirstHalfResult {
 // same: those at the current positions), for grains [begin, end): bit for bit second_half_kick then
 // first_half_step, with one sweep over the state instead of two. Returns the largest squared drift and
 // the completed step's Σ m v_y² (exact sum, as second_half_kick).
-FirstHalfResult complete_and_first_half_step(Particles& p, double* drift_x, double* drift_y,
+FirstHalfResult complete_and_first_half_step(Particles& p, float* drift_x, float* drift_y,
                                              const LeesEdwardsBox& box, std::size_t begin, std::size_t end,
                                              const HalfStep& c);
 
 // r += v dt only (remapped, wrapped, drift tracked as first_half_step): the step's drift when the
 // kicks were already given right after the last forces (kick_and_predict). Returns the largest squared
 // drift since the list was built.
-double drift_step(Particles& p, double* drift_x, double* drift_y, const LeesEdwardsBox& box,
-                  std::size_t begin, std::size_t end, const HalfStep& c);
+double drift_step(Particles& p, float* drift_x, float* drift_y, const LeesEdwardsBox& box, std::size_t begin,
+                  std::size_t end, const HalfStep& c);
 
 struct KickResult {
   double kinetic_virial_yy = 0.0;  // Σ m v_y² after the completing half kick [Pd³] (0 with no kick)

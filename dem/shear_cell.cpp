@@ -577,10 +577,11 @@ void ShearCell::tiled_step(bool complete) {
   // The list, checked before the drift it must cover: no grain's drift since the build can exceed the
   // largest drift so far plus the largest move of this step, which the last step's kicks computed
   // exactly (or, after the state was set from outside, a pass that only reads it), against the
-  // criterion with this step's affine change (a hair wider than the sum, for its last bit). When due,
-  // the list is rebuilt from the grains as they are, and then covers this step's move alone.
+  // criterion with this step's affine change (a hair wider than the sum: the drift is stored as a float,
+  // DriftArray, whose rounding of the new sum may lengthen it by 2^-24 of itself). When due, the list is
+  // rebuilt from the grains as they are, and then covers this step's move alone.
   if (!prediction_valid_) predict_next_drift();
-  constexpr double bound_rounding = 1e-12;
+  constexpr double bound_rounding = 1e-6;
   const double move = std::sqrt(predicted_move_sq_);
   const double bound = (std::sqrt(max_drift_sq_) + move) * (1.0 + bound_rounding);
   double strain_since_build = strain_since_build_ + std::abs(shear_rate) * dt;
@@ -846,7 +847,12 @@ void ShearCell::for_each_state_value(Cell& cell, F&& f) {
 
 void ShearCell::save(common::Hdf5File& file, const std::string& group) const {
   const auto& p = particles_;
-  auto put = [&](const char* name, const GrainArray& v) { file.write(group + "/" + name, v); };
+  auto put = [&](const char* name, const auto& v) {
+    if constexpr (std::is_same_v<std::remove_cvref_t<decltype(v)>, GrainArray>)
+      file.write(group + "/" + name, v);
+    else  // the drift counters (floats), as doubles: exact both ways
+      file.write(group + "/" + name, std::vector<double>(v.begin(), v.end()));
+  };
   file.write(group + "/id", p.id);
   for_each_grain_array(*this, put);
   const auto& pairs = neighbor_list_.pairs();
@@ -963,7 +969,7 @@ void ShearCell::load(const common::Hdf5File& file, const std::string& group) {
   // x_unwrapped, y_unwrapped: the offsets are those minus the positions.
   const bool integrated_unwrapped =
       !file.exists(group + "/x_unwrap_offset") && file.exists(group + "/x_unwrapped");
-  for_each_grain_array(*this, [&](const char* name, GrainArray& v) {
+  for_each_grain_array(*this, [&](const char* name, auto& v) {
     const std::string_view array = name;
     if (integrated_unwrapped && (array == "x_unwrap_offset" || array == "y_unwrap_offset"))
       get(array == "x_unwrap_offset" ? "x_unwrapped" : "y_unwrapped", v, n);

@@ -28,6 +28,7 @@
 
 #include "dem/box.hpp"
 #include "dem/contact_law.hpp"
+#include "dem/integrator.hpp"
 #include "dem/neighbor_list.hpp"
 #include "dem/pair_forces.hpp"
 #include "dem/parameters.hpp"
@@ -266,7 +267,7 @@ class ShearCell {
   double strain_ = 0.0;
   std::int64_t steps_ = 0;
   // Neighbour-list rebuild bookkeeping (displacements relative to the affine flow since the build).
-  GrainArray drift_x_, drift_y_;
+  DriftArray drift_x_, drift_y_;
   double strain_since_build_ = 0.0;
   double length_y_at_build_ = 0.0;
   double max_drift_sq_ = 0.0;
