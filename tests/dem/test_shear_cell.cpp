@@ -102,13 +102,22 @@ TEST(ShearCell, SameSeedAndThreadsGiveIdenticalTrajectories) {
 
 namespace {
 
-// Largest |difference| of a per-grain quantity between two cells, matching grains by id.
-double largest_difference_by_id(const ShearCell& a, const ShearCell& b, const GrainArray Particles::*field) {
-  const auto va = in_id_order(a.particles(), a.particles().*field);
-  const auto vb = in_id_order(b.particles(), b.particles().*field);
+// Largest |difference| of a per-grain quantity between two cells, matching grains by id: value(cell, k)
+// is the quantity of the grain in storage slot k.
+template <class ValueOfSlot>
+double largest_value_difference_by_id(const ShearCell& a, const ShearCell& b, const ValueOfSlot& value) {
+  std::vector<double> va, vb;
+  to_id_order(
+      a.particles(), [&](std::size_t k) { return value(a, k); }, va);
+  to_id_order(
+      b.particles(), [&](std::size_t k) { return value(b, k); }, vb);
   double largest = 0.0;
   for (std::size_t i = 0; i < va.size(); ++i) largest = std::max(largest, std::abs(va[i] - vb[i]));
   return largest;
+}
+double largest_difference_by_id(const ShearCell& a, const ShearCell& b, const GrainArray Particles::*field) {
+  return largest_value_difference_by_id(
+      a, b, [field](const ShearCell& cell, std::size_t k) { return (cell.particles().*field)[k]; });
 }
 
 // Two cells that differ only in the last bit of some pair forces drift apart by round-off amplified
@@ -333,15 +342,10 @@ void expect_tight_and_wide_skins_agree(ShearCellParameters params, const std::st
   // shows as 5.6e-2 d; folding in 0.999 of each drift already fails the modulated case.
   const double counter_rounding_per_step = 0.5 * (params.skin + wide.skin) * 0x1p-24;  // [d]
   const double steps = static_cast<double>(tight_cell.steps());
-  std::vector<double> tight_x, wide_x;
-  to_id_order(
-      tight_cell.particles(), [&](std::size_t k) { return tight_cell.nonaffine_x(k); }, tight_x);
-  to_id_order(
-      wide_cell.particles(), [&](std::size_t k) { return wide_cell.nonaffine_x(k); }, wide_x);
-  double largest = 0.0;
-  for (std::size_t i = 0; i < tight_x.size(); ++i)
-    largest = std::max(largest, std::abs(tight_x[i] - wide_x[i]));
-  EXPECT_LE(largest, counter_rounding_per_step * steps) << label;
+  const auto nonaffine_x = [](const ShearCell& cell, std::size_t k) { return cell.nonaffine_x(k); };
+  EXPECT_LE(largest_value_difference_by_id(tight_cell, wide_cell, nonaffine_x),
+            counter_rounding_per_step * steps)
+      << label;
 }
 
 }  // namespace
