@@ -112,8 +112,8 @@ class PairLoopScratch {
 
 namespace detail {
 
-// Listed pairs per chunk of a block's own pairs (about a tile's at 10⁶ grains, tile_grains 2048 x 2.2
-// listed pairs a grain). The chunk's flags, indices and law outputs (4096 x 45 bytes = 184 KB) sit in L2
+// Listed pairs per chunk of a block's own pairs (about a tile's at 10⁶ grains: auto_tile_grains,
+// 2048, x 2.2 listed pairs a grain). The chunk's flags, indices and law outputs (4096 x 45 bytes = 184 KB) sit in L2
 // between the law and the scatter; each pass over them is then a long loop, which costs less per pair
 // than L1-sized chunks of 512 did: on the Zen 5 host, one thread, steady shear, 12.76 → 12.17 ns per
 // grain-step at 10⁴ grains and 15.08 → 14.05–14.28 at 10⁶ (256: +7% at 10⁴; 1024 and 2048 between;
@@ -238,7 +238,7 @@ void evaluate_pairs(const Law& law, const Particles& p, const LeesEdwardsBox& bo
   sums.virial_yy = virial_yy;
   sums.contacts = count;
   // The first pair with the largest overlap, looked up only when it beats the running largest (a chunk
-  // is in L1, and the largest overlap changes rarely).
+  // is in cache, and the largest overlap changes rarely).
   if (max_overlap > result.max_overlap)
     for (std::size_t c = 0; c < count; ++c)
       if (out_overlap[c] == max_overlap) {
@@ -313,9 +313,9 @@ inline void clear_recorded_contacts(PairLoopScratch& scratch, int t) {
 }
 
 // The pairs [begin, end) of block t's own segment, chunk by chunk, each evaluated and scattered onto
-// the grains while its buffers sit in L1: one pass over the pair list instead of five (flags, indices,
-// the law's outputs, the largest overlap, the scatter), which at 10^6 grains is most of the memory
-// traffic of a step. Each chunk's contacts (pair, force) are kept in the block's entry when recorded.
+// the grains while its buffers sit in cache (L2, pair_chunk): one pass over the pair list instead of five
+// (flags, indices, the law's outputs, the largest overlap, the scatter), which at 10^6 grains is most of the
+// memory traffic of a step. Each chunk's contacts (pair, force) are kept in the block's entry when recorded.
 // The sums build up in `sums` (the caller's locals: the threads' entries of sums_of share cache lines,
 // and adding to them chunk by chunk made the two cores trade those lines), the forces in `sink`.
 template <class Law>
