@@ -113,11 +113,12 @@ class PairLoopScratch {
 namespace detail {
 
 // Listed pairs per chunk of a block's own pairs (about a tile's at 10⁶ grains: auto_tile_grains,
-// 2048, x 2.2 listed pairs a grain). The chunk's flags, indices and law outputs (4096 x 45 bytes = 184 KB) sit in L2
-// between the law and the scatter; each pass over them is then a long loop, which costs less per pair
-// than L1-sized chunks of 512 did: on the Zen 5 host, one thread, steady shear, 12.76 → 12.17 ns per
-// grain-step at 10⁴ grains and 15.08 → 14.05–14.28 at 10⁶ (256: +7% at 10⁴; 1024 and 2048 between;
-// 8192 as 4096; docs/dem-validation.md, 2026-12-25). Chunks never change a result (the sums are exact).
+// 2048, x 2.2 listed pairs a grain). The chunk's flags, indices and law outputs (4096 x 45 bytes =
+// 184 KB) sit in L2 between the law and the scatter; each pass over them is then a long loop, which
+// costs less per pair than L1-sized chunks of 512 did: on the Zen 5 host, one thread, steady shear,
+// 12.76 → 12.17 ns per grain-step at 10⁴ grains and 15.08 → 14.05–14.28 at 10⁶ (256: +7% at 10⁴; 1024
+// and 2048 between; 8192 as 4096; docs/dem-validation.md, 2026-12-25). Chunks never change a result
+// (the sums are exact).
 inline constexpr std::size_t pair_chunk = 4096;
 
 // Writes first_index + k for each k < n with flags[k] ≠ 0 (each flag 0 or 1) to indices[0, count), in
