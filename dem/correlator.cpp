@@ -8,6 +8,28 @@
 
 namespace granmix::dem {
 
+namespace {
+// Partial sums a channel sum keeps apart: four AVX-512 registers (eight AVX2 ones).
+constexpr std::size_t sum_lanes = 32;
+
+// Σ term(c) over c < n, as sum_lanes partial sums (lane l takes the channels c ≡ l mod sum_lanes) added
+// pairwise at the end: a fixed order, so the result is the same bit for bit for any SIMD width and
+// thread. One running sum (an `omp simd` reduction) made every addition wait on the last, and the
+// correlators' samples were ~2% of a 10⁴-grain run (perf, docs/dem-validation.md, 2026-12-25).
+template <class Term>
+double lane_sum(std::size_t n, const Term& term) {
+  double partial[sum_lanes] = {};
+  std::size_t c = 0;
+  for (; c + sum_lanes <= n; c += sum_lanes)
+#pragma omp simd
+    for (std::size_t l = 0; l < sum_lanes; ++l) partial[l] += term(c + l);
+  for (std::size_t l = 0; c + l < n; ++l) partial[l] += term(c + l);
+  for (std::size_t width = sum_lanes / 2; width > 0; width /= 2)
+    for (std::size_t l = 0; l < width; ++l) partial[l] += partial[l + width];
+  return partial[0];
+}
+}  // namespace
+
 MultipleTauCorrelator::MultipleTauCorrelator(std::size_t channels, int points_per_level, int levels,
                                              CorrelationKind kind, int blocks)
     : channels_(channels), points_(points_per_level), levels_(levels), kind_(kind), blocks_(blocks) {
@@ -47,19 +69,12 @@ void MultipleTauCorrelator::push(int level, const double* values, int block) {
   for (int j = level == 0 ? 0 : points_ / 2; j < filled_[l]; ++j) {
     const auto slot = static_cast<std::size_t>((head_[l] - j + points_) % points_);
     const double* older = level_buffer + slot * channels_;
-    // Sums over all channels: vectorised (the order of the additions is fixed by the code, so a run
-    // is still bit-reproducible).
-    double sum = 0.0;
-    if (kind_ == CorrelationKind::product) {
-#pragma omp simd reduction(+ : sum)
-      for (std::size_t c = 0; c < channels_; ++c) sum += older[c] * values[c];
-    } else {
-#pragma omp simd reduction(+ : sum)
-      for (std::size_t c = 0; c < channels_; ++c) {
-        const double difference = values[c] - older[c];
-        sum += difference * difference;
-      }
-    }
+    const double sum = kind_ == CorrelationKind::product
+                           ? lane_sum(channels_, [&](std::size_t c) { return older[c] * values[c]; })
+                           : lane_sum(channels_, [&](std::size_t c) {
+                               const double difference = values[c] - older[c];
+                               return difference * difference;
+                             });
     block_sums[lag_index(level, j)] += sum;
     block_counts[lag_index(level, j)] += static_cast<double>(channels_);
   }

@@ -22,7 +22,7 @@ namespace granmix::dem {
 // a sweep that evaluates a block's own pairs tile by tile behind its drift (ShearCell's tiled step) need
 // run only a few cell rows ahead of the pairs. Within a segment the pairs are sorted by
 // (first, second), so the pair loop walks memory in order; merged, the segments give the list in that
-// order whatever the blocks (for_each_pair_in_key_order).
+// order whatever the blocks (merge_sorted_streams; ShearCell::for_each_contact).
 // Whether a pair goes to the crossing segment although both grains are in one block (PairList).
 inline bool far_in_storage(std::uint32_t first, std::uint32_t second, std::size_t grains) {
   return 2 * static_cast<std::size_t>(second - first) > grains;
@@ -85,15 +85,6 @@ void merge_sorted_streams(int streams, const Size& size, const Key& key, const V
     if (best < 0) return;
     visit(best, next[static_cast<std::size_t>(best)]++);
   }
-}
-
-// f(k) for every pair of the list in (first, second) order: the same order for any grouping.
-template <class F>
-void for_each_pair_in_key_order(const PairList& pairs, const F& f) {
-  merge_sorted_streams(
-      pairs.blocks() + 1, [&](int s) { return pairs.segment_end(s) - pairs.segment_begin(s); },
-      [&](int s, std::size_t c) { return pairs.key(pairs.segment_begin(s) + c); },
-      [&](int s, std::size_t c) { f(pairs.segment_begin(s) + c); });
 }
 
 enum class PairSearch { cell_list, brute_force };

@@ -12,7 +12,11 @@
 #include <cassert>
 #include <cmath>
 #include <cstddef>
+#include <memory>
+#include <new>
 #include <span>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "dem/box.hpp"
@@ -45,6 +49,31 @@ struct alignas(cache_line_bytes) ContactSums {
   }
 };
 
+// std::vector's allocator for scratch whose every element is written before it is read: resize() leaves
+// the new elements of a trivial type uninitialised instead of zero-filling them. The chunk buffers grow
+// back to a chunk's length after each shorter touching list, and with std::allocator those refills were
+// 2.2% of a two-thread 10⁴-grain run as `memset` (perf, docs/dem-validation.md, 2026-12-25).
+template <class T>
+struct UninitialisedAllocator : std::allocator<T> {
+  template <class U>
+  struct rebind {
+    using other = UninitialisedAllocator<U>;
+  };
+  UninitialisedAllocator() = default;
+  template <class U>
+  UninitialisedAllocator(const UninitialisedAllocator<U>&) noexcept {}
+  template <class U>
+  void construct(U* where) noexcept(std::is_nothrow_default_constructible_v<U>) {
+    ::new (static_cast<void*>(where)) U;  // default-initialised: no value for a trivial type
+  }
+  template <class U, class... Args>
+  void construct(U* where, Args&&... args) {
+    ::new (static_cast<void*>(where)) U(std::forward<Args>(args)...);
+  }
+};
+template <class T>
+using ScratchVector = std::vector<T, UninitialisedAllocator<T>>;
+
 // Which listed pairs of one thread's range touch (a flag per pair, then their indices), and what the
 // contact law gave each of them, before it is scattered onto the grains. Cache-line aligned: each
 // thread resizes its own buffers for every chunk, and two threads' vector headers in one line would make
@@ -52,17 +81,17 @@ struct alignas(cache_line_bytes) ContactSums {
 struct alignas(cache_line_bytes) TouchingPairs {
   // 32-bit like the pair slots: with 8-bit flags GCC vectorised the search 32 pairs at a time, spilling
   // the gathered indices to the stack, and the search ran 1.6x as long on AVX2 (docs/dem-validation.md).
-  std::vector<std::uint32_t> flags;
-  std::vector<std::uint32_t> indices;
-  std::vector<double> force_x, force_y;             // on the second grain [Pd²]
-  std::vector<double> torque_first, torque_second;  // [Pd³]
-  std::vector<double> overlap;                      // [d]
+  ScratchVector<std::uint32_t> flags;
+  ScratchVector<std::uint32_t> indices;
+  ScratchVector<double> force_x, force_y;             // on the second grain [Pd²]
+  ScratchVector<double> torque_first, torque_second;  // [Pd³]
+  ScratchVector<double> overlap;                      // [d]
   // The touching pairs' grain slots and tangential stretch, gathered into contiguous arrays for the law
   // (evaluate_pairs): its loop then loads grains through one index, not two, and writes the stretch in
   // place instead of through the pair index (AVX2 has no indexed store); with either, GCC 12 left the
   // loop scalar on AVX2 hosts (docs/dem-validation.md, 2026-12-21).
-  std::vector<std::uint32_t> first_slot, second_slot;
-  std::vector<double> stretch;  // [d]
+  ScratchVector<std::uint32_t> first_slot, second_slot;
+  ScratchVector<double> stretch;  // [d]
 };
 
 // Where the pair loop reads each listed pair's tangential stretch and writes its new value: the list's

@@ -15,6 +15,7 @@
 #include "dem/body_force.hpp"
 #include "dem/breakdown.hpp"
 #include "dem/counting_sort.hpp"
+#include "dem/exact_sum.hpp"
 #include "dem/integrator.hpp"
 #include "dem/packing.hpp"
 
@@ -778,18 +779,32 @@ CellMeasures ShearCell::measure() const {
   m.rotational_energy = rotational / static_cast<double>(n);
   m.max_overlap = last_contacts_.max_overlap;
 
-  // Contacts and stored elastic energy from the current list (no history update).
+  // Contacts and stored elastic energy from the current list (no history update), in the list's order.
+  // Each energy is split for an exact sum (split_for_exact_sum, ~4e-19 Pd² per term), so neither the
+  // list's grouping by thread blocks nor the SIMD width changes the total, and the loop vectorises: a
+  // merge of the segments into key order, with a plain sum, took ~0.3 ms of a 10⁴-grain sample, the
+  // largest single-threaded part of a two-thread run (docs/dem-validation.md, 2026-12-25).
   const auto& pairs = neighbor_list_.pairs();
+  const auto image = box_.with_inverses();
+  const std::uint32_t* first = pairs.first.data();
+  const std::uint32_t* second = pairs.second.data();
+  const double* stretch = pairs.tangential_stretch.data();
+  const double *x = p.x.data(), *y = p.y.data(), *radius = p.radius.data();
   std::size_t contacts = 0;
-  double elastic = 0.0;
-  for_each_pair_in_key_order(pairs, [&](std::size_t k) {  // an order independent of the thread blocks
-    const auto i = pairs.first[k], j = pairs.second[k];
-    const auto s = box_.min_image(p.x[j] - p.x[i], p.y[j] - p.y[i]);
-    const double overlap = p.radius[i] + p.radius[j] - std::sqrt(s.dx * s.dx + s.dy * s.dy);
-    if (overlap <= 0.0) return;
-    ++contacts;
-    elastic += contact_elastic_energy(law_, overlap, pairs.tangential_stretch[k]);
-  });
+  double elastic_high = 0.0, elastic_low = 0.0;
+#pragma omp simd reduction(+ : contacts, elastic_high, elastic_low)
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const auto i = first[k], j = second[k];
+    const auto s = image.min_image(x[j] - x[i], y[j] - y[i]);
+    const double overlap = radius[i] + radius[j] - std::sqrt(s.dx * s.dx + s.dy * s.dy);
+    const bool touching = overlap > 0.0;
+    const double pair_energy = contact_elastic_energy(law_, overlap, stretch[k]);  // a select, not a branch
+    const auto energy = split_for_exact_sum(touching ? pair_energy : 0.0);
+    contacts += touching ? 1 : 0;
+    elastic_high += energy.high;
+    elastic_low += energy.low;
+  }
+  const double elastic = elastic_high + elastic_low;
   m.coordination = 2.0 * static_cast<double>(contacts) / static_cast<double>(n);
   m.elastic_energy = elastic / static_cast<double>(n);
   return m;

@@ -130,8 +130,13 @@ TEST(NeighborList, GroupsPairsByGrainBlock) {
     EXPECT_EQ(found, all) << blocks << " blocks";
     // Merged, the segments give the ungrouped list's (first, second) order.
     std::vector<std::pair<std::uint32_t, std::uint32_t>> merged;
-    for_each_pair_in_key_order(pairs,
-                               [&](std::size_t k) { merged.emplace_back(pairs.first[k], pairs.second[k]); });
+    merge_sorted_streams(
+        blocks + 1, [&](int s) { return pairs.segment_end(s) - pairs.segment_begin(s); },
+        [&](int s, std::size_t c) { return pairs.key(pairs.segment_begin(s) + c); },
+        [&](int s, std::size_t c) {
+          const std::size_t k = pairs.segment_begin(s) + c;
+          merged.emplace_back(pairs.first[k], pairs.second[k]);
+        });
     EXPECT_EQ(merged, all) << blocks << " blocks";
     auto block_of = [&](std::uint32_t slot) {
       int b = 0;
