@@ -89,30 +89,43 @@ void DiffusionObserver::sample(const ShearCell& cell) {
   double* x_nonaffine = y_unwrapped + n;
   double* vy = x_nonaffine + n;
   double* ux = vy + n;
-  double sum_uy = 0, sum_uy2 = 0, sum_ux = 0, sum_ux2 = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const auto id = static_cast<std::size_t>(p.id[k]);
-    const double u = p.vx[k] - cell.box().streaming_velocity(p.y[k]);
-    y_unwrapped[id] = cell.unwrapped_y(k);
-    x_nonaffine[id] = cell.nonaffine_x(k);
-    vy[id] = p.vy[k];
-    ux[id] = u;
-    sum_ux += u;
-    sum_ux2 += u * u;
-    sum_uy += p.vy[k];
-    sum_uy2 += p.vy[k] * p.vy[k];
-  }
   // The four correlators are independent: on a team each thread feeds its own (thread t those t, t + T,
   // …), so their sums are those of one thread bit for bit. In a 10⁴-grain run they are ~2.5% of one
   // thread's time, which the other threads would otherwise spend waiting (2026-12-22,
-  // docs/dem-validation.md); below a few thousand grains a fork costs more than a correlator's sample.
-  constexpr std::size_t min_grains_to_share_correlators = 4096;
+  // docs/dem-validation.md).
+  // The grains are gathered into id order on the team too, each thread a share of the slots (mostly its
+  // own block's, already in its core's cache): on one thread while the other waited, the gather was 0.4%
+  // of a two-thread run (perf, 2026-12-25). The velocity sums are the fifth task, over id order, so they
+  // do not depend on the split either.
   MultipleTauCorrelator* const correlators[] = {msd_y_.get(), msd_x_.get(), vacf_y_.get(), vacf_x_.get()};
   const double* const inputs[] = {y_unwrapped, x_nonaffine, vy, ux};
-  constexpr int count = 4;
-  const int threads = n >= min_grains_to_share_correlators ? std::min(cell.parameters().threads, count) : 1;
+  constexpr int correlator_count = 4;
+  const int threads =
+      n >= min_grains_to_share_samples ? std::min(cell.parameters().threads, correlator_count) : 1;
+  double sum_uy = 0, sum_uy2 = 0, sum_ux = 0, sum_ux2 = 0;
   on_threads(threads, [&](int t) {
-    for (int c = t; c < count; c += threads) correlators[c]->add({inputs[c], n}, block);
+    const std::size_t first_slot = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(threads);
+    const std::size_t end_slot = n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(threads);
+    for (std::size_t k = first_slot; k < end_slot; ++k) {
+      const auto id = static_cast<std::size_t>(p.id[k]);
+      y_unwrapped[id] = cell.unwrapped_y(k);
+      x_nonaffine[id] = cell.nonaffine_x(k);
+      vy[id] = p.vy[k];
+      ux[id] = p.vx[k] - cell.box().streaming_velocity(p.y[k]);
+    }
+#pragma omp barrier
+    for (int task = t; task <= correlator_count; task += threads) {
+      if (task < correlator_count) {
+        correlators[task]->add({inputs[task], n}, block);
+        continue;
+      }
+      for (std::size_t id = 0; id < n; ++id) {
+        sum_uy += vy[id];
+        sum_uy2 += vy[id] * vy[id];
+        sum_ux += ux[id];
+        sum_ux2 += ux[id] * ux[id];
+      }
+    }
   });
   double* sums = velocity_sums_.data() + 4 * static_cast<std::size_t>(block);
   sums[0] += sum_uy;

@@ -2,6 +2,7 @@
 // Measurements stream from a run through observers: each is told when measurement starts and is
 // handed the cell every `sample_every_steps()` steps after that. Observers keep their own state in
 // constant memory, save it into checkpoints and write their results (DESIGN.md §1, "Measured").
+#include <cstddef>
 #include <cstdint>
 #include <string>
 
@@ -12,6 +13,11 @@ class Hdf5File;
 namespace granmix::dem {
 
 class ShearCell;
+
+// From this many grains an observer's sample is shared among the cell's threads (each its part, with
+// the arithmetic of one thread or exact sums, so any thread count gives the same sums); below it a fork
+// (~2.5 µs on this project's machine) costs more than the work it splits.
+inline constexpr std::size_t min_grains_to_share_samples = 4096;
 
 class Observer {
  public:

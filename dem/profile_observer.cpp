@@ -8,7 +8,9 @@
 
 #include "common/hdf5_file.hpp"
 #include "dem/body_force.hpp"
+#include "dem/counting_sort.hpp"
 #include "dem/diffusion_analysis.hpp"
+#include "dem/exact_sum.hpp"
 #include "dem/shear_cell.hpp"
 
 namespace granmix::dem {
@@ -125,42 +127,72 @@ void ProfileObserver::sample(const ShearCell& cell) {
   const double inverse_bin_area = 1.0 / (box.length_x * bin_height);
   mean_velocity_jump_ += box.velocity_jump();
   mean_height_ += height;
-  auto add = [&](int bin, int q, double value) { sum(block, bin, q) += value * inverse_bin_area; };
 
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const double mass = 1.0 / inverse_mass(p.radius[i]);
-    const double y = p.y[i], r = p.radius[i];
-    const int bin = std::min(bins - 1, static_cast<int>(y / bin_height));
-    const double streaming = box.streaming_velocity(y);
-    const double ux = p.vx[i] - streaming, vy = p.vy[i];
-    add(bin, q_mass, mass);
-    add(bin, q_momentum_x, mass * ux);
-    add(bin, q_momentum_y, mass * vy);
-    add(bin, q_kinetic_xx, mass * ux * ux);
-    add(bin, q_kinetic_xy, mass * ux * vy);
-    add(bin, q_kinetic_yy, mass * vy * vy);
-    add(bin, q_streaming_mass, mass * streaming);
-    add(bin, q_grain_count, 1.0);
-    add(bin, q_body_force, cell.body_force_x(i));
-    // Disc area per bin, exactly: the bins the disc spans (through the periodic boundary too).
-    const long first = static_cast<long>(std::floor((y - r) / bin_height));
-    const long last = static_cast<long>(std::floor((y + r) / bin_height));
-    for (long b = first; b <= last; ++b) {
-      const double inside =
-          disc_area_below((b + 1) * bin_height - y, r) - disc_area_below(b * bin_height - y, r);
-      add(static_cast<int>(((b % bins) + bins) % bins), q_area, inside);
+  // The sample's sums per [bin][quantity], on the cell's threads: each thread a share of the grains and
+  // of the contact groups, every term split for an exact sum (split_for_exact_sum: to ~4e-19 of the
+  // densities, of order 1), so the sums do not depend on how the grains and contacts were split. On one
+  // thread while the other waited, this sample was 0.4% of a two-thread 10⁴-grain run (perf,
+  // docs/dem-validation.md, 2026-12-25).
+  const std::size_t n = p.size();
+  const int threads = n >= min_grains_to_share_samples ? cell.parameters().threads : 1;
+  const std::size_t slice = static_cast<std::size_t>(bins) * quantities;
+  sample_sums_.assign(2 * static_cast<std::size_t>(threads) * slice, 0.0);  // [thread][high, low][slice]
+  on_threads(threads, [&](int t) {
+    double* high = sample_sums_.data() + 2 * static_cast<std::size_t>(t) * slice;
+    double* low = high + slice;
+    auto add = [&](int bin, int q, double value) {
+      const auto part = split_for_exact_sum(value * inverse_bin_area);
+      const std::size_t at = static_cast<std::size_t>(bin) * quantities + static_cast<std::size_t>(q);
+      high[at] += part.high;
+      low[at] += part.low;
+    };
+    const std::size_t first_slot = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(threads);
+    const std::size_t end_slot = n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(threads);
+    for (std::size_t i = first_slot; i < end_slot; ++i) {
+      const double mass = 1.0 / inverse_mass(p.radius[i]);
+      const double y = p.y[i], r = p.radius[i];
+      const int bin = std::min(bins - 1, static_cast<int>(y / bin_height));
+      const double streaming = box.streaming_velocity(y);
+      const double ux = p.vx[i] - streaming, vy = p.vy[i];
+      add(bin, q_mass, mass);
+      add(bin, q_momentum_x, mass * ux);
+      add(bin, q_momentum_y, mass * vy);
+      add(bin, q_kinetic_xx, mass * ux * ux);
+      add(bin, q_kinetic_xy, mass * ux * vy);
+      add(bin, q_kinetic_yy, mass * vy * vy);
+      add(bin, q_streaming_mass, mass * streaming);
+      add(bin, q_grain_count, 1.0);
+      add(bin, q_body_force, cell.body_force_x(i));
+      // Disc area per bin, exactly: the bins the disc spans (through the periodic boundary too).
+      const long first = static_cast<long>(std::floor((y - r) / bin_height));
+      const long last = static_cast<long>(std::floor((y + r) / bin_height));
+      for (long b = first; b <= last; ++b) {
+        const double inside =
+            disc_area_below((b + 1) * bin_height - y, r) - disc_area_below(b * bin_height - y, r);
+        add(static_cast<int>(((b % bins) + bins) % bins), q_area, inside);
+      }
     }
-  }
-  // Contact stress along the branch vectors (the force on the second grain, r from first to second).
-  cell.for_each_contact([&](std::uint32_t i, std::uint32_t j, double fx, double fy) {
-    const auto s = box.min_image(p.x[j] - p.x[i], p.y[j] - p.y[i]);
-    for_each_bin_of_interval(p.y[i], p.y[i] + s.dy, bin_height, bins, [&](int bin, double fraction) {
-      add(bin, q_contact_xx, fraction * s.dx * fx);
-      add(bin, q_contact_xy, fraction * s.dx * fy);
-      add(bin, q_contact_yx, fraction * s.dy * fx);
-      add(bin, q_contact_yy, fraction * s.dy * fy);
-    });
+    // Contact stress along the branch vectors (the force on the second grain, r from first to second).
+    for (int group = t; group < cell.contact_groups(); group += threads)
+      cell.for_each_contact_in_group(group, [&](std::uint32_t i, std::uint32_t j, double fx, double fy) {
+        const auto s = box.min_image(p.x[j] - p.x[i], p.y[j] - p.y[i]);
+        for_each_bin_of_interval(p.y[i], p.y[i] + s.dy, bin_height, bins, [&](int bin, double fraction) {
+          add(bin, q_contact_xx, fraction * s.dx * fx);
+          add(bin, q_contact_xy, fraction * s.dx * fy);
+          add(bin, q_contact_yx, fraction * s.dy * fx);
+          add(bin, q_contact_yy, fraction * s.dy * fy);
+        });
+      });
   });
+  double* block_sums = &sum(block, 0, 0);
+  for (std::size_t at = 0; at < slice; ++at) {
+    double high = 0.0, low = 0.0;  // exact: every part is on its grid
+    for (int t = 0; t < threads; ++t) {
+      high += sample_sums_[2 * static_cast<std::size_t>(t) * slice + at];
+      low += sample_sums_[(2 * static_cast<std::size_t>(t) + 1) * slice + at];
+    }
+    block_sums[at] += high + low;
+  }
 }
 
 ProfileSummary ProfileObserver::summary() const {

@@ -89,6 +89,7 @@ class ProfileObserver final : public Observer {
   ShearCellParameters params_;
   ProfileSettings settings_;
   std::vector<double> sums_;
+  std::vector<double> sample_sums_;  // one sample's, per thread (sample)
   std::vector<double> block_samples_;
   std::int64_t samples_ = 0;
   double mean_velocity_jump_ = 0.0;  // Σ over samples of γ̇ L_y [d/t_i], for the periodic gradient

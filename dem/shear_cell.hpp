@@ -156,13 +156,26 @@ class ShearCell {
   void for_each_contact(F&& f) const {
     const auto& pairs = neighbor_list_.pairs();
     merge_sorted_streams(
-        pair_scratch_.entries(), [&](int e) { return pair_scratch_.touching(e).indices.size(); },
+        contact_groups(), [&](int e) { return pair_scratch_.touching(e).indices.size(); },
         [&](int e, std::size_t c) { return pairs.key(pair_scratch_.touching(e).indices[c]); },
         [&](int e, std::size_t c) {
           const auto& touching = pair_scratch_.touching(e);
           const auto k = touching.indices[c];
           f(pairs.first[k], pairs.second[k], touching.force_x[c], touching.force_y[c]);
         });
+  }
+  // The same contacts in groups (2T for T threads: each block's own, then each thread's share of those
+  // that cross blocks), which threads can visit apart; within a group in slot order, but which group a
+  // contact is in depends on the thread blocks, so sums over groups must be exact (split_for_exact_sum).
+  int contact_groups() const { return pair_scratch_.entries(); }
+  template <typename F>
+  void for_each_contact_in_group(int group, F&& f) const {
+    const auto& pairs = neighbor_list_.pairs();
+    const auto& touching = pair_scratch_.touching(group);
+    for (std::size_t c = 0; c < touching.indices.size(); ++c) {
+      const auto k = touching.indices[c];
+      f(pairs.first[k], pairs.second[k], touching.force_x[c], touching.force_y[c]);
+    }
   }
 
  private:
