@@ -101,7 +101,7 @@ void DiffusionObserver::sample(const ShearCell& cell) {
   const double* const inputs[] = {y_unwrapped, x_nonaffine, vy, ux};
   constexpr int correlator_count = 4;
   const int threads =
-      n >= min_grains_to_share_samples ? std::min(cell.parameters().threads, correlator_count) : 1;
+      n >= settings_.min_grains_to_share ? std::min(cell.parameters().threads, correlator_count) : 1;
   double sum_uy = 0, sum_uy2 = 0, sum_ux = 0, sum_ux2 = 0;
   on_threads(threads, [&](int t) {
     const std::size_t first_slot = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(threads);

@@ -19,6 +19,8 @@ struct DiffusionSettings {
   int levels = 8;                       // multiple-tau L
   int error_blocks = 10;                // blocks in time for statistical errors
   std::int64_t expected_samples = 1;    // samples over the measurement, to assign blocks
+  // From this many grains a sample is shared among the cell's threads (tests set 0 to share any cell).
+  std::size_t min_grains_to_share = min_grains_to_share_samples;
 };
 
 // Sampling chosen from the paper's estimate of Ψ (eq 8, closure/paper_law.hpp): Δ ≈ Ψ/50 so the VACF is

@@ -134,7 +134,7 @@ void ProfileObserver::sample(const ShearCell& cell) {
   // thread while the other waited, this sample was 0.4% of a two-thread 10⁴-grain run (perf,
   // docs/dem-validation.md, 2026-12-25).
   const std::size_t n = p.size();
-  const int threads = n >= min_grains_to_share_samples ? cell.parameters().threads : 1;
+  const int threads = n >= settings_.min_grains_to_share ? cell.parameters().threads : 1;
   const std::size_t slice = static_cast<std::size_t>(bins) * quantities;
   sample_sums_.assign(2 * static_cast<std::size_t>(threads) * slice, 0.0);  // [thread][high, low][slice]
   on_threads(threads, [&](int t) {

@@ -19,6 +19,8 @@ struct ProfileSettings {
   std::int64_t sample_every_steps = 1;
   int error_blocks = 10;
   std::int64_t expected_samples = 1;  // over the measurement, to assign samples to error blocks
+  // From this many grains a sample is shared among the cell's threads (tests set 0 to share any cell).
+  std::size_t min_grains_to_share = min_grains_to_share_samples;
 };
 
 // bins = max(8, grains_y/4) (about four grain layers per bin: the modulation's wavelength L_y is then

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <memory>
 #include <numbers>
 #include <random>
 
@@ -119,6 +121,40 @@ TEST(Profiles, BinsAddUpToTheCell) {
   const double kinetic_tolerance = 0.01 * std::abs(m.stress.yy);
   EXPECT_NEAR(syy, m.stress.yy, kinetic_tolerance);
   EXPECT_NEAR(syx, m.stress.yx, kinetic_tolerance);
+}
+
+// From min_grains_to_share grains the profile observer splits each sample's grains and contact groups
+// among the cell's threads and sums every term exactly: its profiles must be those of the same observer
+// on one thread, bit for bit, for any team. Two observers of one modulated run, one sharing every sample
+// (threshold 0), one never; with plain sums the threads' order of the contacts would differ in the last
+// bits.
+TEST(Profiles, SharedSampleGivesTheOneThreadSums) {
+  for (int threads : {2, 3}) {
+    auto params = modulated_cell(16, 0.05);
+    params.transient_strain = 0.5;
+    params.measure_strain = 1.0;
+    params.threads = threads;
+    ShearRun run(params);
+    auto shared_settings = default_profile_settings(params);
+    auto serial_settings = shared_settings;
+    shared_settings.min_grains_to_share = 0;
+    serial_settings.min_grains_to_share = std::numeric_limits<std::size_t>::max();
+    auto shared_owned = std::make_unique<ProfileObserver>(params, shared_settings);
+    auto serial_owned = std::make_unique<ProfileObserver>(params, serial_settings);
+    const auto* shared = shared_owned.get();
+    const auto* serial = serial_owned.get();
+    run.add_observer(std::move(shared_owned));
+    run.add_observer(std::move(serial_owned));
+    ASSERT_TRUE(run.advance({}));
+    const auto a = shared->summary(), b = serial->summary();
+    ASSERT_GT(a.samples, 10);
+    EXPECT_EQ(a.packing_fraction.mean, b.packing_fraction.mean) << threads;
+    EXPECT_EQ(a.velocity_x.mean, b.velocity_x.mean) << threads;
+    EXPECT_EQ(a.sigma_yx.mean, b.sigma_yx.mean) << threads;
+    EXPECT_EQ(a.sigma_yy.mean, b.sigma_yy.mean) << threads;
+    EXPECT_EQ(a.shear_stress.error, b.shear_stress.error) << threads;
+    EXPECT_EQ(a.body_force_density.mean, b.body_force_density.mean) << threads;
+  }
 }
 
 // In the modulated cell the shear stress follows the body force: dτ/dy = −b. A 20x20 cell at I = 0.1,

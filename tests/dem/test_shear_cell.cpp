@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <numeric>
 #include <string>
 #include <tuple>
@@ -687,4 +688,37 @@ TEST(ShearCell, EinsteinAndGreenKuboDiffusivitiesAgree) {
   EXPECT_LT(std::abs(d.D_einstein - d.D_green_kubo), allowed_sigmas * combined)
       << "D_einstein " << d.D_einstein << " ± " << d.D_einstein_err << ", D_green_kubo " << d.D_green_kubo
       << " ± " << d.D_green_kubo_err;
+}
+
+// From min_grains_to_share grains the diffusion observer gathers the grains on the cell's threads and
+// feeds each correlator from one of them: the sums must be those of the same observer on one thread, bit
+// for bit, for any team (the velocity sums run over id order, the correlators' with one thread's
+// arithmetic). Two observers of one run, one sharing every sample (threshold 0), one never.
+TEST(DiffusionObserver, SharedSampleGivesTheOneThreadSums) {
+  for (int threads : {2, 3}) {
+    auto params = small_cell(16);
+    params.inertial_number = 0.2;
+    params.threads = threads;
+    ShearRun run(params);
+    auto shared_settings = default_diffusion_settings(params);
+    auto serial_settings = shared_settings;
+    shared_settings.min_grains_to_share = 0;
+    serial_settings.min_grains_to_share = std::numeric_limits<std::size_t>::max();
+    auto shared_owned = std::make_unique<DiffusionObserver>(params, shared_settings);
+    auto serial_owned = std::make_unique<DiffusionObserver>(params, serial_settings);
+    const auto* shared = shared_owned.get();
+    const auto* serial = serial_owned.get();
+    run.add_observer(std::move(shared_owned));
+    run.add_observer(std::move(serial_owned));
+    ASSERT_TRUE(run.advance({}));
+    const auto a = shared->summary(), b = serial->summary();
+    for (const auto& [da, db] : {std::pair{a.y, b.y}, std::pair{a.x, b.x}}) {
+      ASSERT_GT(da.msd.size(), 4u);
+      EXPECT_EQ(da.msd, db.msd) << threads;
+      EXPECT_EQ(da.vacf, db.vacf) << threads;
+      EXPECT_EQ(da.delta_v, db.delta_v) << threads;
+      EXPECT_EQ(da.delta_v_err, db.delta_v_err) << threads;
+      EXPECT_EQ(da.D_einstein, db.D_einstein) << threads;
+    }
+  }
 }
