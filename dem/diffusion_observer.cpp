@@ -104,8 +104,7 @@ void DiffusionObserver::sample(const ShearCell& cell) {
       n >= settings_.min_grains_to_share ? std::min(cell.parameters().threads, correlator_count) : 1;
   double sum_uy = 0, sum_uy2 = 0, sum_ux = 0, sum_ux2 = 0;
   on_threads(threads, [&](int t) {
-    const std::size_t first_slot = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(threads);
-    const std::size_t end_slot = n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(threads);
+    const std::size_t first_slot = chunk_begin(n, threads, t), end_slot = chunk_begin(n, threads, t + 1);
     for (std::size_t k = first_slot; k < end_slot; ++k) {
       const auto id = static_cast<std::size_t>(p.id[k]);
       y_unwrapped[id] = cell.unwrapped_y(k);

@@ -146,8 +146,7 @@ void ProfileObserver::sample(const ShearCell& cell) {
       high[at] += part.high;
       low[at] += part.low;
     };
-    const std::size_t first_slot = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(threads);
-    const std::size_t end_slot = n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(threads);
+    const std::size_t first_slot = chunk_begin(n, threads, t), end_slot = chunk_begin(n, threads, t + 1);
     for (std::size_t i = first_slot; i < end_slot; ++i) {
       const double mass = 1.0 / inverse_mass(p.radius[i]);
       const double y = p.y[i], r = p.radius[i];

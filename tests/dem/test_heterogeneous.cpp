@@ -4,7 +4,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <memory>
 #include <numbers>
 #include <random>
@@ -14,8 +13,10 @@
 #include "dem/mixing_observer.hpp"
 #include "dem/profile_observer.hpp"
 #include "dem/shear_run.hpp"
+#include "test_support.hpp"
 
 using namespace granmix::dem;
+using granmix::dem::testing::shared_and_one_thread_summaries;
 
 namespace {
 
@@ -134,19 +135,8 @@ TEST(Profiles, SharedSampleGivesTheOneThreadSums) {
     params.transient_strain = 0.5;
     params.measure_strain = 1.0;
     params.threads = threads;
-    ShearRun run(params);
-    auto shared_settings = default_profile_settings(params);
-    auto serial_settings = shared_settings;
-    shared_settings.min_grains_to_share = 0;
-    serial_settings.min_grains_to_share = std::numeric_limits<std::size_t>::max();
-    auto shared_owned = std::make_unique<ProfileObserver>(params, shared_settings);
-    auto serial_owned = std::make_unique<ProfileObserver>(params, serial_settings);
-    const auto* shared = shared_owned.get();
-    const auto* serial = serial_owned.get();
-    run.add_observer(std::move(shared_owned));
-    run.add_observer(std::move(serial_owned));
-    ASSERT_TRUE(run.advance({}));
-    const auto a = shared->summary(), b = serial->summary();
+    const auto [a, b] =
+        shared_and_one_thread_summaries<ProfileObserver>(params, default_profile_settings(params));
     ASSERT_GT(a.samples, 10);
     EXPECT_EQ(a.packing_fraction.mean, b.packing_fraction.mean) << threads;
     EXPECT_EQ(a.velocity_x.mean, b.velocity_x.mean) << threads;

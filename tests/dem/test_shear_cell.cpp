@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <limits>
 #include <numeric>
 #include <string>
 #include <tuple>
@@ -14,8 +13,10 @@
 #include "common/hdf5_file.hpp"
 #include "dem/diffusion_observer.hpp"
 #include "dem/shear_run.hpp"
+#include "test_support.hpp"
 
 using namespace granmix::dem;
+using granmix::dem::testing::shared_and_one_thread_summaries;
 
 namespace {
 
@@ -699,19 +700,8 @@ TEST(DiffusionObserver, SharedSampleGivesTheOneThreadSums) {
     auto params = small_cell(16);
     params.inertial_number = 0.2;
     params.threads = threads;
-    ShearRun run(params);
-    auto shared_settings = default_diffusion_settings(params);
-    auto serial_settings = shared_settings;
-    shared_settings.min_grains_to_share = 0;
-    serial_settings.min_grains_to_share = std::numeric_limits<std::size_t>::max();
-    auto shared_owned = std::make_unique<DiffusionObserver>(params, shared_settings);
-    auto serial_owned = std::make_unique<DiffusionObserver>(params, serial_settings);
-    const auto* shared = shared_owned.get();
-    const auto* serial = serial_owned.get();
-    run.add_observer(std::move(shared_owned));
-    run.add_observer(std::move(serial_owned));
-    ASSERT_TRUE(run.advance({}));
-    const auto a = shared->summary(), b = serial->summary();
+    const auto [a, b] =
+        shared_and_one_thread_summaries<DiffusionObserver>(params, default_diffusion_settings(params));
     for (const auto& [da, db] : {std::pair{a.y, b.y}, std::pair{a.x, b.x}}) {
       ASSERT_GT(da.msd.size(), 4u);
       EXPECT_EQ(da.msd, db.msd) << threads;
