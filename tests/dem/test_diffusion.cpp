@@ -57,6 +57,49 @@ TEST(Correlator, BallisticMsdIsQuadratic) {
         << lags[k];
 }
 
+// Every channel, origin and level counted once: the correlator's means against a direct sum over all
+// origins of the same random samples, for both kinds. 2500 channels (not a whole number of the channel
+// sums' 32 lanes, so their remainder is summed too) × 40 samples on 3 levels of 8 points. The terms
+// are at most 4 in size and the two sums differ only in their order (~1e-16 of a term each, ~1e-14 for
+// a mean over 10⁵ terms), while a channel counted twice or left out moves a mean by ~1e-5: 1e-12.
+TEST(Correlator, EveryChannelOriginAndLevelCountedOnce) {
+  constexpr double tolerance = 1e-12;
+  constexpr std::size_t channels = 2500;
+  constexpr int points = 8, levels = 3, samples = 40;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> value(-1.0, 1.0);
+  std::vector<std::vector<double>> series(samples, std::vector<double>(channels));
+  for (auto& sample : series)
+    for (auto& v : sample) v = value(rng);
+  for (const auto kind : {CorrelationKind::product, CorrelationKind::squared_difference}) {
+    MultipleTauCorrelator correlator(channels, points, levels, kind, 1);
+    for (const auto& sample : series) correlator.add(sample, 0);
+    // The direct sums: level L's series is level L−1's averaged in pairs.
+    std::vector<double> expected;
+    auto level_series = series;
+    for (int level = 0; level < levels; ++level) {
+      for (int j = level == 0 ? 0 : points / 2; j < points; ++j) {
+        double sum = 0.0, count = 0.0;
+        for (std::size_t s = static_cast<std::size_t>(j); s < level_series.size(); ++s)
+          for (std::size_t c = 0; c < channels; ++c) {
+            const double now = level_series[s][c], then = level_series[s - static_cast<std::size_t>(j)][c];
+            sum += kind == CorrelationKind::product ? now * then : (now - then) * (now - then);
+            count += 1.0;
+          }
+        if (count > 0.0) expected.push_back(sum / count);
+      }
+      std::vector<std::vector<double>> coarser(level_series.size() / 2, std::vector<double>(channels));
+      for (std::size_t s = 0; s < coarser.size(); ++s)
+        for (std::size_t c = 0; c < channels; ++c)
+          coarser[s][c] = 0.5 * (level_series[2 * s][c] + level_series[2 * s + 1][c]);
+      level_series = std::move(coarser);
+    }
+    const auto means = correlator.mean();
+    ASSERT_EQ(means.size(), expected.size());
+    for (std::size_t k = 0; k < means.size(); ++k) EXPECT_NEAR(means[k], expected[k], tolerance) << k;
+  }
+}
+
 // Ornstein–Uhlenbeck velocity with correlation time τ_c (in samples): C(τ) = exp(−τ/τ_c), so its
 // integral is τ_c. Truncating at the first (noise) zero crossing loses e^(−τ_cross/τ_c)·τ_c, and the
 // trapezoid rule at Δ = τ_c/20 overestimates by ≈ (1/12)(Δ/τ_c)² : both below 2%. Statistical scatter
