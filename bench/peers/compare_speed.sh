@@ -27,14 +27,10 @@ fi
 mkdir -p "$work"
 nx=100; ny=100; grains=$((nx * ny)); inertial=0.1; lammps_steps=20000
 
-# LAMMPS particle-steps/s of the timed loop: N·steps / "Loop time" (wall) of the last run.
+source "$here/lammps/timed_run.sh"
+# LAMMPS particle-steps/s of the timed loop (the first word of lammps_timed_run's answer).
 lammps_run() {  # lammps_run SKIN STEPS DIR
-  local skin=$1 steps=$2 dir=$3
-  mkdir -p "$dir"
-  OMP_NUM_THREADS=1 lmp -in "$here/lammps/shear2d.in" -log "$dir/log.lammps" -screen none \
-    -var nx $nx -var ny $ny -var I $inertial -var seed 1 -var prep 10 -var transient 0.2 -var chunk 0.2 \
-    -var steps "$steps" -var dumpstrain 0 -var series 0 -var skin "$skin" -var out "$dir"
-  grep "^Loop time" "$dir/log.lammps" | tail -1 | awk -v n=$grains '{printf "%.4g", n*$9/$4}'
+  lammps_timed_run "$3" $nx $ny "$1" "$2" | awk '{print $1}'
 }
 
 lammps_version=$(lmp -h | sed -n 's/.*Simulator - //p' | head -1)  # e.g. "29 Sep 2021 - Update 2"
