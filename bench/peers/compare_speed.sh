@@ -25,12 +25,14 @@ if ! command -v lmp >/dev/null; then
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends lammps >/dev/null
 fi
 mkdir -p "$work"
-nx=100; ny=100; grains=$((nx * ny)); inertial=0.1; lammps_steps=20000
+nx=100; ny=100; grains=$((nx * ny)); lammps_steps=20000  # I = 0.1: speed_helpers.sh
 
-source "$here/lammps/timed_run.sh"
+source "$here/speed_helpers.sh"
 # LAMMPS particle-steps/s of the timed loop (the first word of lammps_timed_run's answer).
 lammps_run() {  # lammps_run SKIN STEPS DIR
-  lammps_timed_run "$3" $nx $ny "$1" "$2" | awk '{print $1}'
+  local answer
+  answer=$(lammps_timed_run "$3" $nx $ny "$1" "$2") || return 1
+  echo "${answer%% *}"
 }
 
 lammps_version=$(lmp -h | sed -n 's/.*Simulator - //p' | head -1)  # e.g. "29 Sep 2021 - Update 2"
@@ -45,21 +47,17 @@ for skin in 0.2 0.3 0.4 0.5 0.6 0.8 1.0; do
 done
 echo "fastest LAMMPS skin: $best_skin d"
 
-median() { tr ' ' '\n' | grep . | sort -g | awk '{a[NR]=$1} END {printf "%.4g", (NR%2 ? a[(NR+1)/2] : 0.5*(a[NR/2]+a[NR/2+1]))}'; }
 lammps_rates=""; whole_rates=""; engine1=""; engine2=""
 # Steps of the whole granmix run, from its own summary (preparation + transient + measurement).
 for r in $(seq 1 "$rounds"); do
   echo "== round $r of $rounds =="
   rate=$(lammps_run "$best_skin" $lammps_steps "$work/lammps-r$r"); lammps_rates="$lammps_rates $rate"
   echo "LAMMPS (skin $best_skin): $rate"
-  start=$(date +%s.%N)
-  "$granmix" shear -I $inertial -C 0 --grains ${nx}x${ny} --transient-strain 1 --strain 4 --seed $r \
-    --out "$work/granmix-r$r" --force --quiet >"$work/granmix-r$r.log"
-  end=$(date +%s.%N)
-  # Its steps, and its own (default) skin, which the engine benchmark below runs too.
-  read -r steps skin < <(/usr/bin/python3 -c "import json,sys; s = json.load(open(sys.argv[1])); print(s['performance']['steps'], s['inputs']['parameters']['skin'])" "$work/granmix-r$r/summary.json")
+  answer=$(granmix_whole_run "$granmix" "$work/granmix-r$r" $nx --transient-strain 1 --strain 4 --seed $r)
+  read -r rate steps <<<"$answer"
+  # Its own (default) skin, which the engine benchmark below runs too.
+  skin=$(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['inputs']['parameters']['skin'])" "$work/granmix-r$r/summary.json")
   skin_centi=$(awk -v s="$skin" 'BEGIN {printf "%d", s * 100 + 0.5}')
-  rate=$(awk -v s="$steps" -v n=$grains -v a="$start" -v b="$end" 'BEGIN {printf "%.4g", s*n/(b-a)}')
   whole_rates="$whole_rates $rate"
   echo "granmix whole run ($steps steps, process wall time): $rate"
   for t in 1 2; do
@@ -72,7 +70,6 @@ done
 
 lm=$(echo "$lammps_rates" | median); wm=$(echo "$whole_rates" | median)
 e1=$(echo "$engine1" | median); e2=$(echo "$engine2" | median)
-ratio() { awk -v a="$1" -v b="$2" 'BEGIN {printf "%.2f", a/b}'; }
 {
   echo "| code | settings | particle-steps/s, median of $rounds | ratio to LAMMPS |"
   echo "|---|---|---|---|"

@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # granmix against LAMMPS at 10⁶ grains, in one run of one script (issue 14, "no loss at 10⁵–10⁶
-# grains"): the steady 100x100 cell at I = 0.1 copied COPIES x COPIES times, one core each, at
+# grains"): the steady 100x100 cell at I = 0.1 copied 10 x 10 times, one core each, at
 # granmix's time step t_c/25; and the same two codes on the 10⁴-grain cell in the same rounds, so each
 # code's own cost per grain-step at 10⁶ against 10⁴ comes out beside the ratio between them.
 #
-#   bench/peers/compare_speed_large.sh [ROUNDS=3] [WORKDIR=/tmp/granmix-speed-large] [GRANMIX_BUILD=build] [COPIES=10]
+#   bench/peers/compare_speed_large.sh [ROUNDS=3] [WORKDIR=/tmp/granmix-speed-large] [GRANMIX_BUILD=build]
 #
 # Environment: LAMMPS_SKIN_LARGE=S skips the sweep and runs LAMMPS at S d on the copied cell;
 # WHOLE_RUN=1 adds to each round the whole `granmix shear` run on a 1000x1000 cell (preparation 30 t_i,
@@ -29,18 +29,14 @@ root=$(cd "$here/../.." && pwd)
 rounds=${1:-3}
 work=${2:-/tmp/granmix-speed-large}
 build=${3:-$root/build}
-copies=${4:-10}
+copies=10  # 10⁶ grains: the size bench_dem's BM_CostRatioTo10k is registered for
 bench=$build/bench/bench_dem
 [[ -x $bench ]] || { echo "compare_speed_large: $bench missing (bash scripts/build.sh)" >&2; exit 2; }
-if [[ $copies != 10 ]]; then
-  echo "compare_speed_large: COPIES must be 10 (bench_dem's cost ratio is registered for 10⁶ grains only)" >&2
-  exit 2
-fi
 if ! command -v lmp >/dev/null; then
   echo "compare_speed_large: installing the Debian lammps package"
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends lammps >/dev/null
 fi
-source "$here/lammps/timed_run.sh"
+source "$here/speed_helpers.sh"
 mkdir -p "$work"
 side=100; grains=$((side * side * copies * copies))
 sweep_steps=300; large_steps=500; settle=100; small_steps=20000; small_skin=${LAMMPS_SKIN_10K:-0.5}
@@ -52,8 +48,9 @@ declare -A sweep
 if [[ -n $best_skin ]]; then skins=""; skin_note="given, no sweep"; fi
 [[ -n $skins ]] && echo "== LAMMPS skin sweep on $grains grains (LAMMPS $lammps_version, $sweep_steps timed steps each) =="
 for skin in $skins; do
-  read -r rate per_step < <(lammps_timed_run "$work/lammps-skin$skin" $side $side "$skin" $sweep_steps \
+  answer=$(lammps_timed_run "$work/lammps-skin$skin" $side $side "$skin" $sweep_steps \
     -var replicate "$copies" -var settle $settle)
+  read -r rate per_step <<<"$answer"
   sweep[$skin]="$rate ($per_step builds a step)"
   echo "skin $skin d: $rate particle-steps/s, $per_step list builds a step"
   if awk -v a="$rate" -v b="$best_rate" 'BEGIN {exit !(a > b)}'; then best_rate=$rate; best_skin=$skin; fi
@@ -63,15 +60,16 @@ whole_run=${WHOLE_RUN:-0}
 granmix=$build/apps/granmix
 [[ $whole_run == 0 || -x $granmix ]] || { echo "compare_speed_large: $granmix missing" >&2; exit 2; }
 
-median() { tr ' ' '\n' | grep . | sort -g | awk '{a[NR]=$1} END {printf "%.4g", (NR%2 ? a[(NR+1)/2] : 0.5*(a[NR/2]+a[NR/2+1]))}'; }
 lammps_large=""; lammps_small=""; builds_large=""; granmix_large=""; granmix_small=""; whole_rates=""; whole_small=""
 for r in $(seq 1 "$rounds"); do
   echo "== round $r of $rounds =="
-  read -r rate per_step < <(lammps_timed_run "$work/lammps-large-r$r" $side $side "$best_skin" $large_steps \
+  answer=$(lammps_timed_run "$work/lammps-large-r$r" $side $side "$best_skin" $large_steps \
     -var replicate "$copies" -var settle $settle)
+  read -r rate per_step <<<"$answer"
   lammps_large="$lammps_large $rate"; builds_large="$builds_large $per_step"
   echo "LAMMPS, $grains grains (skin $best_skin): $rate particle-steps/s, $per_step list builds a step"
-  read -r rate per_step < <(lammps_timed_run "$work/lammps-small-r$r" $side $side "$small_skin" $small_steps)
+  answer=$(lammps_timed_run "$work/lammps-small-r$r" $side $side "$small_skin" $small_steps)
+  read -r rate per_step <<<"$answer"
   lammps_small="$lammps_small $rate"
   echo "LAMMPS, $((side * side)) grains (skin $small_skin): $rate particle-steps/s, $per_step list builds a step"
   out=$("$bench" --benchmark_filter="CostRatioTo10k/$grains" 2>&1)
@@ -84,12 +82,8 @@ for r in $(seq 1 "$rounds"); do
   if [[ $whole_run == 1 ]]; then
     # The same whole run on the 10⁴ cell and on the copied cell's size.
     for g in $side $((side * copies)); do
-      start=$(date +%s.%N)
-      "$granmix" shear -I 0.1 -C 0 --grains ${g}x${g} --transient-strain 0.5 --strain 1 --seed $r \
-        --out "$work/granmix-whole-${g}-r$r" --force --quiet >"$work/granmix-whole-${g}-r$r.log"
-      end=$(date +%s.%N)
-      steps=$(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['performance']['steps'])" "$work/granmix-whole-${g}-r$r/summary.json")
-      rate=$(awk -v s="$steps" -v n=$((g * g)) -v a="$start" -v b="$end" 'BEGIN {printf "%.4g", s*n/(b-a)}')
+      answer=$(granmix_whole_run "$granmix" "$work/granmix-whole-${g}-r$r" $g --transient-strain 0.5 --strain 1 --seed $r)
+      read -r rate steps <<<"$answer"
       if [[ $g == "$side" ]]; then whole_small="$whole_small $rate"; else whole_rates="$whole_rates $rate"; fi
       echo "granmix whole run, $((g * g)) grains ($steps steps, process wall time): $rate particle-steps/s"
       rm -f "$work/granmix-whole-${g}-r$r/checkpoint.h5"  # gigabytes at 10⁶; the summary and series are kept
@@ -100,7 +94,6 @@ done
 ll=$(echo "$lammps_large" | median); ls=$(echo "$lammps_small" | median)
 gl=$(echo "$granmix_large" | median); gs=$(echo "$granmix_small" | median)
 bl=$(echo "$builds_large" | median)
-ratio() { awk -v a="$1" -v b="$2" 'BEGIN {printf "%.2f", a/b}'; }
 {
   echo "| code | settings | 10⁴ grains, particle-steps/s | $grains grains, particle-steps/s | cost per grain-step, $grains against 10⁴ |"
   echo "|---|---|---|---|---|"
