@@ -6,12 +6,14 @@
 // one on one cell (BM_TiledToUntiled), a Verlet skin against the default one on one cell
 // (BM_SkinToDefault), one Verlet-list
 // rebuild, two threads sweeping two blocks of the same grain arrays or of their own (BM_BlockEdgeStreams),
-// and what an OpenMP barrier and fork/join cost on the machine. Run: build/bench/bench_dem
+// and what an OpenMP barrier, fork/join and one cache line moved between the two cores cost on the
+// machine. Run: build/bench/bench_dem
 // --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -217,6 +219,33 @@ void BM_OpenMPForkJoin(benchmark::State& state) {
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_OpenMPForkJoin)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// What one cache line takes to go from one core to the other, the unit of what a team pays for sharing
+// a cell (the flags that end a step, the block edges' grains, the crossing pairs' forces): two threads
+// of one region hand a flag back and forth, each waiting until the other has written it, so every
+// hand-over is one line moved between the cores and nothing else. Reports the one-way time. The host's
+// fast and slow modes for a team (docs/dem-validation.md) are told apart by it.
+void BM_CacheLineTransfer(benchmark::State& state) {
+  constexpr int round_trips = 100000;
+  alignas(64) std::atomic<std::int64_t> flag{0};
+  for (auto _ : state) {
+    flag.store(0, std::memory_order_relaxed);
+#pragma omp parallel num_threads(2)
+    {
+      // Thread 0 writes the odd values, thread 1 the even ones, each after seeing the other's.
+      const std::int64_t parity = omp_get_thread_num();
+      for (std::int64_t k = parity; k < 2 * round_trips; k += 2) {
+        while (flag.load(std::memory_order_acquire) != k) {
+        }
+        flag.store(k + 1, std::memory_order_release);
+      }
+    }
+  }
+  state.counters["seconds_per_transfer"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * 2 * round_trips,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_CacheLineTransfer)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 // What one core can stream from memory on this machine, for reading the 10⁶-grain cost (issue 14):
 // `streams` arrays of 2^22 doubles (32 MiB each, far beyond the caches) read and written in one sweep,

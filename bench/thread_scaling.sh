@@ -8,9 +8,11 @@
 #   - 1 process on 2 threads.
 # ROUNDS rounds interleaved, medians. Prints the 2-thread speed-up over 1 thread, the machine's own
 # 2-process speed-up, and the engine's parallel efficiency = 2-thread rate / (sum of the two processes);
-# and, each round, what a team of two pays to synchronise right then (BM_OpenMPBarrier, BM_OpenMPForkJoin):
+# and, each round, what a team of two pays to synchronise right then (BM_OpenMPBarrier, BM_OpenMPForkJoin,
+# BM_CacheLineTransfer: one cache line moved from one core to the other):
 # this project's host has a fast and a slow mode for a thread team, which two processes do not see
-# (~1.1 µs a barrier in the fast one, ~1.3 µs in the slow one; docs/dem-validation.md, 2026-12-22).
+# (~1.1 µs a barrier in the fast one, ~1.3 µs in the slow one, where a line takes ~200 ns between the
+# cores; docs/dem-validation.md, 2026-12-22 and 2026-12-25).
 #
 #   bench/thread_scaling.sh [ROUNDS=5] [BUILD=build]
 set -euo pipefail
@@ -29,11 +31,12 @@ rate() {  # rate THREADS CPU_LIST
     --benchmark_min_time=2 2>&1 |
     grep -o 'particle_steps_per_second=[0-9.]*M' | tail -1 | tr -dc '0-9.' | awk '{printf "%.4g", $1*1e6}'
 }
-sync_cost() {  # "barrier X µs, fork+join Y µs" on cores 0 and 1
-  taskset -c 0,1 "$bench" --benchmark_filter='OpenMP' 2>&1 |
+sync_cost() {  # "barrier X µs, fork+join Y µs, line transfer Z ns" on cores 0 and 1
+  taskset -c 0,1 "$bench" --benchmark_filter='OpenMP|CacheLineTransfer' 2>&1 |
     awk '/seconds_per_barrier=/ {sub(/.*seconds_per_barrier=/, ""); b = $1}
          /seconds_per_region=/ {sub(/.*seconds_per_region=/, ""); r = $1}
-         END {printf "barrier %s, fork+join %s", b, r}'
+         /seconds_per_transfer=/ {sub(/.*seconds_per_transfer=/, ""); l = $1}
+         END {printf "barrier %s, fork+join %s, line transfer %s", b, r, l}'
 }
 median() { tr ' ' '\n' | grep . | sort -g | awk '{a[NR]=$1} END {printf "%.4g", (NR%2 ? a[(NR+1)/2] : 0.5*(a[NR/2]+a[NR/2+1]))}'; }
 one=""; pair_sum=""; two=""

@@ -233,6 +233,7 @@ void NeighborList::build(const Particles& p, const LeesEdwardsBox& box, PairSear
   });
   fresh.segment_start.clear();  // (until group_by_blocks: no stale groups of the spare's last list)
   fresh.block_start.clear();
+  fresh.crossing_share.clear();
   std::swap(pairs_, fresh);
   group_by_blocks(n);
   built_skin_ = skin_;
@@ -273,6 +274,44 @@ void NeighborList::group_by_blocks(std::size_t grains) {
   grouped.segment_start.assign(segment_start_.begin(), segment_start_.end());
   grouped.block_start = std::move(starts);
   std::swap(pairs_, grouped);
+  share_crossing_pairs(pairs_, grains);
+}
+
+void share_crossing_pairs(PairList& pairs, std::size_t grains) {
+  const int blocks = pairs.blocks();
+  const auto count = static_cast<std::size_t>(blocks);
+  const std::size_t begin = pairs.segment_begin(blocks), end = pairs.segment_end(blocks);
+  const auto far = [&](std::size_t k) { return far_in_storage(pairs.first[k], pairs.second[k], grains); };
+  std::size_t k = begin;
+  while (k < end && far(k)) ++k;
+  const std::size_t near_begin = k;
+  // from[b]: the first near pair whose first grain is in block b or above (from[B] = end).
+  std::vector<std::size_t> from(count + 1, end);
+  from[0] = near_begin;
+  bool by_edge = true;
+  for (int b = 0; k < end && by_edge; ++k) {
+    by_edge = !far(k);
+    while (b + 1 < blocks && pairs.first[k] >= pairs.block_begin(b + 1))
+      from[static_cast<std::size_t>(++b)] = k;
+  }
+  // Near pairs with their first grain in the top block would be a second range for its thread (there
+  // are none when the blocks are thicker than the list's range: both grains would be in that block).
+  by_edge = by_edge && from[count - 1] == end;
+  pairs.crossing_share.resize(2 * count);
+  const auto set = [&](int t, std::size_t from_pair, std::size_t to_pair) {
+    pairs.crossing_share[2 * static_cast<std::size_t>(t)] = from_pair;
+    pairs.crossing_share[2 * static_cast<std::size_t>(t) + 1] = to_pair;
+  };
+  if (by_edge) {
+    set(blocks - 1, begin, near_begin);
+    for (int b = 0; b + 1 < blocks; ++b)
+      set(b, from[static_cast<std::size_t>(b)], from[static_cast<std::size_t>(b) + 1]);
+  } else {
+    const std::size_t n = end - begin;
+    for (int t = 0; t < blocks; ++t)
+      set(t, begin + n * static_cast<std::size_t>(t) / count,
+          begin + n * static_cast<std::size_t>(t + 1) / count);
+  }
 }
 
 void NeighborList::restore(PairList pairs, double list_range, std::int64_t builds, std::size_t grains) {

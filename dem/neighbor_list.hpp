@@ -49,15 +49,36 @@ struct PairList {
   std::vector<std::size_t>
       segment_start;                     // B + 2 entries: segment s is [segment_start[s], segment_start[s+1])
   std::vector<std::size_t> block_start;  // B + 1 grain slots: block b is [block_start[b], block_start[b+1])
+  // 2B entries: thread t evaluates the crossing pairs [crossing_share[2t], crossing_share[2t+1]), a
+  // range of the crossing segment (share_crossing_pairs says which).
+  std::vector<std::size_t> crossing_share;
   std::size_t size() const { return first.size(); }
   int blocks() const { return static_cast<int>(segment_start.size()) - 2; }
   std::size_t segment_begin(int segment) const { return segment_start[static_cast<std::size_t>(segment)]; }
   std::size_t segment_end(int segment) const { return segment_start[static_cast<std::size_t>(segment) + 1]; }
   std::size_t block_begin(int block) const { return block_start[static_cast<std::size_t>(block)]; }
   std::size_t block_end(int block) const { return block_start[static_cast<std::size_t>(block) + 1]; }
+  std::size_t crossing_share_begin(int t) const { return crossing_share[2 * static_cast<std::size_t>(t)]; }
+  std::size_t crossing_share_end(int t) const { return crossing_share[2 * static_cast<std::size_t>(t) + 1]; }
   // The pair's place in (first, second) order, the list's order before it was grouped.
   std::uint64_t key(std::size_t k) const { return pair_key(first[k], second[k]); }
 };
+
+// Which thread evaluates which crossing pairs: the thread of the block that precedes, in storage order, the
+// edge a pair crosses. Across the edge between blocks a and a + 1 that is block a's thread, whose own sweeps
+// over the grain arrays end at that edge, and the host's prefetchers carry them on into block a + 1's first
+// lines anyway; across the periodic edge (the pairs far apart in storage: block 0's bottom rows with the top
+// block's top rows) it is the top block's thread. The other grain of each pair then comes from one core to
+// another once a step, as before, but no core also takes lines of another block that it never uses: on the
+// 10⁴-grain cell on 2 threads the periodic edge's pairs were block 0's thread's and the middle edge's block
+// 1's, and three block edges paid for lines moved between the cores where two need to; shared by edge, the
+// step is ~2% faster where a line takes ~200 ns from core to core, the same where it takes 50–80 ns
+// (docs/dem-validation.md, 2026-12-25, 14:50–16:10 UTC). Each thread gets one edge's pairs, about an equal
+// share. The crossing segment is sorted by first grain, the far pairs (whose first grain is in the bottom
+// rows) first; when it does not split that way (blocks thinner than the list's range), the threads share it
+// evenly by count instead. Which thread evaluates a pair never changes a result (the sums are exact). Sets
+// pairs.crossing_share from its grouping (group_by_blocks calls it after every build and restore).
+void share_crossing_pairs(PairList& pairs, std::size_t grains);
 
 // The B + 1 block starts of `blocks` equal grain blocks over n grains.
 inline std::vector<std::size_t> equal_block_starts(std::size_t n, int blocks) {

@@ -320,7 +320,7 @@ inline constexpr auto onto_all = [](std::uint32_t) { return true; };
 // Thread t's part of a force evaluation on a team of T = scratch.threads() threads, in two halves with
 // a barrier between them (contact_forces_of_block): own_block_forces zeroes and fills the forces of its
 // own grain block from the pairs inside it (no two threads write the same grain) and evaluates the law
-// on its share (1/T) of the pairs that cross blocks; add_crossing_forces then adds the crossing pairs'
+// on its share of the pairs that cross blocks; add_crossing_forces then adds the crossing pairs'
 // forces onto its own grains, from every share. Nothing runs on one thread alone. sums_of[t] and
 // sums_of[T + t] receive the thread's sums; combine them with combine_contact_sums.
 // `record_contacts`: keep each own pair's contact (pair, force) in the block's entry for the observers
@@ -365,24 +365,22 @@ void own_pair_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, co
   }
 }
 
-// Thread t's share (1/T) of the pairs that cross blocks, evaluated into its crossing entry (added onto
-// the grains by add_crossing_forces once every share is done).
+// Thread t's share of the pairs that cross blocks (PairList::crossing_share: the pairs across one block
+// edge, share_crossing_pairs), evaluated into its crossing entry (added onto the grains by
+// add_crossing_forces once every share is done).
 template <class Law>
 void crossing_share_forces(const Law& law, Particles& p, const LeesEdwardsBox& box, const PairList& pairs,
                            double dt, PairLoopScratch& scratch, StretchBuffers stretch, int t,
                            ContactSums& sums) {
-  const int blocks = pairs.blocks();
-  const int threads = scratch.threads();
-  const std::size_t crossing_begin = pairs.segment_begin(blocks), crossing_end = pairs.segment_end(blocks);
-  const std::size_t crossing = crossing_end - crossing_begin;
-  const auto share = [&](int s) { return crossing_begin + crossing * static_cast<std::size_t>(s) / threads; };
-  detail::evaluate_pairs(law, p, box, pairs, stretch, dt, share(t), share(t + 1), scratch.crossing(t), sums);
+  assert(pairs.blocks() == scratch.threads());
+  detail::evaluate_pairs(law, p, box, pairs, stretch, dt, pairs.crossing_share_begin(t),
+                         pairs.crossing_share_end(t), scratch.crossing(t), sums);
 }
 
 // Thread t's part of a force evaluation on a team of T = scratch.threads() threads, in two halves with
 // a barrier between them (contact_forces_of_block): own_block_forces zeroes and fills the forces of its
 // own grain block from the pairs inside it (no two threads write the same grain) and evaluates the law
-// on its share (1/T) of the pairs that cross blocks; add_crossing_forces then adds the crossing pairs'
+// on its share of the pairs that cross blocks; add_crossing_forces then adds the crossing pairs'
 // forces onto its own grains, from every share. Nothing runs on one thread alone. sums_of[t] and
 // sums_of[T + t] receive the thread's sums; combine them with combine_contact_sums.
 // `record_contacts`: keep each own pair's contact (pair, force) in the block's entry for the observers

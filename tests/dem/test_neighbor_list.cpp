@@ -164,6 +164,63 @@ TEST(NeighborList, GroupsPairsByGrainBlock) {
   }
 }
 
+// The crossing segment is shared among the threads one block edge each (share_crossing_pairs): thread
+// b < B − 1 evaluates the pairs across the edge above block b (first grain in block b, not far apart in
+// storage), the top block's thread those across the periodic edge (far apart); where the segment does
+// not split that way (a block thinner than the list's range), evenly by count. Either way the shares
+// cover the segment once.
+TEST(NeighborList, SharesCrossingPairsOneBlockEdgeAThread) {
+  const ShearCellParameters params;
+  auto packing = loose_24x20();
+  packing.box.shear_offset = 0.37 * packing.box.length_x;
+  const std::size_t n = packing.particles.size();
+  int split_by_edge = 0;
+  for (const auto& starts : test_block_starts(n)) {
+    const int blocks = static_cast<int>(starts.size()) - 1;
+    NeighborList list(params.skin, blocks);
+    list.set_block_starts(starts);
+    list.build(packing.particles, packing.box);
+    const auto& pairs = list.pairs();
+    const std::size_t begin = pairs.segment_begin(blocks), end = pairs.segment_end(blocks);
+    ASSERT_EQ(pairs.crossing_share.size(), 2 * static_cast<std::size_t>(blocks));
+    // Every crossing pair in exactly one share.
+    std::vector<int> evaluated(end - begin, 0);
+    for (int t = 0; t < blocks; ++t) {
+      ASSERT_LE(begin, pairs.crossing_share_begin(t));
+      ASSERT_LE(pairs.crossing_share_begin(t), pairs.crossing_share_end(t));
+      ASSERT_LE(pairs.crossing_share_end(t), end);
+      for (std::size_t k = pairs.crossing_share_begin(t); k < pairs.crossing_share_end(t); ++k)
+        ++evaluated[k - begin];
+    }
+    EXPECT_EQ(std::count(evaluated.begin(), evaluated.end(), 1), static_cast<std::ptrdiff_t>(end - begin))
+        << blocks << " blocks";
+    // Whether every far pair precedes every near one and no near one starts in the top block.
+    const auto far = [&](std::size_t k) { return far_in_storage(pairs.first[k], pairs.second[k], n); };
+    std::size_t near_begin = begin;
+    while (near_begin < end && far(near_begin)) ++near_begin;
+    bool splits = true;
+    for (std::size_t k = near_begin; k < end; ++k)
+      splits = splits && !far(k) && pairs.first[k] < pairs.block_begin(blocks - 1);
+    if (splits) {
+      ++split_by_edge;
+      EXPECT_EQ(pairs.crossing_share_begin(blocks - 1), begin);
+      EXPECT_EQ(pairs.crossing_share_end(blocks - 1), near_begin);
+      for (int t = 0; t + 1 < blocks; ++t)
+        for (std::size_t k = pairs.crossing_share_begin(t); k < pairs.crossing_share_end(t); ++k) {
+          EXPECT_FALSE(far(k));
+          EXPECT_GE(pairs.first[k], pairs.block_begin(t));
+          EXPECT_LT(pairs.first[k], pairs.block_end(t));
+        }
+    } else {
+      for (int t = 0; t < blocks; ++t)
+        EXPECT_EQ(pairs.crossing_share_begin(t),
+                  begin + (end - begin) * static_cast<std::size_t>(t) / static_cast<std::size_t>(blocks));
+    }
+  }
+  // The equal splits into 2 and 3 blocks of a 20-row cell are thick enough to split by edge.
+  EXPECT_GE(split_by_edge, 2);
+}
+
 // A build shared among the blocks' threads (its sorts, cell search and history carry split among them)
 // gives the list of the serial build, grouped alike, history included, for any thread count, shear
 // offset and block split; and so does a permutation of the grains split among threads.
