@@ -11,8 +11,8 @@
 # and, each round, what a team of two pays to synchronise right then (BM_OpenMPBarrier, BM_OpenMPForkJoin,
 # BM_CacheLineTransfer: one cache line moved from one core to the other):
 # this project's host has a fast and a slow mode for a thread team, which two processes do not see
-# (~1.1 µs a barrier in the fast one, ~1.3 µs in the slow one, where a line takes ~200 ns between the
-# cores; docs/dem-validation.md, 2026-12-22 and 2026-12-25).
+# (~1.1 µs a barrier and 50–84 ns a line between the cores in the fast one, ~1.3 µs and 170–223 ns in the
+# slow one; docs/dem-validation.md, 2026-12-22 and 2026-12-25).
 #
 #   bench/thread_scaling.sh [ROUNDS=5] [BUILD=build]
 set -euo pipefail
