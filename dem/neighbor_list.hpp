@@ -73,7 +73,7 @@ struct PairList {
 // 10⁴-grain cell on 2 threads the periodic edge's pairs were block 0's thread's and the middle edge's block
 // 1's, and three block edges paid for lines moved between the cores where two need to; shared by edge, the
 // step is ~2% faster where a line takes ~200 ns from core to core, the same where it takes 50–80 ns
-// (docs/dem-validation.md, 2026-12-25, 14:50–16:10 UTC). Each thread gets one edge's pairs, about an equal
+// (docs/dem-validation.md, 2026-12-25, 14:50–16:20 UTC). Each thread gets one edge's pairs, about an equal
 // share. The crossing segment is sorted by first grain, the far pairs (whose first grain is in the bottom
 // rows) first; when it does not split that way (blocks thinner than the list's range), the threads share it
 // evenly by count instead. Which thread evaluates a pair never changes a result (the sums are exact). Sets
