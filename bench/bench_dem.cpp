@@ -226,6 +226,10 @@ BENCHMARK(BM_OpenMPForkJoin)->UseRealTime()->Unit(benchmark::kMillisecond);
 // hand-over is one line moved between the cores and nothing else. Reports the one-way time. The host's
 // fast and slow modes for a team (docs/dem-validation.md) are told apart by it.
 void BM_CacheLineTransfer(benchmark::State& state) {
+  if (omp_get_num_procs() < 2) {  // two spinning threads on one core would wait out scheduler slices
+    state.SkipWithError("needs 2 cores");
+    return;
+  }
   constexpr int round_trips = 100000;
   alignas(64) std::atomic<std::int64_t> flag{0};
   for (auto _ : state) {
