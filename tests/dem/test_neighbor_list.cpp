@@ -35,6 +35,13 @@ Packing loose_24x20() {
 std::vector<std::vector<std::size_t>> test_block_starts(std::size_t n) {
   return {equal_block_starts(n, 2), equal_block_starts(n, 3), {0, 40, n}, {0, 8, n - 64, n}};
 }
+// The packing's list at the default skin, grouped by the blocks that start at `starts` (B + 1 slots).
+NeighborList grouped_list(const Packing& packing, const std::vector<std::size_t>& starts) {
+  NeighborList list(ShearCellParameters{}.skin, static_cast<int>(starts.size()) - 1);
+  list.set_block_starts(starts);
+  list.build(packing.particles, packing.box);
+  return list;
+}
 
 }  // namespace
 
@@ -119,9 +126,7 @@ TEST(NeighborList, GroupsPairsByGrainBlock) {
   std::sort(all.begin(), all.end());
   for (const auto& starts : test_block_starts(n)) {
     const int blocks = static_cast<int>(starts.size()) - 1;
-    NeighborList grouped(params.skin, blocks);
-    grouped.set_block_starts(starts);
-    grouped.build(packing.particles, packing.box);
+    const NeighborList grouped = grouped_list(packing, starts);
     const auto& pairs = grouped.pairs();
     ASSERT_EQ(pairs.blocks(), blocks);
     ASSERT_EQ(pairs.block_start, starts);
@@ -170,16 +175,13 @@ TEST(NeighborList, GroupsPairsByGrainBlock) {
 // not split that way (a block thinner than the list's range), evenly by count. Either way the shares
 // cover the segment once.
 TEST(NeighborList, SharesCrossingPairsOneBlockEdgeAThread) {
-  const ShearCellParameters params;
   auto packing = loose_24x20();
   packing.box.shear_offset = 0.37 * packing.box.length_x;
   const std::size_t n = packing.particles.size();
   int split_by_edge = 0;
   for (const auto& starts : test_block_starts(n)) {
     const int blocks = static_cast<int>(starts.size()) - 1;
-    NeighborList list(params.skin, blocks);
-    list.set_block_starts(starts);
-    list.build(packing.particles, packing.box);
+    const NeighborList list = grouped_list(packing, starts);
     const auto& pairs = list.pairs();
     const std::size_t begin = pairs.segment_begin(blocks), end = pairs.segment_end(blocks);
     ASSERT_EQ(pairs.crossing_share.size(), 2 * static_cast<std::size_t>(blocks));
@@ -380,9 +382,7 @@ TEST(TilePlan, TilesCoverTheBlocksAndDeferTheCrossingGrains) {
   for (const auto& starts :
        std::vector<std::vector<std::size_t>>{{0, n}, equal_block_starts(n, 3), {0, 8, n}}) {
     const int blocks = static_cast<int>(starts.size()) - 1;
-    NeighborList list(params.skin, blocks);
-    list.set_block_starts(starts);
-    list.build(packing.particles, packing.box);
+    const NeighborList list = grouped_list(packing, starts);
     const auto& pairs = list.pairs();
     for (const std::size_t tile_grains : {std::size_t{7}, std::size_t{64}, n}) {
       const auto plan = plan_tiles(pairs, tile_grains);
